@@ -1,0 +1,27 @@
+#pragma once
+// Subcommand registration for the `intentsim` command. Each cmd_<name>.cc registers one
+// subcommand: it declares its options on the CLI11 subcommand and returns the function that runs
+// it. main() catches what the run throws and prints `intentsim <sub>: <message>`.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace intentsim::apps {
+
+/// Runs a parsed subcommand; returns the process exit code.
+using CommandRun = std::function<int()>;
+/// Declares options on `sub` (whose description is set) and returns the run function.
+using CommandSetup = std::function<CommandRun(CLI::App* sub)>;
+
+/// Registers a subcommand at static-initialisation time. `order` sorts the help listing.
+struct CommandRegistration {
+  CommandRegistration(int order, std::string name, std::string description, CommandSetup setup);
+};
+
+/// Exit code for a user error (bad arguments or input).
+inline constexpr int kExitUserError = 1;
+/// Exit code for a usage error reported by the argument parser.
+inline constexpr int kExitUsage = 2;
+
+}  // namespace intentsim::apps

@@ -1,0 +1,76 @@
+// The `intentsim` command. Subcommands live in cmd_*.cc; this file only dispatches.
+#include <algorithm>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "command.h"
+
+namespace intentsim::apps {
+namespace {
+
+struct Entry {
+  int order;
+  std::string name;
+  std::string description;
+  CommandSetup setup;
+};
+
+std::vector<Entry>& Registry() {
+  static std::vector<Entry> entries;
+  return entries;
+}
+
+}  // namespace
+
+CommandRegistration::CommandRegistration(int order, std::string name, std::string description,
+                                         CommandSetup setup) {
+  Registry().push_back({order, std::move(name), std::move(description), std::move(setup)});
+}
+
+}  // namespace intentsim::apps
+
+int main(int argc, char** argv) {
+  using namespace intentsim::apps;
+  CLI::App app{
+      "intentsim: a testbed for human intent prediction in the MoGaze room (Bullet scene, "
+      "scripted and recorded humans with gaze, LSTM-ensemble predictors, OSMesa rendering)",
+      "intentsim"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "intentsim 0.1.0");
+
+  auto entries = Registry();
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.order < b.order; });
+  std::vector<std::pair<CLI::App*, CommandRun>> runs;
+  for (const Entry& e : entries) {
+    CLI::App* sub = app.add_subcommand(e.name, e.description);
+    runs.emplace_back(sub, e.setup(sub));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string sub;
+    for (CLI::App* s : app.get_subcommands()) sub = " " + s->get_name();
+    std::cerr << "intentsim" << sub << ": " << e.what() << "; run 'intentsim" << sub
+              << " --help' for usage\n";
+    return kExitUsage;
+  }
+  for (auto& [sub, run] : runs) {
+    if (!sub->parsed()) continue;
+    try {
+      return run();
+    } catch (const std::exception& e) {
+      std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
+      return kExitUserError;
+    }
+  }
+  return kExitUsage;
+}

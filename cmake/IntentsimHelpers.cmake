@@ -1,0 +1,42 @@
+# Shared CMake helpers: compile flags, file embedding and test registration.
+
+# Warnings and sanitizer flags for one target. Targets opt in; nothing is set globally.
+function(intentsim_set_flags target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(INTENTSIM_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(INTENTSIM_TSAN)
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
+  endif()
+endfunction()
+
+# Embeds a text file into a target as `std::string_view <symbol>()` in namespace intentsim::embedded.
+# The file is read at build time, so the binary works from any directory.
+function(intentsim_embed_file target file symbol)
+  set(out "${CMAKE_CURRENT_BINARY_DIR}/embedded/${symbol}.cc")
+  add_custom_command(
+    OUTPUT "${out}"
+    COMMAND ${CMAKE_COMMAND} -DIN=${file} -DOUT=${out} -DSYMBOL=${symbol}
+            -P "${PROJECT_SOURCE_DIR}/cmake/EmbedFile.cmake"
+    DEPENDS "${file}" "${PROJECT_SOURCE_DIR}/cmake/EmbedFile.cmake"
+    COMMENT "Embedding ${file}")
+  target_sources(${target} PRIVATE "${out}")
+endfunction()
+
+# Adds one GoogleTest executable and registers its tests with CTest.
+#   intentsim_add_test(NAME name SOURCES a.cc b.cc LIBS lib...)
+function(intentsim_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${T_NAME} PRIVATE
+    INTENTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    INTENTSIM_TEST_TMPDIR="${CMAKE_BINARY_DIR}/test-tmp"
+    INTENTSIM_BINARY="$<TARGET_FILE:intentsim>")
+  intentsim_set_flags(${T_NAME})
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()

@@ -1,0 +1,7 @@
+# intentsim::predictor — stream types, features, baselines, LSTM, evaluation. Eigen only.
+file(GLOB predictor_sources CONFIGURE_DEPENDS src/*.cc)
+add_library(intentsim_predictor ${predictor_sources})
+add_library(intentsim::predictor ALIAS intentsim_predictor)
+target_include_directories(intentsim_predictor PUBLIC include PRIVATE src)
+target_link_libraries(intentsim_predictor PUBLIC Eigen3::Eigen)
+intentsim_set_flags(intentsim_predictor)

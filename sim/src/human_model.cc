@@ -1,0 +1,234 @@
+#include "intentsim/sim/human_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace intentsim::embedded {
+std::string_view MoGazeHumanModelJson();
+}
+
+namespace intentsim::sim {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void Fail(const std::string& where, const std::string& what) {
+  throw std::invalid_argument("human model " + where + ": " + what);
+}
+
+Eigen::Vector3d ReadVector3(const json& j, const std::string& where, const std::string& field) {
+  if (!j.is_array() || j.size() != 3) Fail(where, field + ": expected an array of 3 numbers");
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) Fail(where, field + ": expected an array of 3 numbers");
+    v[i] = j[i].get<double>();
+  }
+  return v;
+}
+
+Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
+  // URDF rpy: fixed-axis roll about X, then pitch about Y, then yaw about Z = Rz * Ry * Rx.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  X.translation() = xyz;
+  return X;
+}
+
+LinkShape ParseShape(const json& j, const std::string& where) {
+  LinkShape s;
+  const std::string type = j.value("type", "");
+  if (type == "box") {
+    s.type = LinkShape::Type::kBox;
+    s.size = ReadVector3(j.at("size"), where, "size");
+  } else if (type == "cylinder") {
+    s.type = LinkShape::Type::kCylinder;
+    s.size = {j.at("radius").get<double>(), j.at("length").get<double>(), 0.0};
+  } else if (type == "sphere") {
+    s.type = LinkShape::Type::kSphere;
+    s.size = {j.at("radius").get<double>(), 0.0, 0.0};
+  } else {
+    Fail(where, "shape type '" + type + "' unknown; expected box, cylinder or sphere");
+  }
+  if ((s.size.array() < 0).any() || s.size.x() <= 0) Fail(where, "shape sizes must be positive");
+  s.X_JS = PoseFromXyzRpy(ReadVector3(j.at("xyz"), where, "xyz"),
+                          ReadVector3(j.at("rpy"), where, "rpy"));
+  return s;
+}
+
+}  // namespace
+
+std::optional<int> HumanModel::FindJoint(std::string_view name) const {
+  for (int i = 0; i < num_joints(); ++i) {
+    if (joints_[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+HumanModel HumanModel::Parse(std::string_view json_text, const std::string& where) {
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    Fail(where, std::string("not valid JSON: ") + e.what());
+  }
+  HumanModel m;
+  try {
+    const json& joints = doc.at("joints");
+    if (!joints.is_array() || joints.size() != kNumHumanJoints) {
+      Fail(where, "joints: expected " + std::to_string(kNumHumanJoints) + " joints, got " +
+                      std::to_string(joints.is_array() ? joints.size() : 0));
+    }
+    for (const json& jj : joints) {
+      HumanJointSpec spec;
+      spec.name = jj.at("name").get<std::string>();
+      const std::string jwhere = where + ", joint '" + spec.name + "'";
+      if (m.FindJoint(spec.name)) Fail(jwhere, "duplicate joint name");
+      if (jj.at("parent").is_null()) {
+        if (!m.joints_.empty()) Fail(jwhere, "only the first joint may have no parent");
+      } else {
+        auto parent = m.FindJoint(jj.at("parent").get<std::string>());
+        if (!parent) {
+          Fail(jwhere, "parent '" + jj.at("parent").get<std::string>() +
+                           "' must be a joint listed before it");
+        }
+        spec.parent = *parent;
+      }
+      if (m.joints_.empty() == false && spec.parent < 0) Fail(jwhere, "missing parent");
+      spec.default_offset = ReadVector3(jj.at("offset"), jwhere, "offset");
+      for (const json& js : jj.at("shapes")) spec.shapes.push_back(ParseShape(js, jwhere));
+      m.joints_.push_back(std::move(spec));
+    }
+    // Column names follow from the joint order; the file lists them so users can read them, and
+    // they must agree.
+    m.columns_ = {"baseTransX", "baseTransY", "baseTransZ"};
+    for (const auto& j : m.joints_) {
+      for (const char* axis : {"RotX", "RotY", "RotZ"}) m.columns_.push_back(j.name + axis);
+    }
+    const auto listed = doc.at("columns").get<std::vector<std::string>>();
+    if (listed != m.columns_) {
+      Fail(where, "columns: expected baseTransX/Y/Z then <joint>RotX/Y/Z in joint order (" +
+                      std::to_string(kNumJointColumns) + " names)");
+    }
+    for (int i = 1; i < m.num_joints(); ++i) {
+      for (const char* axis : {"TransX", "TransY", "TransZ"}) {
+        m.fixed_keys_.push_back(m.joints_[i].name + axis);
+      }
+    }
+    auto point = [&](const char* key) {
+      const json& jp = doc.at("points").at(key);
+      auto joint = m.FindJoint(jp.at("joint").get<std::string>());
+      if (!joint) Fail(where, std::string("points.") + key + ": unknown joint");
+      return HumanPoint{*joint, ReadVector3(jp.at("xyz"), where, std::string("points.") + key)};
+    };
+    m.left_hand_ = point("lhand");
+    m.right_hand_ = point("rhand");
+    m.goggles_ = point("goggles");
+  } catch (const json::exception& e) {
+    Fail(where, std::string("missing or mistyped field: ") + e.what());
+  }
+  return m;
+}
+
+HumanModel HumanModel::Load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("human model " + path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return Parse(ss.str(), path);
+}
+
+const HumanModel& HumanModel::MoGaze() {
+  static const HumanModel kModel =
+      Parse(embedded::MoGazeHumanModelJson(), "(embedded assets/human/mogaze_human.json)");
+  return kModel;
+}
+
+BoneOffsets HumanModel::default_offsets() const {
+  BoneOffsets o;
+  for (int j = 0; j < num_joints(); ++j) o.col(j) = joints_[j].default_offset;
+  o.col(0).setZero();
+  return o;
+}
+
+BoneOffsets HumanModel::OffsetsFromFixed(const std::vector<std::string>& keys,
+                                         const std::vector<double>& values) const {
+  if (keys.size() != values.size()) {
+    throw std::invalid_argument("keys_fixed has " + std::to_string(keys.size()) +
+                                " names but values_fixed has " + std::to_string(values.size()) +
+                                " values; they must match");
+  }
+  BoneOffsets o = BoneOffsets::Zero();
+  std::vector<bool> seen(fixed_keys_.size(), false);
+  for (size_t k = 0; k < keys.size(); ++k) {
+    auto it = std::find(fixed_keys_.begin(), fixed_keys_.end(), keys[k]);
+    if (it == fixed_keys_.end()) {
+      throw std::invalid_argument("keys_fixed: unknown joint offset name '" + keys[k] +
+                                  "'; expected <joint>TransX/Y/Z, e.g. 'pelvisTransZ'");
+    }
+    const size_t idx = it - fixed_keys_.begin();
+    if (seen[idx]) throw std::invalid_argument("keys_fixed: '" + keys[k] + "' appears twice");
+    seen[idx] = true;
+    o(static_cast<int>(idx % 3), static_cast<int>(idx / 3) + 1) = values[k];
+  }
+  for (size_t idx = 0; idx < seen.size(); ++idx) {
+    if (!seen[idx]) {
+      throw std::invalid_argument("keys_fixed: '" + fixed_keys_[idx] + "' is missing; expected " +
+                                  std::to_string(kNumFixedValues) + " offsets");
+    }
+  }
+  return o;
+}
+
+std::vector<double> HumanModel::FixedFromOffsets(const BoneOffsets& offsets) const {
+  std::vector<double> v(kNumFixedValues);
+  for (int k = 0; k < kNumFixedValues; ++k) v[k] = offsets(k % 3, k / 3 + 1);
+  return v;
+}
+
+Eigen::Matrix3d JointRotation(double a, double b, double c) {
+  const double ca = std::cos(a), sa = std::sin(a);
+  const double cb = std::cos(b), sb = std::sin(b);
+  const double cc = std::cos(c), sc = std::sin(c);
+  // Rx(a) * Ry(b) * Rz(c), expanded.
+  Eigen::Matrix3d R;
+  R << cb * cc, -cb * sc, sb,
+       sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
+       -ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb;
+  return R;
+}
+
+void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                       const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
+  if (values.size() != kNumJointColumns) {
+    throw std::invalid_argument("forward kinematics: expected " +
+                                std::to_string(kNumJointColumns) + " joint values, got " +
+                                std::to_string(values.size()));
+  }
+  auto& X = pose->X_WJ;
+  X[0].linear() = JointRotation(values[3], values[4], values[5]);
+  X[0].translation() = values.head<3>();
+  X[0].makeAffine();
+  for (int j = 1; j < kNumHumanJoints; ++j) {
+    const Eigen::Isometry3d& X_WP = X[model.joint(j).parent];
+    X[j].translation() = X_WP.translation() + X_WP.linear() * offsets.col(j);
+    X[j].linear() = X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j],
+                                                  values[5 + 3 * j]);
+    X[j].makeAffine();
+  }
+  auto point = [&](const HumanPoint& p) { return X[p.joint] * p.p_JP; };
+  pose->p_WLHand = point(model.left_hand());
+  pose->p_WRHand = point(model.right_hand());
+  const Eigen::Isometry3d& X_WH = X[model.goggles().joint];
+  pose->X_WGoggles.linear() = X_WH.linear();
+  pose->X_WGoggles.translation() = point(model.goggles());
+  pose->X_WGoggles.makeAffine();
+}
+
+}  // namespace intentsim::sim

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
+
+# One test executable per library folder; every *_test.cc in it belongs to it.
+file(GLOB predictor_tests CONFIGURE_DEPENDS predictor/*_test.cc)
+intentsim_add_test(NAME predictor_tests SOURCES ${predictor_tests} LIBS intentsim::predictor)
+
+file(GLOB sim_tests CONFIGURE_DEPENDS sim/*_test.cc sim/*_util.cc)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+intentsim_add_test(NAME sim_tests SOURCES ${sim_tests} LIBS intentsim::sim)
+# Tests write MoGaze files directly with the HDF5 C++ API (not through the project's writer).
+target_include_directories(sim_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(sim_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+
+file(GLOB app_tests CONFIGURE_DEPENDS apps/*_test.cc)
+if(app_tests)
+  intentsim_add_test(NAME app_tests SOURCES ${app_tests} LIBS intentsim::sim nlohmann_json::nlohmann_json)
+endif()
+
+if(INTENTSIM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
