@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libbullet-dev libosmesa6-dev libhdf5-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libcairo2-dev libpng-dev fonts-dejavu-core
+  libcli11-dev nlohmann-json3-dev libtinyxml2-dev libcairo2-dev libpng-dev fonts-dejavu-core
   python3-h5py python3-numpy
 )
 

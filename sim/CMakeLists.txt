@@ -3,6 +3,7 @@
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(Bullet REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyxml2 REQUIRED)
 
 # Bullet's FindBullet gives variables; wrap them in one imported target.
 if(NOT TARGET intentsim_bullet)
@@ -19,6 +20,7 @@ target_include_directories(intentsim_sim SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(intentsim_sim
   PUBLIC intentsim::predictor Eigen3::Eigen
   PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} intentsim_bullet nlohmann_json::nlohmann_json
+          tinyxml2::tinyxml2
           Threads::Threads)
 intentsim_set_flags(intentsim_sim)
 

@@ -4,7 +4,9 @@ file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
 
 # One test executable per library folder; every *_test.cc in it belongs to it.
 file(GLOB predictor_tests CONFIGURE_DEPENDS predictor/*_test.cc)
-intentsim_add_test(NAME predictor_tests SOURCES ${predictor_tests} LIBS intentsim::predictor)
+if(predictor_tests)
+  intentsim_add_test(NAME predictor_tests SOURCES ${predictor_tests} LIBS intentsim::predictor)
+endif()
 
 file(GLOB sim_tests CONFIGURE_DEPENDS sim/*_test.cc sim/*_util.cc)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)

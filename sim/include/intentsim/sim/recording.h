@@ -38,7 +38,21 @@ struct RecordedBody {
   int id = 0;        ///< scene.xml id, the second token of the dataset key
   BodyKind kind = BodyKind::kOther;
   BodyTrajectory poses;
+  /// Colour for scene.xml (r, g, b, a in [0, 1]) and mesh path; written, not needed to read.
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.6, 0.6, 0.6, 1.0);
+  std::string mesh;
 };
+
+/// The scene.xml id of a MoGaze body name, chosen so that the byte-wise order of the dataset keys
+/// "body <id>" reproduces the body order of the real files (table, cup_red, laiva_shelf, ...);
+/// nullopt for names MoGaze does not have.
+std::optional<int> MoGazeBodyId(const std::string& name);
+/// Gives every body an id: MoGazeBodyId where it has one, otherwise the next free id from 17 on.
+void AssignBodyIds(std::vector<RecordedBody>* bodies);
+/// The kind a body of this name has when scene.xml does not say (goggles: tracker; names with
+/// "table" or "shelf": location; "chair": obstacle; cup/plate/jug/bowl: goal).
+BodyKind InferBodyKind(const std::string& name);
+const char* BodyKindName(BodyKind kind);
 
 struct RecordedGaze {
   GazeSamples samples;

@@ -1,0 +1,121 @@
+// `intentsim inspect PREFIX [--frame F] [--json]`: a recording's summary and, for one frame, the
+// world positions of the joints, the gaze ray and the object positions.
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+using nlohmann::json;
+
+struct InspectOptions {
+  std::string prefix;
+  std::optional<int> frame;
+  bool json = false;
+  double min_confidence = 0.6;
+};
+
+json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Summary(const sim::RecordingSource& source) {
+  const sim::Recording& rec = source.recording();
+  json j;
+  j["recording"] = rec.name;
+  j["participant"] = rec.participant;
+  j["session"] = rec.session;
+  j["frames"] = rec.num_frames();
+  j["fps"] = source.fps();
+  j["seconds"] = predictor::FramesToSeconds(rec.num_frames(), source.fps());
+  j["has_gaze"] = source.has_gaze();
+  j["segments"] = json::array();
+  for (const auto& s : rec.segments) {
+    j["segments"].push_back({{"start", s.start}, {"end", s.end}, {"label", s.label}});
+  }
+  j["bodies"] = json::array();
+  for (const auto& b : rec.bodies) j["bodies"].push_back(b.name);
+  j["goals"] = source.goals().names;
+  j["locations"] = source.goals().locations;
+  const sim::ReadReport& r = rec.report;
+  j["report"] = {{"frames_human", r.frames_human},
+                 {"frames_objects", r.frames_objects},
+                 {"frames_gaze", r.frames_gaze},
+                 {"truncated_frames", r.truncated_frames},
+                 {"segment_ends_adjusted", r.segment_ends_adjusted},
+                 {"null_segments_merged", r.null_segments_merged},
+                 {"segment_ends_clamped", r.segment_ends_clamped},
+                 {"nan_joint_frames", r.nan_joint_frames},
+                 {"nan_body_frames", r.nan_body_frames},
+                 {"invalid_gaze_frames", r.invalid_gaze_frames},
+                 {"gaze_file_missing", r.gaze_file_missing}};
+  j["attributes"] = rec.attributes;
+  return j;
+}
+
+json FrameJson(const sim::RecordingSource& source, int index) {
+  sim::HumanPose pose;
+  source.Pose(index, &pose);
+  predictor::Frame frame = predictor::MakeFrame(source.goals());
+  source.ReadFrame(index, &frame);
+  json j;
+  j["index"] = index;
+  j["time_sec"] = frame.time_sec;
+  json joints = json::object();
+  for (int k = 0; k < sim::kNumHumanJoints; ++k) {
+    joints[source.model().joint(k).name] = Vec(pose.X_WJ[k].translation());
+  }
+  j["joints"] = joints;
+  j["hands"] = {{"left", Vec(pose.p_WLHand)}, {"right", Vec(pose.p_WRHand)}};
+  j["gaze"] = {{"origin", Vec(frame.gaze.origin_W)},
+               {"direction", Vec(frame.gaze.direction_W)},
+               {"valid", frame.gaze.valid}};
+  json objects = json::object();
+  for (const auto& b : source.recording().bodies) {
+    objects[b.name] = Vec(b.poses.row(index).head<3>().transpose());
+  }
+  j["objects"] = objects;
+  return j;
+}
+
+int RunInspect(const InspectOptions& o) {
+  sim::ReadOptions read;
+  read.min_gaze_confidence = o.min_confidence;
+  auto source = sim::OpenRecording(o.prefix, read);
+  if (o.frame && (*o.frame < 0 || *o.frame >= source->num_frames())) {
+    throw std::invalid_argument("--frame " + std::to_string(*o.frame) + " is outside [0, " +
+                                std::to_string(source->num_frames()) + ") of " + o.prefix);
+  }
+  json j = Summary(*source);
+  if (o.frame) j["frame"] = FrameJson(*source, *o.frame);
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "recording " << j["recording"].get<std::string>() << ": " << j["frames"]
+            << " frames at " << j["fps"] << " Hz (" << j["seconds"] << " s), "
+            << j["segments"].size() << " segments, " << j["bodies"].size() << " bodies, gaze "
+            << (source->has_gaze() ? "present" : "missing") << "\n";
+  std::cout << "goals: " << j["goals"].dump() << "\nlocations: " << j["locations"].dump() << "\n";
+  std::cout << "read report: " << j["report"].dump() << "\n";
+  if (o.frame) std::cout << "frame " << *o.frame << ": " << j["frame"].dump(2) << "\n";
+  return 0;
+}
+
+const CommandRegistration kInspect(
+    20, "inspect", "Summarise a recording (frames, segments, bodies); with --frame, its poses",
+    [](CLI::App* sub) {
+      auto o = std::make_shared<InspectOptions>();
+      sub->add_option("prefix", o->prefix, "recording prefix, e.g. data/p1_1")->required();
+      sub->add_option("--frame", o->frame, "also report world poses at this frame");
+      sub->add_flag("--json", o->json, "print JSON instead of text");
+      sub->add_option("--min-confidence", o->min_confidence,
+                      "gaze samples below this confidence are invalid")
+          ->capture_default_str()
+          ->check(CLI::Range(0.0, 1.0));
+      return [o] { return RunInspect(*o); };
+    });
+
+}  // namespace
+}  // namespace intentsim::apps

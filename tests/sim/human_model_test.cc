@@ -1,0 +1,185 @@
+#include "intentsim/sim/human_model.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace intentsim::sim {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::VectorXd ZeroRow() { return Eigen::VectorXd::Zero(kNumJointColumns); }
+
+int Col(const HumanModel& m, const std::string& name) {
+  const auto& c = m.column_names();
+  return static_cast<int>(std::find(c.begin(), c.end(), name) - c.begin());
+}
+
+// A second, independent formulation: the URDF chain of elementary joints (prismatic X, Y, Z, then
+// revolute X, Y, Z about the moved axes) composed as 4x4 homogeneous matrices with AngleAxis.
+Eigen::Matrix4d ChainPose(const HumanModel& m, const BoneOffsets& t, const Eigen::VectorXd& q,
+                          int joint) {
+  std::vector<int> chain;
+  for (int j = joint; j >= 0; j = m.joint(j).parent) chain.insert(chain.begin(), j);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  for (int j : chain) {
+    const Eigen::Vector3d trans = j == 0 ? Eigen::Vector3d(q.head<3>()) : Eigen::Vector3d(t.col(j));
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Matrix4d P = Eigen::Matrix4d::Identity();
+      P(axis, 3) = trans[axis];
+      T = T * P;
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Matrix4d R = Eigen::Matrix4d::Identity();
+      R.topLeftCorner<3, 3>() =
+          Eigen::AngleAxisd(q[3 + 3 * j + axis], Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+      T = T * R;
+    }
+  }
+  return T;
+}
+
+TEST(HumanModelTest, EmbeddedModelHasTheMoGazeTree) {
+  const HumanModel& m = HumanModel::MoGaze();
+  ASSERT_EQ(m.num_joints(), 21);
+  EXPECT_EQ(m.column_names().size(), 66u);
+  EXPECT_EQ(m.column_names()[0], "baseTransX");
+  EXPECT_EQ(m.column_names()[15], "headRotX");
+  EXPECT_EQ(m.column_names()[39], "rWristRotX");
+  EXPECT_EQ(m.column_names()[65], "rToeRotZ");
+  EXPECT_EQ(m.fixed_key_names().size(), 60u);
+  EXPECT_EQ(m.fixed_key_names()[0], "pelvisTransX");
+  EXPECT_EQ(m.fixed_key_names()[59], "rToeTransZ");
+  EXPECT_EQ(m.joint(*m.FindJoint("lHip")).parent, 0);  // hips hang from the base, not the pelvis
+  EXPECT_EQ(m.joint(*m.FindJoint("rWrist")).parent, *m.FindJoint("rElbow"));
+  EXPECT_EQ(m.joint(*m.FindJoint("head")).shapes.at(0).type, LinkShape::Type::kSphere);
+  EXPECT_DOUBLE_EQ(m.joint(*m.FindJoint("head")).shapes.at(0).size.x(), 0.13);
+}
+
+TEST(HumanModelTest, JointRotationIsIntrinsicXyz) {
+  const double a = 0.3, b = -0.7, c = 1.1;
+  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()) *
+                                    Eigen::AngleAxisd(b, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(c, Eigen::Vector3d::UnitZ()))
+                                       .toRotationMatrix();
+  EXPECT_TRUE(JointRotation(a, b, c).isApprox(expected, 1e-12));
+}
+
+TEST(HumanModelTest, ZeroPoseStacksTheOffsets) {
+  const HumanModel& m = HumanModel::MoGaze();
+  const BoneOffsets t = m.default_offsets();
+  Eigen::VectorXd q = ZeroRow();
+  q.head<3>() << 1.0, 2.0, 0.9;
+  HumanPose pose;
+  ForwardKinematics(m, t, q, &pose);
+  // Head = base + pelvis + torso + neck + head offsets, by hand.
+  const Eigen::Vector3d head(1.0, 2.0 - 0.0181, 0.9 + 0.0741 + 0.2008 + 0.2336 + 0.1399);
+  EXPECT_TRUE(pose[HumanJoint::kHead].translation().isApprox(head, 1e-12));
+  // Right wrist: torso + rinnerShoulder + rShoulder + rElbow + rWrist.
+  const Eigen::Vector3d rwrist(1.0 - 0.0357 - 0.1528 - 0.2434 - 0.2671,
+                               2.0 + 0.0003 - 0.0018, 0.9 + 0.0741 + 0.2008 + 0.1833 + 0.0003);
+  EXPECT_TRUE(pose[HumanJoint::kRWrist].translation().isApprox(rwrist, 1e-12));
+  // Hand centre sits 0.08825 m further out along -X, 0.00437 up.
+  EXPECT_TRUE(pose.p_WRHand.isApprox(rwrist + Eigen::Vector3d(-0.08825, 0, 0.00437), 1e-12));
+  EXPECT_TRUE(pose[HumanJoint::kHead].linear().isIdentity(1e-12));
+}
+
+TEST(HumanModelTest, BaseYawTurnsTheWholeBody) {
+  const HumanModel& m = HumanModel::MoGaze();
+  const BoneOffsets t = m.default_offsets();
+  Eigen::VectorXd q = ZeroRow();
+  q[5] = kPi / 2;  // baseRotZ: forward (-Y) becomes +X
+  HumanPose pose;
+  ForwardKinematics(m, t, q, &pose);
+  // The left hip offset (+0.0903, 0, 0) turns to (0, +0.0903, 0).
+  EXPECT_TRUE(pose[HumanJoint::kLHip].translation().isApprox(Eigen::Vector3d(0, 0.0903, 0), 1e-9));
+  const Eigen::Vector3d forward = pose[HumanJoint::kHead].linear() * Eigen::Vector3d(0, -1, 0);
+  EXPECT_TRUE(forward.isApprox(Eigen::Vector3d(1, 0, 0), 1e-9));
+}
+
+TEST(HumanModelTest, ElbowBendMovesOnlyTheForearm) {
+  const HumanModel& m = HumanModel::MoGaze();
+  const BoneOffsets t = m.default_offsets();
+  Eigen::VectorXd q = ZeroRow();
+  q[Col(m, "rElbowRotZ")] = kPi / 2;  // forearm (-X) swings to -Y (forward)
+  HumanPose pose, rest;
+  ForwardKinematics(m, t, q, &pose);
+  ForwardKinematics(m, t, ZeroRow(), &rest);
+  const Eigen::Vector3d elbow = rest[HumanJoint::kRElbow].translation();
+  EXPECT_TRUE(pose[HumanJoint::kRElbow].translation().isApprox(elbow, 1e-12));
+  const Eigen::Vector3d expected = elbow + Eigen::Vector3d(-0.0018, 0.2671, 0.0003);
+  // Rz(90°) maps (-0.2671, -0.0018, 0.0003) to (0.0018, -0.2671, 0.0003).
+  EXPECT_TRUE(pose[HumanJoint::kRWrist].translation().isApprox(
+      elbow + Eigen::Vector3d(0.0018, -0.2671, 0.0003), 1e-9))
+      << pose[HumanJoint::kRWrist].translation().transpose() << " vs " << expected.transpose();
+  EXPECT_TRUE(pose[HumanJoint::kLWrist].translation().isApprox(
+      rest[HumanJoint::kLWrist].translation(), 1e-12));
+}
+
+TEST(HumanModelTest, MatchesTheElementaryJointChainOnRandomPoses) {
+  const HumanModel& m = HumanModel::MoGaze();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), len(-0.4, 0.4);
+  for (int trial = 0; trial < 20; ++trial) {
+    BoneOffsets t = BoneOffsets::Zero();
+    for (int j = 1; j < kNumHumanJoints; ++j) t.col(j) << len(rng), len(rng), len(rng);
+    Eigen::VectorXd q(kNumJointColumns);
+    for (int c = 0; c < kNumJointColumns; ++c) q[c] = c < 3 ? len(rng) * 5 : angle(rng);
+    HumanPose pose;
+    ForwardKinematics(m, t, q, &pose);
+    for (int j = 0; j < kNumHumanJoints; ++j) {
+      const Eigen::Matrix4d T = ChainPose(m, t, q, j);
+      EXPECT_TRUE(pose.X_WJ[j].matrix().isApprox(T, 1e-9)) << "joint " << m.joint(j).name;
+    }
+  }
+}
+
+TEST(HumanModelTest, FixedValuesRoundTripInAnyOrder) {
+  const HumanModel& m = HumanModel::MoGaze();
+  BoneOffsets t = m.default_offsets();
+  t(1, 4) = 0.123;  // headTransY
+  std::vector<std::string> keys = m.fixed_key_names();
+  std::vector<double> values = m.FixedFromOffsets(t);
+  std::reverse(keys.begin(), keys.end());
+  std::reverse(values.begin(), values.end());
+  EXPECT_TRUE(m.OffsetsFromFixed(keys, values).isApprox(t, 0));
+}
+
+TEST(HumanModelTest, FixedValuesErrorsNameTheKey) {
+  const HumanModel& m = HumanModel::MoGaze();
+  std::vector<std::string> keys = m.fixed_key_names();
+  std::vector<double> values(keys.size(), 0.0);
+  keys[3] = "torsoTransQ";
+  EXPECT_THAT([&] { m.OffsetsFromFixed(keys, values); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("unknown joint offset name 'torsoTransQ'")));
+  keys = m.fixed_key_names();
+  keys.pop_back();
+  values.pop_back();
+  EXPECT_THAT([&] { m.OffsetsFromFixed(keys, values); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("'rToeTransZ' is missing")));
+  EXPECT_THAT([&] { m.OffsetsFromFixed(keys, {1.0}); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("must match")));
+}
+
+TEST(HumanModelTest, ParseRejectsBrokenDescriptions) {
+  EXPECT_THAT([] { HumanModel::Parse("{", "m.json"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("m.json: not valid JSON")));
+  EXPECT_THAT([] { HumanModel::Parse(R"({"joints": []})", "m.json"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("expected 21 joints, got 0")));
+}
+
+TEST(HumanModelTest, ForwardKinematicsRejectsWrongRowLength) {
+  HumanPose pose;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(65);
+  EXPECT_THAT([&] { ForwardKinematics(HumanModel::MoGaze(), BoneOffsets::Zero(), q, &pose); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("expected 66 joint values, got 65")));
+}
+
+}  // namespace
+}  // namespace intentsim::sim
