@@ -1,0 +1,403 @@
+// Reader tests on files written here directly with the HDF5 C++ API in the MoGaze layout (not
+// through the project's writer), the real files' quirks, the errors, and the writer round trip.
+#include "intentsim/sim/recording.h"
+
+#include <H5Cpp.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+namespace intentsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+constexpr double kPi = 3.14159265358979323846;
+
+fs::path FreshDir(const std::string& name) {
+  fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "recording_test" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// --- a MoGaze-layout writer independent of the project's ----------------------------------
+
+void VarStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
+  std::vector<const char*> p;
+  for (const auto& s : v) p.push_back(s.c_str());
+  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+  hsize_t d[1] = {v.size()};
+  obj.createAttribute(name, t, H5::DataSpace(1, d)).write(t, p.data());
+}
+
+void FixedStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
+  const size_t len = 32;
+  std::vector<char> buf(len * v.size(), 0);
+  for (size_t i = 0; i < v.size(); ++i) std::memcpy(&buf[i * len], v[i].data(), v[i].size());
+  H5::StrType t(H5::PredType::C_S1, len);
+  hsize_t d[1] = {v.size()};
+  obj.createAttribute(name, t, H5::DataSpace(1, d)).write(t, buf.data());
+}
+
+H5::DataSet Matrix(H5::H5Location& where, const std::string& name, const std::vector<double>& v,
+                   hsize_t rows, hsize_t cols, const H5::PredType& type = H5::PredType::IEEE_F64LE) {
+  hsize_t d[2] = {rows, cols};
+  H5::DataSet ds = where.createDataSet(name, type, H5::DataSpace(2, d));
+  ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return ds;
+}
+
+struct RawSegment {
+  long long start, end;
+  std::string label;
+};
+
+// The layout of a small MoGaze recording: a person standing with a gaze straight ahead.
+struct RawRecording {
+  int human_rows = 40, object_rows = 41, gaze_rows = 41;
+  bool fixed_length_description = true;
+  bool write_gaze = true;
+  std::vector<std::string> columns = HumanModel::MoGaze().column_names();
+  std::vector<RawSegment> segments = {{0, 10, "null"}, {10, 20, "cup_red"}, {21, 25, "null"},
+                                      {25, 30, "null"}, {31, 40, "cup_red"}};
+  double yaw = kPi / 2;  // base yaw: the person faces world +X
+  int nan_joint_row = -1;
+  int low_confidence_row = -1;
+
+  Eigen::Vector3d base() const { return {0.2, 0.5, 0.9}; }
+
+  void Write(const fs::path& dir, const std::string& name) const {
+    const std::string prefix = (dir / name).string();
+    {
+      H5::H5File f(prefix + "_human_data.hdf5", H5F_ACC_TRUNC);
+      std::vector<double> data(human_rows * 66, 0.0);
+      for (int i = 0; i < human_rows; ++i) {
+        data[i * 66 + 0] = base().x() + 0.001 * i;  // drifts slowly along +X
+        data[i * 66 + 1] = base().y();
+        data[i * 66 + 2] = base().z();
+        data[i * 66 + 5] = yaw;
+      }
+      if (nan_joint_row >= 0) data[nan_joint_row * 66 + 20] = std::nan("");
+      H5::DataSet ds = Matrix(f, "data", data, human_rows, 66);
+      if (fixed_length_description) {
+        FixedStringsAttr(ds, "description", columns);
+      } else {
+        VarStringsAttr(ds, "description", columns);
+      }
+      long long start = 0;
+      ds.createAttribute("startframe", H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_LLONG, &start);
+      const HumanModel& m = HumanModel::MoGaze();
+      FixedStringsAttr(ds, "keys_fixed", m.fixed_key_names());
+      std::vector<double> fixed = m.FixedFromOffsets(m.default_offsets());
+      hsize_t d[1] = {fixed.size()};
+      ds.createAttribute("values_fixed", H5::PredType::IEEE_F64LE, H5::DataSpace(1, d))
+          .write(H5::PredType::NATIVE_DOUBLE, fixed.data());
+    }
+    if (write_gaze) {
+      H5::H5File f(prefix + "_gaze_data.hdf5", H5F_ACC_TRUNC);
+      // Tracker frame: camera style, +z forward. Calibration = identity here, so the goggles'
+      // own +z must point where the person looks; the goggles body is rotated accordingly.
+      std::vector<double> g(gaze_rows * 6, 0.0);
+      for (int i = 0; i < gaze_rows; ++i) {
+        g[i * 6 + 0] = i;
+        g[i * 6 + 4] = 1000.0;
+        g[i * 6 + 5] = i == low_confidence_row ? 0.2 : 0.95;
+      }
+      H5::DataSet ds = Matrix(f, "gaze", g, gaze_rows, 6);
+      std::vector<double> calib = {0, 0, 0, 1};
+      hsize_t d[1] = {4};
+      ds.createAttribute("calibration", H5::PredType::IEEE_F64LE, H5::DataSpace(1, d))
+          .write(H5::PredType::NATIVE_DOUBLE, calib.data());
+    }
+    {
+      H5::H5File f(prefix + "_object_data.hdf5", H5F_ACC_TRUNC);
+      H5::Group g = f.createGroup("bodies");
+      auto body = [&](const std::string& key, Eigen::Vector3d p, Eigen::Quaterniond q) {
+        std::vector<double> v;
+        for (int i = 0; i < object_rows; ++i) {
+          v.insert(v.end(), {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()});
+        }
+        Matrix(g, key, v, object_rows, 7);
+      };
+      // Goggles rotated so their +z axis is world +X (rotation of +90° about world Y).
+      const Eigen::Quaterniond q_goggles(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()));
+      body("obj 1", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());      // table
+      body("obj 10", {2.0, 0.5, 1.6}, Eigen::Quaterniond::Identity());      // cup_red
+      body("obj 11", {-1.1, 0.0, 0.8}, Eigen::Quaterniond::Identity());     // laiva_shelf
+      body("obj 15", {0.25, 0.5, 1.6}, q_goggles);                          // goggles
+    }
+    {
+      H5::H5File f(prefix + "_segmentations.hdf5", H5F_ACC_TRUNC);
+      struct Rec {
+        long long start, end;
+        char label[32];
+      };
+      H5::CompType t(sizeof(Rec));
+      t.insertMember("start", HOFFSET(Rec, start), H5::PredType::NATIVE_LLONG);
+      t.insertMember("end", HOFFSET(Rec, end), H5::PredType::NATIVE_LLONG);
+      t.insertMember("label", HOFFSET(Rec, label), H5::StrType(H5::PredType::C_S1, 32));
+      std::vector<Rec> recs;
+      for (const auto& s : segments) {
+        Rec r{s.start, s.end, {}};
+        std::memcpy(r.label, s.label.data(), s.label.size());
+        recs.push_back(r);
+      }
+      hsize_t d[1] = {recs.size()}, maxd[1] = {H5S_UNLIMITED}, chunk[1] = {8};
+      H5::DSetCreatPropList props;
+      props.setChunk(1, chunk);
+      H5::DataSet ds = f.createDataSet("segments", t, H5::DataSpace(1, d, maxd), props);
+      ds.write(recs.data(), t);
+      VarStringsAttr(ds, "labels", {"null", "cup_red"});
+    }
+    std::ofstream(dir / "scene.xml")
+        << "<scene>\n"
+           "  <body id=\"1\" name=\"table\"><meshfile src=\"mogaze/meshfiles/table.obj\"/>"
+           "<color>1 0.5 0.4 0.3</color></body>\n"
+           "  <body id=\"10\" name=\"cup_red\"><meshfile src=\"mogaze/meshfiles/cup.obj\"/>"
+           "<color>1 0.9 0 0</color></body>\n"
+           "  <body id=\"11\" name=\"laiva_shelf\"/>\n"
+           "  <body id=\"15\" name=\"goggles\"/>\n"
+           "</scene>\n";
+  }
+};
+
+TEST(RecordingTest, ReadsTheMoGazeLayout) {
+  const fs::path dir = FreshDir("layout");
+  RawRecording raw;
+  raw.Write(dir, "p4_2");
+  const Recording rec = ReadRecording((dir / "p4_2").string());
+  EXPECT_EQ(rec.name, "p4_2");
+  EXPECT_EQ(rec.participant, 4);
+  EXPECT_EQ(rec.session, 2);
+  // Streams of 40, 41 and 41 rows: truncated to the shortest.
+  EXPECT_EQ(rec.num_frames(), 40);
+  EXPECT_EQ(rec.report.truncated_frames, 1);
+  ASSERT_EQ(rec.bodies.size(), 4u);
+  // Key order in the file is byte-wise: "obj 1", "obj 10", "obj 11", "obj 15".
+  EXPECT_EQ(rec.bodies[0].name, "table");
+  EXPECT_EQ(rec.bodies[1].name, "cup_red");
+  EXPECT_EQ(rec.bodies[1].kind, BodyKind::kGoal);
+  EXPECT_EQ(rec.bodies[2].kind, BodyKind::kLocation);
+  EXPECT_EQ(rec.bodies[3].kind, BodyKind::kTracker);
+  EXPECT_NEAR(rec.bodies[1].rgba[0], 0.9, 1e-12);  // scene.xml colour text is A R G B
+  EXPECT_TRUE(rec.offsets.isApprox(HumanModel::MoGaze().default_offsets(), 0));
+}
+
+TEST(RecordingTest, FramesCarryJointsGazeAndObjects) {
+  const fs::path dir = FreshDir("frames");
+  RawRecording raw;
+  raw.Write(dir, "p1_1");
+  auto source = OpenRecording((dir / "p1_1").string());
+  ASSERT_EQ(source->goals().names, std::vector<std::string>{"cup_red"});
+  ASSERT_EQ(source->goals().locations, (std::vector<std::string>{"table", "laiva_shelf"}));
+  predictor::Frame frame = predictor::MakeFrame(source->goals());
+  source->ReadFrame(10, &frame);
+  // Head by hand: base at (0.21, 0.5, 0.9) turned +90° about Z; the head offset (0, -0.0181, ...)
+  // turns to (+0.0181, 0, ...).
+  const Eigen::Vector3d head(0.2 + 0.001 * 10 + 0.0181, 0.5,
+                             0.9 + 0.0741 + 0.2008 + 0.2336 + 0.1399);
+  EXPECT_TRUE(frame.pose(predictor::TrackedJoint::kHead).translation().isApprox(head, 1e-9));
+  const Eigen::Vector3d forward =
+      frame.pose(predictor::TrackedJoint::kHead).linear() * Eigen::Vector3d(0, -1, 0);
+  EXPECT_TRUE(forward.isApprox(Eigen::Vector3d::UnitX(), 1e-9));
+  // Gaze: from the goggles body, along their +z turned to world +X.
+  ASSERT_TRUE(frame.gaze.valid);
+  EXPECT_TRUE(frame.gaze.origin_W.isApprox(Eigen::Vector3d(0.25, 0.5, 1.6), 1e-12));
+  EXPECT_TRUE(frame.gaze.direction_W.isApprox(Eigen::Vector3d::UnitX(), 1e-9));
+  EXPECT_TRUE(frame.p_WG.row(0).isApprox(Eigen::RowVector3d(2.0, 0.5, 1.6), 1e-12));
+  EXPECT_EQ(source->goals().locations[frame.goal_location[0]], "table");
+  EXPECT_DOUBLE_EQ(frame.time_sec, 10.0 / 120.0);
+}
+
+TEST(RecordingTest, SegmentQuirksAreNormalised) {
+  const fs::path dir = FreshDir("segments");
+  RawRecording raw;  // null end == next start; two nulls in a row; end one past the last frame
+  raw.Write(dir, "p6_1");
+  const Recording rec = ReadRecording((dir / "p6_1").string());
+  ASSERT_EQ(rec.segments.size(), 4u);
+  EXPECT_EQ(rec.segments[0].end, 9);  // pulled back before the grasp at 10
+  EXPECT_EQ(rec.segments[2].start, 21);
+  EXPECT_EQ(rec.segments[2].end, 30);  // two nulls merged
+  EXPECT_EQ(rec.segments[3].end, 39);  // clamped to the last of 40 frames
+  EXPECT_EQ(rec.report.null_segments_merged, 1);
+  EXPECT_EQ(rec.report.segment_ends_adjusted, 1);
+  EXPECT_EQ(rec.report.segment_ends_clamped, 1);
+  const auto picks = predictor::FindPickSegments(
+      rec.segments, predictor::GoalSet{{"cup_red"}, {}}, [](int, int) { return 0; });
+  ASSERT_EQ(picks.size(), 2u);
+  EXPECT_EQ(picks[1].start, 21);
+  EXPECT_EQ(picks[1].grasp, 31);
+}
+
+TEST(RecordingTest, MissingGazeFileMeansInvalidGazeNotAnError) {
+  const fs::path dir = FreshDir("nogaze");
+  RawRecording raw;
+  raw.write_gaze = false;
+  raw.Write(dir, "p3_1");
+  auto source = OpenRecording((dir / "p3_1").string());
+  EXPECT_FALSE(source->has_gaze());
+  EXPECT_TRUE(source->recording().report.gaze_file_missing);
+  predictor::Frame frame = predictor::MakeFrame(source->goals());
+  source->ReadFrame(5, &frame);
+  EXPECT_FALSE(frame.gaze.valid);
+  EXPECT_EQ(source->num_frames(), 40);
+}
+
+TEST(RecordingTest, LowConfidenceAndNanAreHandled) {
+  const fs::path dir = FreshDir("nan");
+  RawRecording raw;
+  raw.low_confidence_row = 7;
+  raw.nan_joint_row = 3;
+  raw.fixed_length_description = false;  // variable-length strings read as well
+  raw.Write(dir, "p2_1");
+  auto source = OpenRecording((dir / "p2_1").string());
+  EXPECT_EQ(source->recording().report.invalid_gaze_frames, 1);
+  EXPECT_EQ(source->recording().report.nan_joint_frames, 1);
+  EXPECT_TRUE(source->recording().joints.row(3).isApprox(source->recording().joints.row(2), 0));
+  predictor::Frame frame = predictor::MakeFrame(source->goals());
+  source->ReadFrame(7, &frame);
+  EXPECT_FALSE(frame.gaze.valid);
+  source->ReadFrame(8, &frame);
+  EXPECT_TRUE(frame.gaze.valid);
+}
+
+TEST(RecordingTest, ErrorsNameFileDatasetAndExpectation) {
+  const fs::path dir = FreshDir("errors");
+  const std::string prefix = (dir / "p1_1").string();
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("p1_1_human_data.hdf5: file not found")));
+
+  RawRecording bad_column;
+  bad_column.columns[20] = "headRotW";
+  bad_column.Write(dir, "p1_1");
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("attribute description: unknown joint column 'headRotW'")));
+
+  RawRecording ok;
+  ok.Write(dir, "p1_1");
+  {  // wrong shape
+    H5::H5File f(prefix + "_object_data.hdf5", H5F_ACC_TRUNC);
+    H5::Group g = f.createGroup("bodies");
+    Matrix(g, "obj 1", std::vector<double>(10 * 6, 0.0), 10, 6);
+  }
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("dataset bodies/obj 1: expected 7 columns, found 6")));
+
+  ok.Write(dir, "p1_1");
+  {  // wrong dtype
+    H5::H5File f(prefix + "_human_data.hdf5", H5F_ACC_TRUNC);
+    Matrix(f, "data", std::vector<double>(40 * 66, 0.0), 40, 66, H5::PredType::STD_I32LE);
+  }
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(HasSubstr(
+                  "p1_1_human_data.hdf5, dataset data: expected a floating-point dataset")));
+
+  ok.Write(dir, "p1_1");
+  {  // missing dataset
+    H5::H5File f(prefix + "_gaze_data.hdf5", H5F_ACC_TRUNC);
+    Matrix(f, "gaze_points", std::vector<double>(6, 0.0), 1, 6);
+  }
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("p1_1_gaze_data.hdf5, dataset gaze: dataset missing")));
+
+  RawRecording out_of_range;
+  out_of_range.segments = {{0, 10, "null"}, {11, 90, "cup_red"}};
+  out_of_range.Write(dir, "p1_1");
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(HasSubstr(
+                  "segment [11, 90] 'cup_red' lies beyond the recording's 40 frames")));
+
+  RawRecording reversed;
+  reversed.segments = {{0, 10, "null"}, {20, 12, "cup_red"}};
+  reversed.Write(dir, "p1_1");
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("row 1: segment [20, 12]")));
+
+  ok.Write(dir, "p1_1");
+  fs::remove(dir / "scene.xml");
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("scene.xml: file not found")));
+
+  EXPECT_THAT([&] { ReadRecording((dir / "session1").string()); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("is not of the form pP_S")));
+}
+
+TEST(RecordingTest, WriterRoundTripIsExact) {
+  const fs::path dir = FreshDir("roundtrip");
+  RawRecording raw;
+  raw.Write(dir, "p5_1");
+  Recording rec = ReadRecording((dir / "p5_1").string());
+  rec.attributes["seed"] = "42";
+  rec.attributes["generator"] = "intentsim test";
+  rec.joints(4, 30) = 0.123456789012345;
+  rec.offsets(2, 3) = 0.2468;
+
+  const fs::path out = FreshDir("roundtrip_out");
+  WriteRecording((out / "p5_1").string(), rec);
+  const Recording back = ReadRecording((out / "p5_1").string());
+  EXPECT_EQ(back.joints, rec.joints);
+  EXPECT_EQ(back.offsets, rec.offsets);
+  ASSERT_TRUE(back.gaze);
+  EXPECT_EQ(back.gaze->samples, rec.gaze->samples);
+  EXPECT_TRUE(back.gaze->calibration.coeffs() == rec.gaze->calibration.coeffs());
+  ASSERT_EQ(back.bodies.size(), rec.bodies.size());
+  for (size_t b = 0; b < rec.bodies.size(); ++b) {
+    EXPECT_EQ(back.bodies[b].name, rec.bodies[b].name);
+    EXPECT_EQ(back.bodies[b].id, rec.bodies[b].id);
+    EXPECT_EQ(back.bodies[b].kind, rec.bodies[b].kind);
+    EXPECT_EQ(back.bodies[b].poses, rec.bodies[b].poses);
+  }
+  ASSERT_EQ(back.segments.size(), rec.segments.size());
+  for (size_t s = 0; s < rec.segments.size(); ++s) {
+    EXPECT_EQ(back.segments[s].start, rec.segments[s].start);
+    EXPECT_EQ(back.segments[s].end, rec.segments[s].end);
+    EXPECT_EQ(back.segments[s].label, rec.segments[s].label);
+  }
+  EXPECT_EQ(back.attributes.at("seed"), "42");
+  EXPECT_EQ(back.attributes.at("generator"), "intentsim test");
+  EXPECT_EQ(FindRecordings(out.string()), std::vector<std::string>{(out / "p5_1").string()});
+  // No temporary files are left behind.
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
+TEST(RecordingTest, PlainH5pyReadsWhatTheWriterWrites) {
+  const fs::path dir = FreshDir("h5py_in");
+  RawRecording raw;
+  raw.Write(dir, "p7_1");
+  Recording rec = ReadRecording((dir / "p7_1").string());
+  AssignBodyIds(&rec.bodies);
+  const fs::path out = FreshDir("h5py_out");
+  WriteRecording((out / "p7_1").string(), rec);
+  // The checks humoro's loaders make, in plain h5py (installed by scripts/install-deps.sh).
+  const std::string script = std::string(INTENTSIM_SOURCE_DIR) + "/tests/sim/read_with_h5py.py";
+  const std::string cmd = "/usr/bin/python3 " + script + " " + (out / "p7_1").string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+TEST(RecordingTest, MoGazeBodyIdsReproduceTheRealKeyOrder) {
+  const std::vector<std::string> real_order = {
+      "table",     "cup_red",    "laiva_shelf", "vesken_shelf", "plate_blue", "jug",
+      "goggles",   "plate_green", "plate_red",  "cup_green",    "cup_blue",   "red_chair",
+      "cup_pink",  "plate_pink", "bowl",        "blue_chair"};
+  std::vector<std::string> keys;
+  for (const auto& n : real_order) keys.push_back("body " + std::to_string(*MoGazeBodyId(n)));
+  std::vector<std::string> sorted = keys;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, keys);
+}
+
+}  // namespace
+}  // namespace intentsim::sim
