@@ -27,3 +27,5 @@ intentsim_set_flags(intentsim_sim)
 # Files the binary carries, so the command works from any directory.
 intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/assets/human/mogaze_human.json"
                      MoGazeHumanModelJson)
+intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/scenes/mogaze.json" MoGazeSceneJson)
+intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/scenes/two_tables.json" TwoTablesSceneJson)
