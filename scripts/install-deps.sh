@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libbullet-dev libosmesa6-dev libhdf5-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtinyxml2-dev libcairo2-dev libpng-dev fonts-dejavu-core
+  clang libclang-rt-14-dev
   python3-h5py python3-numpy
 )
 
