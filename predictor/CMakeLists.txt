@@ -5,3 +5,8 @@ add_library(intentsim::predictor ALIAS intentsim_predictor)
 target_include_directories(intentsim_predictor PUBLIC include PRIVATE src)
 target_link_libraries(intentsim_predictor PUBLIC Eigen3::Eigen)
 intentsim_set_flags(intentsim_predictor)
+
+# Model files are HDF5; the dependency stays private (model_io.cc only).
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+target_include_directories(intentsim_predictor SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(intentsim_predictor PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})

@@ -1,0 +1,259 @@
+#include "intentsim/predictor/evaluation.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace intentsim::predictor {
+
+std::vector<PickSegment> FindPicks(const FrameSource& source) {
+  Frame frame = MakeFrame(source.goals());
+  return FindPickSegments(source.segments(), source.goals(), [&](int goal, int grasp) {
+    source.ReadFrame(std::clamp(grasp - 1, 0, source.num_frames() - 1), &frame);
+    return frame.goal_location(goal);
+  });
+}
+
+double AreaUnderCurve(const Eigen::Ref<const Eigen::VectorXd>& accuracy) { return accuracy.sum(); }
+
+AccuracyCurve::AccuracyCurve(int horizon_frames) {
+  if (horizon_frames < 1) {
+    throw std::invalid_argument("AccuracyCurve: horizon_frames = " +
+                                std::to_string(horizon_frames) + "; violated constraint: >= 1");
+  }
+  counts_.setZero(horizon_frames);
+  correct_.setZero(horizon_frames);
+}
+
+void AccuracyCurve::Add(int index, bool correct) {
+  if (index < 0 || index >= horizon()) {
+    throw std::out_of_range("AccuracyCurve::Add: index " + std::to_string(index) + " outside [0, " +
+                            std::to_string(horizon()) + ")");
+  }
+  ++counts_(index);
+  if (correct) ++correct_(index);
+}
+
+Eigen::VectorXd AccuracyCurve::Accuracy() const {
+  Eigen::VectorXd acc(horizon());
+  for (int i = 0; i < horizon(); ++i) {
+    acc(i) = counts_(i) > 0 ? static_cast<double>(correct_(i)) / counts_(i) : 0.0;
+  }
+  return acc;
+}
+
+double AccuracyCurve::Auc() const { return AreaUnderCurve(Accuracy()); }
+
+void EvaluationOptions::Validate() const {
+  if (horizon_frames < 1) {
+    throw std::invalid_argument("EvaluationOptions::horizon_frames = " +
+                                std::to_string(horizon_frames) + "; violated constraint: >= 1");
+  }
+  features.Validate();
+}
+
+const PredictorCurves* EvaluationResult::Find(const std::string& name) const {
+  for (const auto& p : predictors) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
+                          const std::vector<NamedModel>& models, const EvaluationOptions& options,
+                          const EvaluationProgress& progress) {
+  options.Validate();
+  if (sources.empty()) {
+    throw std::invalid_argument(
+        "evaluation: the test split is empty; hint: check --data and --participants");
+  }
+  std::vector<std::unique_ptr<FeaturePredictor>> predictors;
+  if (options.baselines) {
+    for (int f = 0; f < kNumFeatures; ++f) {
+      predictors.push_back(std::make_unique<SingleCuePredictor>(f, options.features));
+    }
+  }
+  for (const NamedModel& m : models) {
+    predictors.push_back(
+        std::make_unique<LstmEnsemblePredictor>(m.model, m.name, options.features));
+  }
+  if (predictors.empty()) {
+    throw std::invalid_argument("evaluation: no predictor; hint: enable baselines or give models");
+  }
+  std::set<std::string> names;
+  for (const auto& p : predictors) {
+    if (!names.insert(p->name()).second) {
+      throw std::invalid_argument("evaluation: two predictors named '" + p->name() +
+                                  "'; hint: give each model its own name");
+    }
+  }
+
+  EvaluationResult result;
+  const int horizon = options.horizon_frames;
+  for (const auto& p : predictors) {
+    result.predictors.push_back({p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon)});
+  }
+  result.segments_per_offset.setZero(horizon);
+
+  // Pick segments of every usable source first, so progress knows the total.
+  std::vector<std::pair<const FrameSource*, std::vector<PickSegment>>> work;
+  int total = 0;
+  for (const FrameSource* s : sources) {
+    if (s == nullptr) throw std::invalid_argument("evaluation: null FrameSource in the split");
+    if (!s->has_gaze()) {
+      ++result.skipped_recordings;
+      continue;
+    }
+    std::vector<PickSegment> picks = FindPicks(*s);
+    if (picks.empty()) continue;
+    total += static_cast<int>(picks.size());
+    work.emplace_back(s, std::move(picks));
+  }
+  if (total == 0) {
+    throw std::invalid_argument("evaluation: no pick segment in " + std::to_string(sources.size()) +
+                                " recordings (" + std::to_string(result.skipped_recordings) +
+                                " without gaze); hint: the recordings need segmentations with "
+                                "null segments followed by goal objects");
+  }
+
+  FeatureExtractor extractor(options.features);
+  FeatureCorrelationAccumulator correlation;
+  int done = 0;
+  for (const auto& [source, picks] : work) {
+    ++result.recordings;
+    Frame frame = MakeFrame(source->goals());
+    const int goals = source->goals().size();
+    for (const PickSegment& pick : picks) {
+      extractor.Reset(goals);
+      for (auto& p : predictors) p->ResetGoals(goals);
+      const int first_scored = pick.grasp - horizon;
+      for (int f = pick.start; f < pick.grasp; ++f) {
+        source->ReadFrame(f, &frame);
+        ++result.frames;
+        extractor.Update(frame);
+        const FeatureMatrix& raw = extractor.features();
+        correlation.Add(raw);
+        for (auto& p : predictors) p->Observe(raw);
+        if (f < first_scored) continue;
+        const int index = f - first_scored;
+        ++result.segments_per_offset(index);
+        for (size_t k = 0; k < predictors.size(); ++k) {
+          const int predicted = predictors[k]->PredictedGoal();
+          result.predictors[k].objects.Add(index, predicted == pick.goal);
+          result.predictors[k].macro.Add(index, frame.goal_location(predicted) == pick.location);
+        }
+      }
+      ++result.segments;
+      ++done;
+      if (progress) progress(done, total);
+    }
+  }
+  result.skipped_frames = extractor.skipped_frames();
+  result.invalid_gaze_frames = extractor.invalid_gaze_frames();
+  result.correlation = correlation.count() >= 2
+                           ? correlation.Correlation()
+                           : Eigen::MatrixXd::Identity(kNumFeatures, kNumFeatures);
+  return result;
+}
+
+std::string FormatAucTable(const EvaluationResult& result) {
+  size_t width = 9;
+  for (const auto& p : result.predictors) width = std::max(width, p.name.size());
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-*s  %10s  %10s\n", static_cast<int>(width), "predictor",
+                "AUC object", "AUC macro");
+  out << line;
+  out << std::string(width + 24, '-') << "\n";
+  for (const auto& p : result.predictors) {
+    std::snprintf(line, sizeof(line), "%-*s  %10.2f  %10.2f\n", static_cast<int>(width),
+                  p.name.c_str(), p.objects.Auc(), p.macro.Auc());
+    out << line;
+  }
+  const int horizon = static_cast<int>(result.segments_per_offset.size());
+  out << result.segments << " pick segments in " << result.recordings << " recordings";
+  if (horizon > 0) {
+    out << "; " << result.segments_per_offset(0) << " cover the full " << horizon
+        << " frames; max AUC " << horizon;
+  }
+  out << "\n";
+  return out.str();
+}
+
+std::vector<int> ParseParticipants(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  auto bad = [&](const std::string& why) {
+    throw std::invalid_argument("participants '" + text + "': " + why +
+                                "; hint: write e.g. 1,2,4,5 or 1-7");
+  };
+  auto number = [&](const std::string& s) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) {
+      bad("'" + s + "' is not a number");
+    }
+    int v = std::stoi(s);
+    if (v < 1) bad("participant numbers start at 1");
+    return v;
+  };
+  while (std::getline(ss, item, ',')) {
+    const size_t dash = item.find('-');
+    if (dash == std::string::npos) {
+      out.push_back(number(item));
+    } else {
+      const int a = number(item.substr(0, dash));
+      const int b = number(item.substr(dash + 1));
+      if (b < a) bad("range " + item + " is reversed");
+      for (int v = a; v <= b; ++v) out.push_back(v);
+    }
+  }
+  if (out.empty()) bad("no participant");
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<const FrameSource*> SelectParticipants(const std::vector<const FrameSource*>& sources,
+                                                   const std::vector<int>& participants) {
+  std::vector<const FrameSource*> out;
+  for (int p : participants) {
+    bool found = false;
+    for (const FrameSource* s : sources) {
+      if (s != nullptr && s->participant() == p) {
+        out.push_back(s);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording among " +
+                                  std::to_string(sources.size()) +
+                                  "; hint: check --data and --participants");
+    }
+  }
+  return out;
+}
+
+std::vector<SegmentPrediction> PredictSegments(const FrameSource& source,
+                                               std::shared_ptr<const LstmModel> model,
+                                               const FeatureOptions& options) {
+  LstmEnsemblePredictor predictor(std::move(model), "", options);
+  std::vector<SegmentPrediction> out;
+  Frame frame = MakeFrame(source.goals());
+  for (const PickSegment& pick : FindPicks(source)) {
+    SegmentPrediction seg;
+    seg.pick = pick;
+    predictor.Reset(source.goals());
+    for (int f = pick.start; f < pick.grasp; ++f) {
+      source.ReadFrame(f, &frame);
+      predictor.Update(frame);
+      if (!predictor.sampled()) continue;
+      seg.ticks.push_back({f, predictor.scores(), predictor.PredictedGoal(), predictor.inputs()});
+    }
+    out.push_back(std::move(seg));
+  }
+  return out;
+}
+
+}  // namespace intentsim::predictor

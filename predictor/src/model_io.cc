@@ -1,0 +1,243 @@
+// HDF5 reading and writing of LstmModel. HDF5 stays in this file (PRIVATE dependency).
+#include <H5Cpp.h>
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "intentsim/predictor/model.h"
+
+namespace intentsim::predictor {
+namespace {
+
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+constexpr const char* kFormat = "intentsim-lstm-ensemble";
+constexpr long long kFormatVersion = 1;
+
+void WriteMatrix(H5::H5File& file, const char* name, const Eigen::MatrixXd& m, bool vector) {
+  const RowMajor rm = m;
+  hsize_t dims[2] = {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())};
+  H5::DataSpace space(vector ? 1 : 2, dims);
+  H5::DataSet ds = file.createDataSet(name, H5::PredType::IEEE_F64LE, space);
+  ds.write(rm.data(), H5::PredType::NATIVE_DOUBLE);
+}
+
+void WriteString(H5::H5Object& obj, const char* name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::Attribute attr = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  attr.write(type, value);
+}
+
+void WriteInt(H5::H5Object& obj, const char* name, long long value) {
+  H5::Attribute attr =
+      obj.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR));
+  attr.write(H5::PredType::NATIVE_LLONG, &value);
+}
+
+void WriteDouble(H5::H5Object& obj, const char* name, double value) {
+  H5::Attribute attr =
+      obj.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(H5S_SCALAR));
+  attr.write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+
+void WriteStrings(H5::H5Object& obj, const char* name, const std::vector<std::string>& values) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  hsize_t dims[1] = {values.size()};
+  H5::Attribute attr = obj.createAttribute(name, type, H5::DataSpace(1, dims));
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  attr.write(type, ptrs.data());
+}
+
+// Reads dataset `name`, checking its rank and shape; `cols` < 0 means a vector of `rows`.
+Eigen::MatrixXd ReadMatrix(H5::H5File& file, const std::string& path, const char* name,
+                           Eigen::Index rows, Eigen::Index cols) {
+  if (!file.nameExists(name)) {
+    throw std::runtime_error("model " + path + ": dataset '" + name +
+                             "' missing; hint: the file is not an intentsim model");
+  }
+  H5::DataSet ds = file.openDataSet(name);
+  H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  hsize_t dims[2] = {0, 0};
+  space.getSimpleExtentDims(dims);
+  const bool vector = cols < 0;
+  const hsize_t want_cols = vector ? 1 : static_cast<hsize_t>(cols);
+  const hsize_t got_cols = rank == 2 ? dims[1] : 1;
+  if (rank != (vector ? 1 : 2) || dims[0] != static_cast<hsize_t>(rows) || got_cols != want_cols) {
+    std::ostringstream msg;
+    msg << "model " << path << ": dataset '" << name << "' has shape " << dims[0];
+    if (rank == 2) msg << "x" << dims[1];
+    msg << " (rank " << rank << "), expected " << rows;
+    if (!vector) msg << "x" << cols;
+    msg << "; hint: the attributes (hidden_size, feature_names) do not match the weights";
+    throw std::runtime_error(msg.str());
+  }
+  RowMajor rm(rows, vector ? 1 : cols);
+  ds.read(rm.data(), H5::PredType::NATIVE_DOUBLE);
+  return rm;
+}
+
+H5::Attribute OpenAttribute(H5::H5Object& obj, const std::string& path, const char* name) {
+  if (!obj.attrExists(name)) {
+    throw std::runtime_error("model " + path + ": attribute '" + name +
+                             "' missing; hint: the file is not an intentsim model");
+  }
+  return obj.openAttribute(name);
+}
+
+std::string ReadString(H5::H5Object& obj, const std::string& path, const char* name) {
+  H5::Attribute attr = OpenAttribute(obj, path, name);
+  if (attr.getTypeClass() != H5T_STRING) {
+    throw std::runtime_error("model " + path + ": attribute '" + name + "' is not a string");
+  }
+  H5::StrType type = attr.getStrType();
+  std::string value;
+  attr.read(type, value);
+  return value;
+}
+
+long long ReadInt(H5::H5Object& obj, const std::string& path, const char* name) {
+  H5::Attribute attr = OpenAttribute(obj, path, name);
+  if (attr.getTypeClass() != H5T_INTEGER) {
+    throw std::runtime_error("model " + path + ": attribute '" + name + "' is not an integer");
+  }
+  long long value = 0;
+  attr.read(H5::PredType::NATIVE_LLONG, &value);
+  return value;
+}
+
+double ReadDouble(H5::H5Object& obj, const std::string& path, const char* name) {
+  H5::Attribute attr = OpenAttribute(obj, path, name);
+  if (attr.getTypeClass() != H5T_FLOAT && attr.getTypeClass() != H5T_INTEGER) {
+    throw std::runtime_error("model " + path + ": attribute '" + name + "' is not a number");
+  }
+  double value = 0;
+  attr.read(H5::PredType::NATIVE_DOUBLE, &value);
+  return value;
+}
+
+std::vector<std::string> ReadStrings(H5::H5Object& obj, const std::string& path, const char* name) {
+  H5::Attribute attr = OpenAttribute(obj, path, name);
+  if (attr.getTypeClass() != H5T_STRING) {
+    throw std::runtime_error("model " + path + ": attribute '" + name +
+                             "' is not an array of strings");
+  }
+  H5::DataSpace space = attr.getSpace();
+  const hssize_t n = space.getSimpleExtentNpoints();
+  H5::StrType type = attr.getStrType();
+  std::vector<std::string> out;
+  if (type.isVariableStr()) {
+    std::vector<char*> ptrs(n, nullptr);
+    attr.read(type, ptrs.data());
+    for (char* p : ptrs) {
+      out.emplace_back(p ? p : "");
+      H5free_memory(p);
+    }
+  } else {
+    const size_t len = type.getSize();
+    std::vector<char> buf(len * n + 1, '\0');
+    attr.read(type, buf.data());
+    for (hssize_t k = 0; k < n; ++k) {
+      const char* s = buf.data() + k * len;
+      size_t l = 0;
+      while (l < len && s[l] != '\0') ++l;
+      out.emplace_back(s, l);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void SaveModel(const LstmModel& model, const std::string& path) {
+  model.Validate();
+  const std::string tmp = path + ".tmp";
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File file(tmp, H5F_ACC_TRUNC);
+    const LstmWeights& w = model.weights;
+    WriteMatrix(file, "weight_ih_l0", w.weight_ih, false);
+    WriteMatrix(file, "weight_hh_l0", w.weight_hh, false);
+    WriteMatrix(file, "bias_ih_l0", w.bias_ih, true);
+    WriteMatrix(file, "bias_hh_l0", w.bias_hh, true);
+    WriteMatrix(file, "fc_weight", w.fc_weight, false);
+    WriteMatrix(file, "fc_bias", w.fc_bias, true);
+    WriteMatrix(file, "feature_mean", model.feature_mean, true);
+    H5::Group root = file.openGroup("/");
+    WriteString(root, "format", kFormat);
+    WriteInt(root, "format_version", kFormatVersion);
+    WriteStrings(root, "feature_names", model.feature_names);
+    WriteString(root, "variant", VariantName(model.variant));
+    WriteInt(root, "hidden_size", w.hidden_size());
+    WriteInt(root, "window", model.window_samples);
+    WriteInt(root, "sample_step", model.sample_step_frames);
+    if (model.thresholds) {
+      WriteDouble(root, "score_threshold", model.thresholds->score_threshold);
+      WriteDouble(root, "gaze_threshold", model.thresholds->gaze_threshold_m);
+    }
+    file.close();
+  } catch (const H5::Exception& e) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write model " + path + ": " + e.getDetailMsg() +
+                             "; hint: check that the directory exists and is writable");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write model " + path + ": rename from " + tmp + " failed");
+  }
+}
+
+LstmModel LoadModel(const std::string& path) {
+  LstmModel model;
+  try {
+    H5::Exception::dontPrint();
+    if (!H5::H5File::isHdf5(path)) {
+      throw std::runtime_error("model " + path + " is not an HDF5 file");
+    }
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    H5::Group root = file.openGroup("/");
+    const std::string variant = ReadString(root, path, "variant");
+    try {
+      model.variant = ParseVariant(variant);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("model " + path + ": " + e.what());
+    }
+    model.feature_names = ReadStrings(root, path, "feature_names");
+    const long long hidden = ReadInt(root, path, "hidden_size");
+    if (hidden < 1 || hidden > 100000) {
+      throw std::runtime_error("model " + path + ": hidden_size = " + std::to_string(hidden));
+    }
+    model.window_samples = static_cast<int>(ReadInt(root, path, "window"));
+    model.sample_step_frames = static_cast<int>(ReadInt(root, path, "sample_step"));
+    if (root.attrExists("score_threshold") || root.attrExists("gaze_threshold")) {
+      EnhancedThresholds t;
+      t.score_threshold = ReadDouble(root, path, "score_threshold");
+      t.gaze_threshold_m = ReadDouble(root, path, "gaze_threshold");
+      model.thresholds = t;
+    }
+    const Eigen::Index n_in = static_cast<Eigen::Index>(model.feature_names.size());
+    const Eigen::Index h = static_cast<Eigen::Index>(hidden);
+    LstmWeights& w = model.weights;
+    w.weight_ih = ReadMatrix(file, path, "weight_ih_l0", 4 * h, n_in);
+    w.weight_hh = ReadMatrix(file, path, "weight_hh_l0", 4 * h, h);
+    w.bias_ih = ReadMatrix(file, path, "bias_ih_l0", 4 * h, -1);
+    w.bias_hh = ReadMatrix(file, path, "bias_hh_l0", 4 * h, -1);
+    w.fc_weight = ReadMatrix(file, path, "fc_weight", 2, h);
+    w.fc_bias = ReadMatrix(file, path, "fc_bias", 2, -1);
+    model.feature_mean = ReadMatrix(file, path, "feature_mean", n_in, -1);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error("cannot read model " + path + ": " + e.getDetailMsg() +
+                             "; hint: check the path and that the file was written by intentsim "
+                             "train");
+  }
+  try {
+    model.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+  return model;
+}
+
+}  // namespace intentsim::predictor
