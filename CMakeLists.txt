@@ -6,6 +6,7 @@ option(INTENTSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 option(INTENTSIM_TSAN "Build with ThreadSanitizer" OFF)
 option(INTENTSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(INTENTSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
+option(INTENTSIM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 option(INTENTSIM_BUILD_RENDER "Build the OSMesa renderer (intentsim::render)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -26,6 +27,10 @@ find_package(Threads REQUIRED)
 add_subdirectory(predictor)
 add_subdirectory(sim)
 add_subdirectory(apps)
+
+if(INTENTSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(INTENTSIM_BUILD_TESTS)
   enable_testing()
