@@ -1,0 +1,163 @@
+#include "intentsim/predictor/evaluation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "intentsim/predictor/training.h"
+#include "toy_source.h"
+
+namespace intentsim::predictor {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+using testing::ToySource;
+
+TEST(AccuracyCurveTest, AucOfAToyCurve) {
+  // Horizon 4; three segments cover index 3 and 2, one (short) segment misses indices 0 and 1.
+  AccuracyCurve curve(4);
+  const bool correct[3][4] = {
+      {false, true, true, true}, {false, false, true, true}, {false, false, false, true}};
+  for (int s = 0; s < 3; ++s) {
+    for (int i = (s == 2 ? 2 : 0); i < 4; ++i) curve.Add(i, correct[s][i]);
+  }
+  EXPECT_THAT(std::vector<int>(curve.counts().begin(), curve.counts().end()),
+              ElementsAre(2, 2, 3, 3));
+  const Eigen::VectorXd acc = curve.Accuracy();
+  EXPECT_DOUBLE_EQ(acc(0), 0.0);
+  EXPECT_DOUBLE_EQ(acc(1), 0.5);
+  EXPECT_DOUBLE_EQ(acc(2), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(acc(3), 1.0);
+  EXPECT_DOUBLE_EQ(curve.Auc(), 0.5 + 2.0 / 3.0 + 1.0);
+  EXPECT_THROW(curve.Add(4, true), std::out_of_range);
+  // A random guesser over 10 goals on 360 frames scores 36.
+  EXPECT_NEAR(AreaUnderCurve(Eigen::VectorXd::Constant(360, 0.1)), 36.0, 1e-9);
+}
+
+TEST(FindPicksTest, LabelsAndLocationsFromTheSegmentation) {
+  ToySource::Options o;
+  o.picks = 3;
+  ToySource source(o);
+  const auto picks = FindPicks(source);
+  ASSERT_EQ(picks.size(), 3u);
+  for (size_t k = 0; k < picks.size(); ++k) {
+    const Segment& approach = source.segments()[2 * k];
+    const Segment& carry = source.segments()[2 * k + 1];
+    EXPECT_EQ(picks[k].start, approach.start);
+    EXPECT_EQ(picks[k].grasp, carry.start);
+    EXPECT_EQ(source.goals().names[picks[k].goal], carry.label);
+    EXPECT_EQ(picks[k].location, picks[k].goal % 3);  // ToySource: location = goal mod 3
+  }
+}
+
+TEST(EvaluateTest, BaselinesOnToyDataCountSegmentsPerOffset) {
+  ToySource::Options o;
+  o.participant = 6;
+  o.picks = 8;
+  o.min_approach_frames = 200;  // some shorter than the 360-frame horizon
+  ToySource source(o);
+  const EvaluationResult r = Evaluate({&source}, {});
+  EXPECT_EQ(r.segments, 8);
+  EXPECT_EQ(r.predictors.size(), static_cast<size_t>(kNumFeatures));
+  int covering_all = 0;
+  for (const auto& p : FindPicks(source)) covering_all += p.frames() >= 360 ? 1 : 0;
+  EXPECT_EQ(r.segments_per_offset(0), covering_all);
+  EXPECT_EQ(r.segments_per_offset(359), 8);
+  const PredictorCurves* gaze = r.Find("gaze");
+  ASSERT_NE(gaze, nullptr);
+  EXPECT_EQ(gaze->objects.counts(), r.segments_per_offset);
+  // The toy human looks at the goal more and more: gaze beats chance, macro beats objects.
+  EXPECT_GT(gaze->objects.Auc(), 100.0);
+  EXPECT_GE(gaze->macro.Auc(), gaze->objects.Auc());
+  // The right hand reaches the goal at the end: its baseline is right on the last frame.
+  EXPECT_EQ(r.Find("rhand_euc")->objects.Accuracy()(359), 1.0);
+  EXPECT_EQ(r.correlation.rows(), kNumFeatures);
+  EXPECT_NEAR(r.correlation(0, 0), 1.0, 1e-12);
+  EXPECT_THAT(FormatAucTable(r), HasSubstr("cum_gaze"));
+}
+
+TEST(EvaluateTest, BadSplitsAreClearErrors) {
+  EXPECT_THAT([] { Evaluate({}, {}); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("test split is empty")));
+  ToySource::Options o;
+  o.has_gaze = false;
+  ToySource no_gaze(o);
+  EXPECT_THAT([&] { Evaluate({&no_gaze}, {}); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("(1 without gaze)")));
+  ToySource::Options p;
+  p.participant = 2;
+  ToySource two(p);
+  EXPECT_THAT(
+      [&] {
+        SelectParticipants({&two}, {2, 3});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("participant 3 has no recording")));
+  EXPECT_EQ(SelectParticipants({&two}, {2}).size(), 1u);
+}
+
+TEST(ParseParticipantsTest, ListsAndRanges) {
+  EXPECT_THAT(ParseParticipants("1,2,4,5"), ElementsAre(1, 2, 4, 5));
+  EXPECT_THAT(ParseParticipants("1-3,7"), ElementsAre(1, 2, 3, 7));
+  EXPECT_THAT([] { ParseParticipants("1,x"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("'x' is not a number")));
+  EXPECT_THROW(ParseParticipants("5-2"), std::invalid_argument);
+}
+
+// The whole table of the paper on synthetic data: baselines, every variant, macro locations.
+TEST(EvaluateTest, WholeTableOnSyntheticData) {
+  std::vector<std::unique_ptr<ToySource>> owned;
+  std::vector<const FrameSource*> train, test;
+  for (int p : {1, 2, 4, 5, 6, 7}) {
+    ToySource::Options o;
+    o.participant = p;
+    o.picks = 8;
+    owned.push_back(std::make_unique<ToySource>(o));
+    (p <= 5 ? train : test).push_back(owned.back().get());
+  }
+  std::vector<NamedModel> models;
+  for (Variant v : AllVariants()) {
+    TrainOptions options;
+    options.variant = v;
+    options.lstm.epochs = 2;
+    options.lstm.adam.learning_rate = 0.01;
+    TrainSummary summary;
+    auto model = std::make_shared<LstmModel>(TrainModel(train, options, &summary));
+    EXPECT_EQ(summary.segments, 32);
+    EXPECT_EQ(model->variant, v);
+    EXPECT_EQ(model->thresholds.has_value(), v == Variant::kEnhanced);
+    models.push_back({VariantName(v), model});
+  }
+  const EvaluationResult r = Evaluate(test, models);
+  ASSERT_EQ(r.predictors.size(), static_cast<size_t>(kNumFeatures) + AllVariants().size());
+  for (Variant v : AllVariants()) {
+    const PredictorCurves* c = r.Find(VariantName(v));
+    ASSERT_NE(c, nullptr);
+    EXPECT_GT(c->objects.Auc(), 36.0) << VariantName(v);  // better than chance
+    EXPECT_GE(c->macro.Auc(), c->objects.Auc() - 1e-9) << VariantName(v);
+  }
+  const std::string table = FormatAucTable(r);
+  EXPECT_THAT(table, HasSubstr("lstm-nogaze"));
+  EXPECT_THAT(table, HasSubstr("16 pick segments"));
+}
+
+TEST(PredictSegmentsTest, OneTickEverySampleStep) {
+  ToySource::Options o;
+  o.picks = 2;
+  ToySource source(o);
+  auto model = std::make_shared<LstmModel>();
+  model->variant = Variant::kLstmSelect;
+  model->feature_names = SelectedFeatureNames();
+  model->feature_mean = Eigen::VectorXd::Ones(5);
+  model->weights = InitLstmWeights(5, 20, 1);
+  const auto segments = PredictSegments(source, model);
+  ASSERT_EQ(segments.size(), 2u);
+  const PickSegment& pick = segments[0].pick;
+  ASSERT_EQ(static_cast<int>(segments[0].ticks.size()), (pick.frames() + 9) / 10);
+  EXPECT_EQ(segments[0].ticks[1].frame, pick.start + 10);
+  EXPECT_EQ(segments[0].ticks[1].inputs.rows(), 5);
+  EXPECT_EQ(segments[0].ticks[1].inputs.cols(), 10);
+}
+
+}  // namespace
+}  // namespace intentsim::predictor

@@ -1,0 +1,113 @@
+#include "intentsim/predictor/model.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "intentsim/predictor/ensemble.h"
+
+namespace intentsim::predictor {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+std::string TmpPath(const std::string& name) {
+  return std::string(INTENTSIM_TEST_TMPDIR) + "/" + name;
+}
+
+LstmModel MakeModel(Variant variant) {
+  const VariantSpec spec = DefaultVariantSpec(variant);
+  LstmModel m;
+  m.variant = variant;
+  m.feature_names = spec.features;
+  m.feature_mean = Eigen::VectorXd::LinSpaced(m.input_size(), 0.3, 1.7);
+  m.weights = InitLstmWeights(m.input_size(), spec.hidden_size, 17);
+  m.window_samples = spec.window_samples;
+  m.sample_step_frames = spec.sample_step_frames;
+  if (spec.enhanced) m.thresholds = EnhancedThresholds{0.37, 0.15};
+  return m;
+}
+
+TEST(ModelIoTest, SaveLoadRoundTripGivesIdenticalScores) {
+  for (Variant v : AllVariants()) {
+    const LstmModel model = MakeModel(v);
+    const std::string path = TmpPath("model_" + VariantName(v) + ".h5");
+    SaveModel(model, path);
+    const LstmModel loaded = LoadModel(path, v);
+    EXPECT_EQ(loaded.feature_names, model.feature_names);
+    EXPECT_EQ(loaded.feature_mean, model.feature_mean);
+    EXPECT_EQ(loaded.weights.Flatten(), model.weights.Flatten());
+    EXPECT_EQ(loaded.window_samples, model.window_samples);
+    EXPECT_EQ(loaded.thresholds.has_value(), model.thresholds.has_value());
+    if (model.thresholds) {
+      EXPECT_EQ(loaded.thresholds->score_threshold, 0.37);
+      EXPECT_EQ(loaded.thresholds->gaze_threshold_m, 0.15);
+    }
+
+    LstmEnsemblePredictor a(std::make_shared<LstmModel>(model));
+    LstmEnsemblePredictor b(std::make_shared<LstmModel>(loaded));
+    a.ResetGoals(10);
+    b.ResetGoals(10);
+    for (int f = 0; f < 50; ++f) {
+      FeatureMatrix raw(10, kNumFeatures);
+      for (int k = 0; k < raw.size(); ++k) raw.data()[k] = std::sin(0.37 * k + f);
+      raw = raw.cwiseAbs();
+      a.Observe(raw);
+      b.Observe(raw);
+      ASSERT_EQ(a.scores(), b.scores()) << VariantName(v) << " frame " << f;
+      ASSERT_EQ(a.PredictedGoal(), b.PredictedGoal());
+    }
+  }
+}
+
+TEST(ModelIoTest, WrongVariantIsAClearError) {
+  const std::string path = TmpPath("model_select.h5");
+  SaveModel(MakeModel(Variant::kLstmSelect), path);
+  EXPECT_THAT([&] { LoadModel(path, Variant::kEnhanced); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("is variant 'lstm-select', expected 'enhanced'")));
+}
+
+TEST(ModelIoTest, MissingOrForeignFileIsAClearError) {
+  EXPECT_THAT([] { LoadModel(TmpPath("no_such_model.h5")); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("no_such_model.h5")));
+  const std::string text = TmpPath("not_a_model.h5");
+  std::ofstream(text) << "hello";
+  EXPECT_THAT([&] { LoadModel(text); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("is not an HDF5 file")));
+}
+
+TEST(ModelTest, ValidateCatchesFeatureCountAndThresholdMismatch) {
+  LstmModel m = MakeModel(Variant::kLstmBuff);
+  m.weights = InitLstmWeights(16, 20, 1);  // weights of the all-features variant
+  m.feature_mean = Eigen::VectorXd::Ones(5);
+  EXPECT_THAT([&] { m.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("weight_ih has 16 input columns")));
+  EXPECT_THAT([&] { SaveModel(m, TmpPath("bad.h5")); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("another feature set")));
+  LstmModel e = MakeModel(Variant::kEnhanced);
+  e.thresholds.reset();
+  EXPECT_THAT([&] { e.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("enhanced rules need thresholds")));
+  LstmModel u = MakeModel(Variant::kLstm);
+  u.feature_names[0] = "elbow_euc";
+  EXPECT_THAT([&] { u.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("unknown feature 'elbow_euc'")));
+}
+
+TEST(VariantTest, NamesAndPaperSettings) {
+  EXPECT_EQ(ParseVariant("lstm-nogaze"), Variant::kLstmNoGaze);
+  EXPECT_THAT([] { ParseVariant("gru"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("unknown variant 'gru'")));
+  EXPECT_EQ(DefaultVariantSpec(Variant::kLstm).features.size(), 16u);
+  EXPECT_EQ(DefaultVariantSpec(Variant::kLstm).window_samples, 0);
+  EXPECT_EQ(DefaultVariantSpec(Variant::kLstmBuff).window_samples, 20);
+  EXPECT_EQ(DefaultVariantSpec(Variant::kLstmNoGaze).hidden_size, 40);
+  EXPECT_TRUE(DefaultVariantSpec(Variant::kEnhanced).enhanced);
+}
+
+}  // namespace
+}  // namespace intentsim::predictor
