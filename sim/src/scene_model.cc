@@ -136,6 +136,11 @@ class SceneParser {
     const json& placements = Require(root, "placements", "(top level)");
     if (!placements.is_array()) Fail("placements", "expected an array of placements");
     for (size_t i = 0; i < placements.size(); ++i) ParsePlacement(placements[i], i);
+    for (ScenePlacement& p : scene_.placements_) {
+      p.location = static_cast<int>(
+          std::find(scene_.location_bodies_.begin(), scene_.location_bodies_.end(), p.body) -
+          scene_.location_bodies_.begin());
+    }
     CheckPlacementOverlaps();
     ResolveGoals();
     return std::move(scene_);

@@ -108,6 +108,9 @@ class World {
   void SetHumanPose(const HumanPose& pose);
   /// True once SetHumanPose was called (after construction or Reset).
   bool has_human() const;
+  /// World pose of the collision body of human joint `joint` (the joint frame X_WJ it was last
+  /// posed at). Throws std::out_of_range when the joint has no shapes or is out of range.
+  Eigen::Isometry3d HumanLinkPose(int joint) const;
 
   /// Sets the pose of scene body `body`. Furniture and obstacles move as static shapes; a goal
   /// becomes held: kinematic at this pose with zero velocity until Release. No allocation.
