@@ -87,7 +87,8 @@ void BM_PlaybackWithVisibility(benchmark::State& state) {
     gaze.direction_W = (motion.gaze_targets[frame] - gaze.origin_W).normalized();
     benchmark::DoNotOptimize(world.CastGazeRay(gaze));
     world.GoalVisibility(gaze.origin_W, &visible);
-    benchmark::DoNotOptimize(visible.data());
+    benchmark::DoNotOptimize(visible.size());
+    benchmark::ClobberMemory();
     frame = frame + 1 == kFrames ? 0 : frame + 1;
   }
   state.counters["frames_per_sec"] =
