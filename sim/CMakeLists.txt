@@ -29,3 +29,7 @@ intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/assets/human/mogaze_hu
                      MoGazeHumanModelJson)
 intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/scenes/mogaze.json" MoGazeSceneJson)
 intentsim_embed_file(intentsim_sim "${PROJECT_SOURCE_DIR}/scenes/two_tables.json" TwoTablesSceneJson)
+
+if(INTENTSIM_BUILD_RENDER)
+  add_subdirectory(render)
+endif()

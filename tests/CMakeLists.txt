@@ -15,6 +15,11 @@ intentsim_add_test(NAME sim_tests SOURCES ${sim_tests} LIBS intentsim::sim)
 target_include_directories(sim_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sim_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 
+if(INTENTSIM_BUILD_RENDER)
+  file(GLOB render_tests CONFIGURE_DEPENDS render/*_test.cc)
+  intentsim_add_test(NAME render_tests SOURCES ${render_tests} LIBS intentsim::render)
+endif()
+
 file(GLOB app_tests CONFIGURE_DEPENDS apps/*_test.cc)
 if(app_tests)
   intentsim_add_test(NAME app_tests SOURCES ${app_tests} LIBS intentsim::sim nlohmann_json::nlohmann_json)
@@ -22,4 +27,9 @@ endif()
 
 if(INTENTSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+# The rendering benchmark needs the renderer (the bench folder links sim and predictor only).
+if(INTENTSIM_BUILD_RENDER AND TARGET render_bench)
+  target_link_libraries(render_bench PRIVATE intentsim::render)
 endif()

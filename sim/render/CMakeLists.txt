@@ -1,0 +1,14 @@
+# intentsim::render — OSMesa snapshots of the scene, the human, gaze and predictions; cairo
+# overlays, text and the paper's plots; PNG output.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+file(GLOB render_sources CONFIGURE_DEPENDS src/*.cc)
+add_library(intentsim_render ${render_sources})
+add_library(intentsim::render ALIAS intentsim_render)
+target_include_directories(intentsim_render PUBLIC include PRIVATE src)
+target_link_libraries(intentsim_render
+  PUBLIC intentsim::sim Eigen3::Eigen
+  PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO)
+intentsim_set_flags(intentsim_render)
