@@ -1,0 +1,85 @@
+// `intentsim predict --model MODEL.h5 --data DIR --recording pP_S --json OUT`: the model's
+// per-tick scores per goal for each pick segment of one recording, with the inputs it used.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "intentsim/predictor/evaluation.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+using nlohmann::json;
+
+struct PredictOptions {
+  std::string model;
+  std::string data;
+  std::string recording;
+  std::string json_out;
+};
+
+int RunPredict(const PredictOptions& o) {
+  auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
+  const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
+  auto source = sim::OpenRecording(prefix);
+  const auto segments = predictor::PredictSegments(*source, model);
+
+  json j;
+  j["recording"] = source->name();
+  j["model"] = {{"file", o.model},
+                {"variant", predictor::VariantName(model->variant)},
+                {"features", model->feature_names},
+                {"window", model->window_samples},
+                {"sample_step", model->sample_step_frames}};
+  j["goals"] = source->goals().names;
+  j["locations"] = source->goals().locations;
+  j["segments"] = json::array();
+  for (const auto& seg : segments) {
+    json s = {{"start", seg.pick.start},
+              {"grasp", seg.pick.grasp},
+              {"goal", seg.pick.goal},
+              {"location", seg.pick.location}};
+    s["ticks"] = json::array();
+    for (const auto& t : seg.ticks) {
+      json inputs = json::object();
+      for (int k = 0; k < t.inputs.rows(); ++k) {
+        std::vector<double> row(t.inputs.cols());
+        for (int g = 0; g < t.inputs.cols(); ++g) row[g] = t.inputs(k, g);
+        inputs[model->feature_names[k]] = row;
+      }
+      s["ticks"].push_back({{"frame", t.frame},
+                            {"scores", std::vector<double>(t.scores.begin(), t.scores.end())},
+                            {"predicted", t.predicted_goal},
+                            {"inputs", inputs}});
+    }
+    j["segments"].push_back(s);
+  }
+  std::ofstream out(o.json_out);
+  if (!out) {
+    throw std::runtime_error("cannot write " + o.json_out +
+                             "; hint: check that the directory exists and is writable");
+  }
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("writing " + o.json_out + " failed");
+  std::cout << source->name() << ": " << segments.size() << " pick segments, wrote " << o.json_out
+            << "\n";
+  return 0;
+}
+
+const CommandRegistration kPredict(
+    50, "predict", "Per-tick goal scores of a model over each pick segment of one recording",
+    [](CLI::App* sub) {
+      auto o = std::make_shared<PredictOptions>();
+      sub->add_option("--model", o->model, "model file from `intentsim train`")->required();
+      sub->add_option("--data", o->data, "directory of recordings")->required();
+      sub->add_option("--recording", o->recording, "recording name, e.g. p6_1")->required();
+      sub->add_option("--json", o->json_out, "output file (JSON)")->required();
+      return [o] { return RunPredict(*o); };
+    });
+
+}  // namespace
+}  // namespace intentsim::apps

@@ -1,0 +1,141 @@
+// `intentsim train --data DIR --participants 1,2,4,5 --variant NAME --out MODEL.h5`: trains one
+// predictor variant on the pick segments of the training participants and saves it as HDF5.
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "command.h"
+#include "intentsim/predictor/evaluation.h"
+#include "intentsim/predictor/training.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+struct TrainCommandOptions {
+  std::string data;
+  std::string participants = "1,2,4,5";
+  std::string variant = "lstm-buff";
+  std::string out;
+  std::string features;  // comma-separated; empty = the variant's
+  int hidden = 0;
+  int epochs = 5;
+  int batch_size = 5;
+  double learning_rate = 1e-3;
+  std::uint64_t seed = 1;
+};
+
+std::vector<std::string> SplitComma(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// Opens the recordings of `participants` in `dir`; throws when one has none.
+std::vector<std::unique_ptr<sim::RecordingSource>> OpenSplit(const std::string& dir,
+                                                             const std::vector<int>& participants) {
+  std::vector<std::unique_ptr<sim::RecordingSource>> sources;
+  const std::vector<std::string> prefixes = sim::FindRecordings(dir);
+  for (const std::string& prefix : prefixes) {
+    const int p = sim::ParseRecordingName(prefix).first;
+    if (std::find(participants.begin(), participants.end(), p) == participants.end()) continue;
+    sources.push_back(sim::OpenRecording(prefix));
+  }
+  std::vector<const predictor::FrameSource*> views;
+  for (const auto& s : sources) views.push_back(s.get());
+  for (int p : participants) {
+    bool found = false;
+    for (const auto* s : views) found = found || s->participant() == p;
+    if (!found) {
+      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
+                                  dir + " (" + std::to_string(prefixes.size()) +
+                                  " recordings there); hint: check --data and --participants");
+    }
+  }
+  return sources;
+}
+
+int RunTrain(const TrainCommandOptions& o) {
+  predictor::TrainOptions options;
+  options.variant = predictor::ParseVariant(o.variant);
+  options.features = SplitComma(o.features);
+  options.hidden_size = o.hidden;
+  options.lstm.epochs = o.epochs;
+  options.lstm.batch_size = o.batch_size;
+  options.lstm.adam.learning_rate = o.learning_rate;
+  options.lstm.seed = o.seed;
+  options.Validate();
+
+  const auto sources = OpenSplit(o.data, predictor::ParseParticipants(o.participants));
+  std::vector<const predictor::FrameSource*> split;
+  for (const auto& s : sources) split.push_back(s.get());
+  std::cerr << "intentsim train: " << o.variant << " on " << split.size()
+            << " recordings of participants " << o.participants << "\n";
+
+  int last_percent = -1;
+  auto progress = [&](const predictor::TrainProgress& p) {
+    const int percent =
+        static_cast<int>(100.0 * ((p.epoch - 1) * static_cast<double>(p.batches) + p.batch) /
+                         (static_cast<double>(p.epochs) * p.batches));
+    if (percent == last_percent && p.batch != p.batches) return;
+    last_percent = percent;
+    std::cerr << "\rintentsim train: epoch " << p.epoch << "/" << p.epochs << " batch " << p.batch
+              << "/" << p.batches << " loss " << p.mean_loss << " (" << percent << "%)   "
+              << std::flush;
+    if (p.batch == p.batches) std::cerr << "\n";
+  };
+  predictor::TrainSummary summary;
+  const predictor::LstmModel model = predictor::TrainModel(split, options, &summary, progress);
+  predictor::SaveModel(model, o.out);
+
+  std::cout << "trained " << predictor::VariantName(model.variant) << " (" << model.input_size()
+            << " features, " << model.weights.hidden_size() << " hidden units, window "
+            << model.window_samples << ") on " << summary.segments << " pick segments from "
+            << summary.recordings << " recordings (" << summary.skipped_recordings
+            << " without gaze skipped), " << summary.sequences << " sequences, "
+            << summary.skipped_frames << " non-finite frames held, " << summary.invalid_gaze_frames
+            << " invalid gaze frames\n";
+  std::cout << "epoch loss:";
+  for (double l : summary.lstm.epoch_loss) std::cout << " " << l;
+  std::cout << "\n";
+  if (model.thresholds) {
+    std::cout << "thresholds: score " << model.thresholds->score_threshold << ", gaze "
+              << model.thresholds->gaze_threshold_m << " m (training AUC " << summary.threshold_auc
+              << ")\n";
+  }
+  std::cout << "wrote " << o.out << "\n";
+  return 0;
+}
+
+const CommandRegistration kTrain(
+    30, "train", "Train one predictor variant on the training participants' pick segments",
+    [](CLI::App* sub) {
+      auto o = std::make_shared<TrainCommandOptions>();
+      sub->add_option("--data", o->data, "directory of recordings (pP_S_*.hdf5)")->required();
+      sub->add_option("--participants", o->participants, "training participants, e.g. 1,2,4,5")
+          ->capture_default_str();
+      sub->add_option("--variant", o->variant,
+                      "lstm, lstm-select, lstm-buff, lstm-nogaze or enhanced")
+          ->capture_default_str();
+      sub->add_option("--out", o->out, "model file to write (HDF5)")->required();
+      sub->add_option("--features", o->features,
+                      "comma-separated input features (default: the variant's)");
+      sub->add_option("--hidden", o->hidden, "hidden units (0 = the variant's)")
+          ->capture_default_str();
+      sub->add_option("--epochs", o->epochs, "training epochs")->capture_default_str();
+      sub->add_option("--batch-size", o->batch_size, "sequences per Adam step")
+          ->capture_default_str();
+      sub->add_option("--learning-rate", o->learning_rate, "Adam learning rate")
+          ->capture_default_str();
+      sub->add_option("--seed", o->seed, "seed of initialisation and shuffling")
+          ->capture_default_str();
+      return [o] { return RunTrain(*o); };
+    });
+
+}  // namespace
+}  // namespace intentsim::apps
