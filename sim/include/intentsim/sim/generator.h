@@ -1,0 +1,76 @@
+#pragma once
+// The data set generator behind `intentsim generate`: a set of synthetic MoGaze recordings
+// (participants x sessions), simulated in parallel, written atomically in the MoGaze layout with
+// scene.xml and manifest.json. The content depends only on (scene, seed, parameters): not on the
+// thread count, nor on the shard split.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "intentsim/sim/scene_model.h"
+#include "intentsim/sim/scripted_human.h"
+
+namespace intentsim::sim {
+
+/// One recording of a data set.
+struct RecordingSpec {
+  int participant = 1;
+  int session = 1;
+  int actions = 148;
+  /// "p<participant>_<session>".
+  std::string name() const;
+};
+
+/// Options of Generate.
+struct GenerateOptions {
+  std::string out_dir;          ///< output directory (created)
+  std::string scene_file;       ///< scene JSON; empty: the embedded MoGaze room
+  std::vector<int> participants = {1, 2, 3, 4, 5, 6, 7};
+  std::uint64_t seed = 1;
+  int threads = 1;
+  int shard_index = 1;          ///< this shard, 1-based (K of --shard K/N)
+  int shard_count = 1;          ///< number of shards (N)
+  /// Pick-and-place actions per recording. 0 = MoGaze-sized: about 1,600 actions in total over
+  /// the default sessions (148 per recording).
+  int actions_per_recording = 0;
+  /// When true, sessions as in MoGaze (p1: 2, p6: 2, p7: 3, the others 1); otherwise one session
+  /// per participant.
+  bool mogaze_sessions = true;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// What Generate did.
+struct GenerateSummary {
+  int recordings = 0;          ///< recordings of this shard
+  int written = 0;             ///< simulated and written now
+  int skipped = 0;             ///< already complete on disk
+  int actions = 0, frames = 0;  ///< of the written recordings
+  double seconds = 0.0;        ///< simulated time of the written recordings
+  double wall_sec = 0.0;       ///< wall-clock time of the run
+  int unreachable_frames = 0;
+  int low_confidence_frames = 0;
+  /// Simulated seconds per wall-clock second.
+  double real_time_factor() const { return wall_sec > 0.0 ? seconds / wall_sec : 0.0; }
+};
+
+/// The recordings of a data set in order (participants ascending, sessions ascending).
+std::vector<RecordingSpec> PlanRecordings(const GenerateOptions& options);
+/// The recordings of shard K of N: every N-th of PlanRecordings, starting at K-1.
+std::vector<RecordingSpec> ShardRecordings(const GenerateOptions& options);
+
+/// Progress callback: (recordings done, recordings of the shard, name just finished, its stats).
+using GenerateProgress =
+    std::function<void(int done, int total, const std::string& name, const EpisodeStats& stats)>;
+
+/// Simulates and writes the recordings of this shard into out_dir (MoGaze layout, scene.xml,
+/// manifest.json). A recording whose human_data file exists is complete (it is written last) and
+/// skipped. Throws std::invalid_argument on bad options, std::runtime_error on I/O failures.
+GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress& progress = {});
+
+/// A stable FNV-1a hash (hex) of the scene's file text, or of "embedded:<name>".
+std::string SceneHash(const std::string& scene_text);
+
+}  // namespace intentsim::sim

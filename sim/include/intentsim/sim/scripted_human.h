@@ -1,0 +1,103 @@
+#pragma once
+// The scripted human: a participant (skeleton, speed, gaze parameters) carries out a session's task
+// program in the Bullet world and produces a complete MoGaze recording: 66 joint values per frame,
+// the poses of every scene body and of the goggles, eye-tracker samples with calibration and
+// confidence, and the segmentation (null while no object moves, the object's name from lift-off to
+// release).
+//
+// Each pick-and-place action: idle, walk to the object on a collision-free path (A* on a floor
+// grid around the furniture, corners cut, smooth speed ramps, turning on the spot), reach with the
+// right hand (two overlapping minimum-jerk sub-movements via a pre-grasp point, trunk lean and
+// crouch for low targets, analytic arm IK), grasp, lift, carry to the placement, place (the object
+// is released and settles on its support in Bullet), return the hand to neutral. Gaze follows the
+// event timeline of docs/synthetic-humans.md.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "intentsim/sim/gaze_model.h"
+#include "intentsim/sim/human_model.h"
+#include "intentsim/sim/motion.h"
+#include "intentsim/sim/recording.h"
+#include "intentsim/sim/scene_model.h"
+#include "intentsim/sim/task_program.h"
+
+namespace intentsim::sim {
+
+/// Version of the generator, written into every synthetic recording and manifest.
+inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
+
+/// Timing and speed of the body (defaults: GAZE.md section 6, docs/synthetic-humans.md).
+struct MotionParams {
+  double walk_speed = 1.25;          ///< cruise walking speed, m/s (Bohannon 1997)
+  double walk_ramp_sec = 0.9;        ///< speed ramp at the start and end of a walk
+  double carry_speed_factor = 0.92;  ///< walking speed factor while carrying
+  double turn_rate_deg_per_sec = 200.0;  ///< turning on the spot
+  double reach_duration_sec = 0.75;  ///< reach movement time, mean (Jeannerod 1984; X)
+  double reach_duration_sd_sec = 0.10;
+  double place_duration_factor = 1.3;  ///< transport/place MT relative to reach (Valevicius 2018)
+  double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
+  double grasp_hold_sec = 0.25;      ///< hand on the object before lift-off
+  double release_hold_sec = 0.20;    ///< hand stays after release
+  double retract_sec = 0.65;         ///< hand back to carry/neutral
+  double idle_median_sec = 1.0;      ///< idle between actions (lognormal)
+  double idle_sigma_log = 0.6;
+  double idle_max_sec = 6.0;
+  double stride_length = 1.30;       ///< metres per stride (two steps) at cruise speed
+  double stand_off = 0.20;           ///< base centre this far from the furniture edge, metres
+  PostureParams posture;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// Everything that makes one synthetic participant.
+struct ParticipantParams {
+  int participant = 1;        ///< 1-based id
+  double height_scale = 1.0;  ///< scales all bone offsets (MoGaze p1_1 skeleton = 1)
+  double arm_scale = 1.0;     ///< extra scale of the arm bones
+  bool has_gaze = true;       ///< false: no gaze file is written (MoGaze p3)
+  MotionParams motion;
+  GazeParams gaze;
+  /// The default participant `p` (1..7 from a fixed table; others derived from p).
+  static ParticipantParams Default(int participant);
+  /// Bone offsets of this participant.
+  BoneOffsets Offsets(const HumanModel& model = HumanModel::MoGaze()) const;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// One recording to simulate.
+struct EpisodeSpec {
+  int participant = 1;
+  int session = 1;
+  int actions = 10;            ///< pick-and-place actions (the task program is cut to this)
+  std::uint64_t seed = 1;      ///< the data set seed; each component derives its own
+  void Validate() const;
+};
+
+/// What a simulated episode did.
+struct EpisodeStats {
+  int actions = 0;
+  int frames = 0;
+  double seconds = 0.0;
+  int unreachable_frames = 0;       ///< frames where the arm IK could not reach its target
+  double max_hand_error = 0.0;      ///< largest IK hand position error, metres
+  int low_confidence_frames = 0;    ///< gaze samples with confidence < 0.6
+  int gaze_on_goal_frames = 0;      ///< frames whose gaze ray first hits a goal object
+  int settle_steps = 0;             ///< Bullet steps spent settling released objects
+};
+
+/// A seed for one component of one recording: SplitMix64 over (seed, participant, session,
+/// component). Independent of thread count and shard split.
+std::uint64_t DeriveSeed(std::uint64_t seed, int participant, int session, int component);
+
+/// Simulates one episode and returns the recording (bodies in file key order, ids from
+/// AssignBodyIds). Deterministic for a given scene, participant and spec. Throws
+/// std::invalid_argument on invalid parameters and std::runtime_error when the scene leaves no
+/// path between two locations.
+Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& participant,
+                          const EpisodeSpec& spec, EpisodeStats* stats = nullptr,
+                          const HumanModel& model = HumanModel::MoGaze());
+
+}  // namespace intentsim::sim

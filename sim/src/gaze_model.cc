@@ -1,0 +1,180 @@
+#include "intentsim/sim/gaze_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace intentsim::sim {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+void Check(double v, double lo, double hi, const char* name) {
+  if (!(std::isfinite(v) && v >= lo && v <= hi)) {
+    throw std::invalid_argument(std::string("GazeParams::") + name + " = " + std::to_string(v) +
+                                ". Violated constraint: " + std::to_string(lo) + " <= " + name +
+                                " <= " + std::to_string(hi));
+  }
+}
+
+void CheckOrder(double lo, double hi, const char* lo_name, const char* hi_name) {
+  if (!(lo <= hi)) {
+    throw std::invalid_argument(std::string("GazeParams::") + lo_name + " = " + std::to_string(lo) +
+                                ", " + hi_name + " = " + std::to_string(hi) +
+                                ". Violated constraint: " + lo_name + " <= " + hi_name);
+  }
+}
+
+}  // namespace
+
+void GazeParams::Validate() const {
+  Check(lead_median_sec, 0.0, 5.0, "lead_median_sec");
+  Check(lead_sigma_log, 0.0, 2.0, "lead_sigma_log");
+  Check(lead_min_sec, 0.0, 5.0, "lead_min_sec");
+  Check(lead_max_sec, 0.0, 5.0, "lead_max_sec");
+  CheckOrder(lead_min_sec, lead_max_sec, "lead_min_sec", "lead_max_sec");
+  Check(short_lead_probability, 0.0, 1.0, "short_lead_probability");
+  Check(short_lead_min_sec, 0.0, 5.0, "short_lead_min_sec");
+  Check(short_lead_max_sec, 0.0, 5.0, "short_lead_max_sec");
+  CheckOrder(short_lead_min_sec, short_lead_max_sec, "short_lead_min_sec", "short_lead_max_sec");
+  Check(exit_delay_median_sec, 0.0, 2.0, "exit_delay_median_sec");
+  Check(exit_delay_sigma_log, 0.0, 2.0, "exit_delay_sigma_log");
+  Check(place_lead_min_sec, 0.0, 5.0, "place_lead_min_sec");
+  Check(release_hold_sec, 0.0, 2.0, "release_hold_sec");
+  Check(fixation_median_sec, 0.01, 5.0, "fixation_median_sec");
+  Check(fixation_sigma_log, 0.0, 2.0, "fixation_sigma_log");
+  Check(fixation_min_sec, 0.01, 5.0, "fixation_min_sec");
+  Check(fixation_max_sec, 0.01, 10.0, "fixation_max_sec");
+  CheckOrder(fixation_min_sec, fixation_max_sec, "fixation_min_sec", "fixation_max_sec");
+  Check(refixation_amplitude_deg, 0.0, 10.0, "refixation_amplitude_deg");
+  Check(saccade_slope_ms_per_deg, 0.0, 10.0, "saccade_slope_ms_per_deg");
+  Check(saccade_intercept_ms, 0.0, 200.0, "saccade_intercept_ms");
+  Check(hypometric_gain, 0.5, 1.0, "hypometric_gain");
+  Check(corrective_delay_sec, 0.0, 1.0, "corrective_delay_sec");
+  Check(distractor_rate_hz, 0.0, 10.0, "distractor_rate_hz");
+  Check(idle_distractor_rate_hz, 0.0, 10.0, "idle_distractor_rate_hz");
+  Check(look_ahead_probability, 0.0, 1.0, "look_ahead_probability");
+  Check(path_fixation_share, 0.0, 1.0, "path_fixation_share");
+  Check(path_lookahead_m, 0.0, 10.0, "path_lookahead_m");
+  Check(destination_switch_sec, 0.0, 10.0, "destination_switch_sec");
+  Check(head_dead_zone_deg, 0.0, 90.0, "head_dead_zone_deg");
+  Check(head_gain, 0.0, 1.0, "head_gain");
+  Check(head_time_constant_sec, 0.001, 2.0, "head_time_constant_sec");
+  Check(eye_range_deg, 5.0, 60.0, "eye_range_deg");
+  Check(head_hand_weight, 0.0, 1.0, "head_hand_weight");
+  Check(blink_rate_per_min, 0.0, 120.0, "blink_rate_per_min");
+  Check(blink_duration_median_sec, 0.01, 2.0, "blink_duration_median_sec");
+  Check(blink_duration_sigma_log, 0.0, 2.0, "blink_duration_sigma_log");
+  Check(blink_on_large_shift_probability, 0.0, 1.0, "blink_on_large_shift_probability");
+  Check(dropout_rate_per_min, 0.0, 120.0, "dropout_rate_per_min");
+  Check(dropout_max_sec, 0.0, 10.0, "dropout_max_sec");
+  Check(bias_deg, 0.0, 20.0, "bias_deg");
+  Check(noise_deg, 0.0, 20.0, "noise_deg");
+  Check(drift_deg_per_10min, 0.0, 20.0, "drift_deg_per_10min");
+  Check(motion_noise_deg, 0.0, 20.0, "motion_noise_deg");
+  Check(confidence_mean, 0.6, 1.0, "confidence_mean");
+}
+
+double SaccadeDurationSec(const GazeParams& params, double amplitude_deg) {
+  return 1e-3 *
+         (params.saccade_slope_ms_per_deg * std::abs(amplitude_deg) + params.saccade_intercept_ms);
+}
+
+double SampleLogNormal(std::mt19937_64& rng, double median, double sigma_log, double lo,
+                       double hi) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return std::clamp(median * std::exp(sigma_log * n(rng)), lo, hi);
+}
+
+double HeadGoalDeg(const GazeParams& params, double gaze_deg) {
+  const double excess = std::abs(gaze_deg) - params.head_dead_zone_deg;
+  if (excess <= 0.0) return 0.0;
+  return std::copysign(params.head_gain * excess, gaze_deg);
+}
+
+Eigen::Quaterniond TrackerCalibration(const Eigen::Vector3d& mount) {
+  // Columns: tracker x (right) -> goggles -X, tracker y (down) -> -Z, tracker z (forward) -> -Y.
+  Eigen::Matrix3d R_GT;
+  R_GT << -1, 0, 0,  //
+      0, 0, -1,      //
+      0, -1, 0;
+  const double angle = mount.norm();
+  Eigen::Matrix3d R_mount = Eigen::Matrix3d::Identity();
+  if (angle > 0.0) R_mount = Eigen::AngleAxisd(angle, mount / angle).toRotationMatrix();
+  return Eigen::Quaterniond(R_mount * R_GT).normalized();
+}
+
+TrackerErrorModel::TrackerErrorModel(const GazeParams& params, int num_frames, double fps,
+                                     std::uint64_t seed)
+    : params_(params), fps_(fps), rng_(seed) {
+  params_.Validate();
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double angle = uni(rng_) * 2.0 * 3.14159265358979323846;
+  const double magnitude = params_.bias_deg * (0.5 + uni(rng_)) * kDegToRad;
+  bias_rad_ = magnitude * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  loss_.assign(static_cast<size_t>(std::max(0, num_frames)), 0.0f);
+  drift_.assign(loss_.size(), Eigen::Vector2f::Zero());
+  // Drift: a random walk whose standard deviation grows to drift_deg_per_10min over 600 s.
+  const double step_sd = params_.drift_deg_per_10min * kDegToRad / std::sqrt(600.0 * fps_);
+  Eigen::Vector2d drift = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < drift_.size(); ++i) {
+    drift += step_sd * Eigen::Vector2d(normal_(rng_), normal_(rng_));
+    drift_[i] = drift.cast<float>();
+  }
+  // Spontaneous blinks and dropouts as Poisson processes.
+  const double duration_sec = num_frames / fps_;
+  auto poisson_events = [&](double rate_per_min, auto&& add) {
+    if (rate_per_min <= 0.0) return;
+    std::exponential_distribution<double> gap(rate_per_min / 60.0);
+    for (double t = gap(rng_); t < duration_sec; t += gap(rng_)) add(t);
+  };
+  poisson_events(params_.blink_rate_per_min, [&](double t) {
+    AddBlink(static_cast<int>(t * fps_),
+             SampleLogNormal(rng_, params_.blink_duration_median_sec,
+                             params_.blink_duration_sigma_log, 0.08, 0.6));
+  });
+  poisson_events(params_.dropout_rate_per_min, [&](double t) {
+    const double d = 0.03 + uni(rng_) * std::max(0.0, params_.dropout_max_sec - 0.03);
+    const int start = static_cast<int>(t * fps_);
+    const int end =
+        std::min<int>(static_cast<int>(loss_.size()), start + static_cast<int>(d * fps_) + 1);
+    for (int i = std::max(0, start); i < end; ++i) loss_[i] = 1.0f;
+  });
+}
+
+void TrackerErrorModel::AddBlink(int start, double duration_sec) {
+  // Confidence ramps down and up over ~50 ms (6 frames) around the occlusion.
+  const int ramp = 6;
+  const int occluded = std::max(1, static_cast<int>(duration_sec * fps_) - 2 * ramp);
+  const int n = static_cast<int>(loss_.size());
+  for (int k = 0; k < 2 * ramp + occluded; ++k) {
+    const int i = start + k;
+    if (i < 0 || i >= n) continue;
+    float v = 1.0f;
+    if (k < ramp) v = static_cast<float>(k + 1) / (ramp + 1);
+    if (k >= ramp + occluded) v = static_cast<float>(2 * ramp + occluded - k) / (ramp + 1);
+    loss_[i] = std::max(loss_[i], v);
+  }
+}
+
+void TrackerErrorModel::Apply(int index, double motion, const Eigen::Vector3d& true_T,
+                              Eigen::Vector3d* measured_T, double* confidence) {
+  const double loss = index >= 0 && index < static_cast<int>(loss_.size()) ? loss_[index] : 0.0;
+  Eigen::Vector2d drift = Eigen::Vector2d::Zero();
+  if (index >= 0 && index < static_cast<int>(drift_.size())) drift = drift_[index].cast<double>();
+  const double sd = (params_.noise_deg + params_.motion_noise_deg * std::clamp(motion, 0.0, 1.0)) *
+                    kDegToRad * (1.0 + 20.0 * loss);
+  // Small-angle error in the tracker's x (right) and y (down) directions.
+  const Eigen::Vector2d err =
+      bias_rad_ + drift + sd * Eigen::Vector2d(normal_(rng_), normal_(rng_));
+  Eigen::Vector3d v = true_T;
+  v.x() += err.x() * v.z();
+  v.y() += err.y() * v.z();
+  *measured_T = v.normalized();
+  const double good = std::clamp(params_.confidence_mean + 0.03 * normal_(rng_), 0.6, 1.0);
+  *confidence = std::clamp(good * (1.0 - loss) + 0.05 * loss, 0.0, 1.0);
+  if (*confidence < 0.6) ++low_confidence_frames_;
+}
+
+}  // namespace intentsim::sim

@@ -1,0 +1,274 @@
+#include "intentsim/sim/motion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace intentsim::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+int Col(HumanJoint joint) { return 3 + 3 * static_cast<int>(joint); }
+
+void SetAngles(Eigen::Ref<Eigen::VectorXd> values, HumanJoint joint, double a, double b, double c) {
+  const int k = Col(joint);
+  values[k] = a;
+  values[k + 1] = b;
+  values[k + 2] = c;
+}
+
+void SetAngles(Eigen::Ref<Eigen::VectorXd> values, HumanJoint joint, const Eigen::Vector3d& abc) {
+  SetAngles(values, joint, abc.x(), abc.y(), abc.z());
+}
+
+// Any unit vector orthogonal to `v` (unit).
+Eigen::Vector3d AnyOrthogonal(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d other =
+      std::abs(v.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return v.cross(other).normalized();
+}
+
+// The rotation that maps the orthonormal frame (a, b, a x b) onto (A, B, A x B).
+Eigen::Matrix3d AlignFrames(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                            const Eigen::Vector3d& A, const Eigen::Vector3d& B) {
+  Eigen::Matrix3d local, world;
+  local << a, b, a.cross(b);
+  world << A, B, A.cross(B);
+  return world * local.transpose();
+}
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+}  // namespace
+
+MinimumJerkSample MinimumJerk(double tau) {
+  const double t = std::clamp(tau, 0.0, 1.0);
+  const double t2 = t * t, t3 = t2 * t;
+  MinimumJerkSample m;
+  m.s = t3 * (10.0 - 15.0 * t + 6.0 * t2);
+  m.ds = 30.0 * t2 * (1.0 - 2.0 * t + t2);
+  m.dds = 60.0 * t * (1.0 - 3.0 * t + 2.0 * t2);
+  return m;
+}
+
+WalkProfile::WalkProfile(double length, double cruise_speed, double ramp_sec)
+    : length_(length), speed_(cruise_speed), ramp_sec_(ramp_sec) {
+  if (!(length >= 0.0) || !(cruise_speed > 0.0) || !(ramp_sec > 0.0)) {
+    throw std::invalid_argument(
+        "WalkProfile: length = " + std::to_string(length) + ", cruise_speed = " +
+        std::to_string(cruise_speed) + ", ramp_sec = " + std::to_string(ramp_sec) +
+        ". Violated constraint: length >= 0, cruise_speed > 0, ramp_sec > 0");
+  }
+  // Each ramp covers speed * ramp / 2. When the ramps alone are longer than the walk, the peak
+  // speed drops so that they meet in the middle.
+  if (speed_ * ramp_sec_ > length_) speed_ = length_ / ramp_sec_;
+  duration_sec_ = speed_ > 0.0 ? 2.0 * ramp_sec_ + (length_ - speed_ * ramp_sec_) / speed_ : 0.0;
+}
+
+double WalkProfile::Distance(double t_sec) const {
+  if (duration_sec_ <= 0.0) return 0.0;
+  const double t = std::clamp(t_sec, 0.0, duration_sec_);
+  // Integral of the minimum-jerk ramp: tau^4 (2.5 - 3 tau + tau^2) * ramp.
+  auto ramp_integral = [this](double tau) {
+    tau = std::clamp(tau, 0.0, 1.0);
+    const double t4 = tau * tau * tau * tau;
+    return speed_ * ramp_sec_ * t4 * (2.5 - 3.0 * tau + tau * tau);
+  };
+  if (t < ramp_sec_) return ramp_integral(t / ramp_sec_);
+  const double cruise_end = duration_sec_ - ramp_sec_;
+  if (t <= cruise_end) return 0.5 * speed_ * ramp_sec_ + speed_ * (t - ramp_sec_);
+  return length_ - ramp_integral((duration_sec_ - t) / ramp_sec_);
+}
+
+double WalkProfile::Speed(double t_sec) const {
+  if (t_sec <= 0.0 || t_sec >= duration_sec_) return 0.0;
+  if (t_sec < ramp_sec_) return speed_ * MinimumJerk(t_sec / ramp_sec_).s;
+  if (t_sec > duration_sec_ - ramp_sec_) {
+    return speed_ * MinimumJerk((duration_sec_ - t_sec) / ramp_sec_).s;
+  }
+  return speed_;
+}
+
+Eigen::Vector3d DecomposeXyz(const Eigen::Matrix3d& R) {
+  // R = Rx(a) Ry(b) Rz(c): R02 = sin b, R12 = -sin a cos b, R22 = cos a cos b,
+  // R01 = -cos b sin c, R00 = cos b cos c.
+  const double b = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  if (std::abs(R(0, 2)) > 1.0 - 1e-12) {
+    // Gimbal lock: only a + c (or a - c) is defined; put it all in a.
+    return Eigen::Vector3d(std::atan2(R(2, 1), R(1, 1)), b, 0.0);
+  }
+  return Eigen::Vector3d(std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0)));
+}
+
+ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offsets,
+                              const Eigen::Isometry3d& X_WInner, const ArmIkTarget& target) {
+  ArmIkSolution out;
+  const Eigen::Vector3d t_se = offsets.col(static_cast<int>(HumanJoint::kRElbow));
+  const Eigen::Vector3d t_ew = offsets.col(static_cast<int>(HumanJoint::kRWrist));
+  const Eigen::Vector3d p_JHand = model.right_hand().p_JP;
+  const double l1 = t_se.norm(), l2 = t_ew.norm();
+  const Eigen::Vector3d p_WS =
+      X_WInner * offsets.col(static_cast<int>(HumanJoint::kRShoulder)).eval();
+  const Eigen::Vector3d p_WW = target.p_WHand - target.R_WHand * p_JHand;
+
+  Eigen::Vector3d d = p_WW - p_WS;
+  double dist = d.norm();
+  const Eigen::Vector3d d_hat =
+      dist > 1e-9 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+  const double min_dist = std::abs(l1 - l2) + 1e-6, max_dist = l1 + l2 - 1e-6;
+  if (dist > max_dist || dist < min_dist) {
+    out.reachable = false;
+    dist = std::clamp(dist, min_dist, max_dist);
+  }
+  // Elbow on the circle of the two-link solution, toward the hint.
+  const double cos_alpha =
+      std::clamp((l1 * l1 + dist * dist - l2 * l2) / (2.0 * l1 * dist), -1.0, 1.0);
+  const double sin_alpha = std::sqrt(std::max(0.0, 1.0 - cos_alpha * cos_alpha));
+  Eigen::Vector3d e = target.elbow_hint_W - target.elbow_hint_W.dot(d_hat) * d_hat;
+  if (e.norm() < 1e-6) {
+    e = -Eigen::Vector3d::UnitZ() - (-Eigen::Vector3d::UnitZ()).dot(d_hat) * d_hat;
+    if (e.norm() < 1e-6) e = AnyOrthogonal(d_hat);
+  }
+  e.normalize();
+  const Eigen::Vector3d p_WE = p_WS + l1 * (cos_alpha * d_hat + sin_alpha * e);
+  const Eigen::Vector3d p_WWreach = p_WS + dist * d_hat;
+  const Eigen::Vector3d u = (p_WE - p_WS) / l1;
+  // Plane normal of the arm: continuous as the arm straightens (does not depend on the bend).
+  const Eigen::Vector3d n = e.cross(d_hat).normalized();
+  const Eigen::Vector3d n_perp = (n - n.dot(u) * u).normalized();
+
+  // Upper arm: the bone direction onto u, the local z (made orthogonal) onto the plane normal.
+  const Eigen::Vector3d a = t_se.normalized();
+  Eigen::Vector3d b = Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ().dot(a) * a;
+  b = b.norm() > 1e-6 ? Eigen::Vector3d(b.normalized()) : AnyOrthogonal(a);
+  const Eigen::Matrix3d R_WS = AlignFrames(a, b, u, n_perp);
+  // Elbow: turn the forearm bone onto the elbow-wrist line.
+  const Eigen::Vector3d f_local = R_WS.transpose() * (p_WWreach - p_WE);
+  const Eigen::Matrix3d R_SE = Eigen::Quaterniond::FromTwoVectors(t_ew, f_local).toRotationMatrix();
+  const Eigen::Matrix3d R_WE = R_WS * R_SE;
+  out.shoulder = DecomposeXyz(X_WInner.linear().transpose() * R_WS);
+  out.elbow = DecomposeXyz(R_SE);
+  out.wrist = DecomposeXyz(R_WE.transpose() * target.R_WHand);
+  return out;
+}
+
+void PostureParams::Validate() const {
+  auto check = [](double v, double lo, double hi, const char* name) {
+    Require(std::isfinite(v) && v >= lo && v <= hi,
+            std::string("PostureParams::") + name + " = " + std::to_string(v) +
+                ". Violated constraint: " + std::to_string(lo) + " <= " + name +
+                " <= " + std::to_string(hi));
+  };
+  check(hip_swing, 0.0, 1.0, "hip_swing");
+  check(knee_swing, 0.0, 1.6, "knee_swing");
+  check(arm_swing, 0.0, 1.0, "arm_swing");
+  check(pelvis_bob, 0.0, 0.1, "pelvis_bob");
+  check(trunk_sway, 0.0, 0.5, "trunk_sway");
+  check(head_share, 0.0, 1.0, "head_share");
+}
+
+Eigen::Isometry3d BaseFrame(const Eigen::Vector2d& p_W_base, double yaw) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(p_W_base.x(), p_W_base.y(), 0.0);
+  return X;
+}
+
+PostureComposer::PostureComposer(const HumanModel& model, const BoneOffsets& offsets,
+                                 const PostureParams& params)
+    : model_(model), offsets_(offsets), params_(params) {
+  params_.Validate();
+  auto col = [&](HumanJoint j) { return offsets_.col(static_cast<int>(j)); };
+  thigh_ = col(HumanJoint::kRKnee).norm();
+  shank_ = col(HumanJoint::kRAnkle).norm();
+  // Sole below the ankle: the toe joint drop plus half the toe box height.
+  const double sole = -col(HumanJoint::kRToe).z() + 0.0273;
+  standing_height_ = thigh_ + shank_ + sole;
+  shoulder_height_ = standing_height_ + col(HumanJoint::kPelvis).z() + col(HumanJoint::kTorso).z() +
+                     col(HumanJoint::kRInnerShoulder).z();
+  arm_reach_ = col(HumanJoint::kRElbow).norm() + col(HumanJoint::kRWrist).norm();
+
+  // Neutral and carrying hand poses from joint-space arm poses at the origin.
+  HumanPose pose;
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(kNumJointColumns);
+  BodyCommand c;
+  FillBody(c, values);
+  SetAngles(values, HumanJoint::kRShoulder, 0.0, -1.40, 0.0);
+  SetAngles(values, HumanJoint::kRElbow, 0.0, 0.0, 0.35);
+  ForwardKinematics(model_, offsets_, values, &pose);
+  neutral_hand_B_ = pose[HumanJoint::kRWrist];
+  neutral_hand_B_.translation() = pose.p_WRHand;
+  SetAngles(values, HumanJoint::kRShoulder, -0.25, -1.30, 0.0);
+  SetAngles(values, HumanJoint::kRElbow, 0.0, 0.0, 1.45);
+  ForwardKinematics(model_, offsets_, values, &pose);
+  carry_hand_B_ = pose[HumanJoint::kRWrist];
+  carry_hand_B_.translation() = pose.p_WRHand;
+}
+
+void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd> values) const {
+  values.setZero();
+  const double amp = std::clamp(c.gait_amplitude, 0.0, 1.0);
+  const double phi = c.gait_phase;
+  // Pelvis bob at twice the stride frequency (lowest at double support).
+  const double bob = params_.pelvis_bob * amp * 0.5 * (1.0 - std::cos(2.0 * phi));
+  values[0] = c.p_W_base.x();
+  values[1] = c.p_W_base.y();
+  values[2] = standing_height_ - std::max(0.0, c.crouch) - params_.pelvis_bob * amp + bob;
+  SetAngles(values, HumanJoint::kBase, 0.0, 0.0, c.yaw);
+
+  // Knee-bend crouch: hip flexed theta, knee 2 theta, ankle back by theta (foot flat under hip).
+  const double legs = thigh_ + shank_;
+  const double crouch_theta =
+      std::acos(std::clamp((legs - std::max(0.0, c.crouch)) / legs, 0.3, 1.0));
+  auto leg = [&](HumanJoint hip, HumanJoint knee, HumanJoint ankle, double phase) {
+    const double flex = params_.hip_swing * amp * std::sin(phase);
+    const double swing = std::max(0.0, std::cos(phase));
+    const double knee_flex = params_.knee_swing * amp * swing * swing + 0.08 * amp;
+    const double hip_x = -(crouch_theta + flex);
+    const double knee_x = 2.0 * crouch_theta + knee_flex;
+    SetAngles(values, hip, hip_x, 0.0, 0.0);
+    SetAngles(values, knee, knee_x, 0.0, 0.0);
+    SetAngles(values, ankle, -(hip_x + knee_x), 0.0, 0.0);
+  };
+  leg(HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, phi);
+  leg(HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, phi + kPi);
+
+  // Trunk: lean split over pelvis and torso; the thorax counter-rotates against the pelvis.
+  const double sway = params_.trunk_sway * amp * std::sin(phi);
+  SetAngles(values, HumanJoint::kPelvis, 0.5 * c.lean, 0.0, sway);
+  SetAngles(values, HumanJoint::kTorso, 0.5 * c.lean, 0.0, -sway);
+
+  // Head relative to the base frame: undo the trunk lean, split between neck and head.
+  const double pitch = c.head_pitch - c.lean;
+  const double yaw = c.head_yaw;
+  const double s = params_.head_share;
+  SetAngles(values, HumanJoint::kNeck, (1.0 - s) * pitch, 0.0, (1.0 - s) * yaw);
+  SetAngles(values, HumanJoint::kHead, s * pitch, 0.0, s * yaw);
+
+  // Left arm hangs and swings against the left leg.
+  SetAngles(values, HumanJoint::kLShoulder, params_.arm_swing * amp * std::sin(phi), 1.40, 0.0);
+  SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp);
+}
+
+ArmIkSolution PostureComposer::Compose(const BodyCommand& command,
+                                       Eigen::Ref<Eigen::VectorXd> values, HumanPose* pose) {
+  if (values.size() != kNumJointColumns) {
+    throw std::invalid_argument("PostureComposer::Compose: values has " +
+                                std::to_string(values.size()) + " entries, expected 66");
+  }
+  FillBody(command, values);
+  ForwardKinematics(model_, offsets_, values, pose);
+  const ArmIkSolution ik =
+      SolveRightArmIk(model_, offsets_, (*pose)[HumanJoint::kRInnerShoulder], command.right_hand);
+  SetAngles(values, HumanJoint::kRShoulder, ik.shoulder);
+  SetAngles(values, HumanJoint::kRElbow, ik.elbow);
+  SetAngles(values, HumanJoint::kRWrist, ik.wrist);
+  ForwardKinematics(model_, offsets_, values, pose);
+  return ik;
+}
+
+}  // namespace intentsim::sim

@@ -1,0 +1,1361 @@
+#include "intentsim/sim/scripted_human.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "intentsim/sim/world.h"
+
+namespace intentsim::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+constexpr double kFps = predictor::kMoGazeFps;
+constexpr double kDt = 1.0 / kFps;
+
+// Components of a recording's random streams (DeriveSeed).
+enum Component : int { kTaskStream = 1, kMotionStream = 2, kGazeStream = 3, kTrackerStream = 4 };
+
+double WrapAngle(double a) {
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a < -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+// Yaw of the MoGaze base whose forward (-Y_B) points along `dir` (horizontal).
+double YawFacing(const Eigen::Vector2d& dir) { return std::atan2(dir.x(), -dir.y()); }
+Eigen::Vector2d Forward(double yaw) { return Eigen::Vector2d(std::sin(yaw), -std::cos(yaw)); }
+Eigen::Vector2d LeftOf(const Eigen::Vector2d& f) { return Eigen::Vector2d(-f.y(), f.x()); }
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+void CheckRange(const char* type, const char* name, double v, double lo, double hi) {
+  Require(std::isfinite(v) && v >= lo && v <= hi,
+          std::string(type) + "::" + name + " = " + std::to_string(v) + ". Violated constraint: " +
+              std::to_string(lo) + " <= " + name + " <= " + std::to_string(hi));
+}
+
+// ----------------------------------------------------------------------------------------------
+// Floor grid and path planning.
+
+// Occupancy of the floor: cells whose centre is within `inflate` of a furniture or obstacle
+// shape's footprint (shapes between ankle and head height).
+class FloorGrid {
+ public:
+  FloorGrid(const SceneModel& scene, double inflate, double cell) : cell_(cell) {
+    Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+    for (const SceneBody& b : scene.bodies()) {
+      if (b.kind == SceneBodyKind::kGoal) continue;
+      for (const SceneShape& s : b.shapes) {
+        const Eigen::Isometry3d X = b.X_WB * s.X_BS;
+        Eigen::Vector3d h = s.type == SceneShape::Type::kBox
+                                ? Eigen::Vector3d(0.5 * s.size)
+                                : Eigen::Vector3d(s.size.x(), s.size.x(), 0.5 * s.size.y());
+        const Eigen::Vector3d ext = X.linear().cwiseAbs() * h;
+        const Eigen::Vector3d c = X.translation();
+        if (c.z() + ext.z() < 0.05 || c.z() - ext.z() > 1.9) continue;
+        boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>()});
+        lo = lo.cwiseMin(boxes_.back().lo);
+        hi = hi.cwiseMax(boxes_.back().hi);
+      }
+    }
+    if (boxes_.empty()) {
+      lo = Eigen::Vector2d(-1, -1);
+      hi = Eigen::Vector2d(1, 1);
+    }
+    origin_ = lo - Eigen::Vector2d(2.0, 2.0);
+    const Eigen::Vector2d size = hi - lo + Eigen::Vector2d(4.0, 4.0);
+    nx_ = static_cast<int>(std::ceil(size.x() / cell_));
+    ny_ = static_cast<int>(std::ceil(size.y() / cell_));
+    occ_.assign(static_cast<size_t>(nx_) * ny_, 0);
+    for (int iy = 0; iy < ny_; ++iy) {
+      for (int ix = 0; ix < nx_; ++ix) {
+        const Eigen::Vector2d p = Centre(ix, iy);
+        for (const Box& b : boxes_) {
+          const Eigen::Vector2d q = p.cwiseMax(b.lo).cwiseMin(b.hi);
+          if ((p - q).norm() < inflate) {
+            occ_[Index(ix, iy)] = 1;
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  Eigen::Vector2d Centre(int ix, int iy) const {
+    return origin_ + cell_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+  }
+  bool Inside(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < nx_ && iy < ny_; }
+  bool Free(int ix, int iy) const { return Inside(ix, iy) && occ_[Index(ix, iy)] == 0; }
+  std::pair<int, int> Cell(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d q = (p - origin_) / cell_;
+    return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y()))};
+  }
+  bool FreeAt(const Eigen::Vector2d& p) const {
+    const auto [ix, iy] = Cell(p);
+    return Free(ix, iy);
+  }
+  bool LineFree(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * cell_))));
+    for (int k = 0; k <= n; ++k) {
+      if (!FreeAt(a + (b - a) * (static_cast<double>(k) / n))) return false;
+    }
+    return true;
+  }
+  int Index(int ix, int iy) const { return iy * nx_ + ix; }
+  void Dump(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+    const auto ca = Cell(a), cb = Cell(b);
+    for (int iy = ny_ - 1; iy >= 0; --iy) {
+      for (int ix = 0; ix < nx_; ++ix) {
+        char c = occ_[Index(ix, iy)] ? '#' : '.';
+        if (ix == ca.first && iy == ca.second) c = 'A';
+        if (ix == cb.first && iy == cb.second) c = 'B';
+        std::fputc(c, stderr);
+      }
+      std::fputc('\n', stderr);
+    }
+  }
+
+  // Nearest free cell centre to p (breadth-first over cells).
+  std::optional<Eigen::Vector2d> NearestFree(const Eigen::Vector2d& p) const {
+    auto [sx, sy] = Cell(p);
+    if (Free(sx, sy)) return p;
+    for (int r = 1; r < std::max(nx_, ny_); ++r) {
+      double best = 1e18;
+      std::optional<Eigen::Vector2d> out;
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          if (std::max(std::abs(dx), std::abs(dy)) != r || !Free(sx + dx, sy + dy)) continue;
+          const Eigen::Vector2d c = Centre(sx + dx, sy + dy);
+          if ((c - p).squaredNorm() < best) {
+            best = (c - p).squaredNorm();
+            out = c;
+          }
+        }
+      }
+      if (out) return out;
+    }
+    return std::nullopt;
+  }
+
+  // A* over 8-connected free cells, then shortcut by line of sight. Empty when no path exists.
+  std::vector<Eigen::Vector2d> Plan(const Eigen::Vector2d& start,
+                                    const Eigen::Vector2d& goal) const {
+    const auto [sx, sy] = Cell(start);
+    const auto [gx, gy] = Cell(goal);
+    if (!Free(sx, sy) || !Free(gx, gy)) return {};
+    const int n = nx_ * ny_;
+    std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+    std::vector<int> parent(n, -1);
+    using Item = std::pair<float, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    auto h = [&](int ix, int iy) { return static_cast<float>(std::hypot(ix - gx, iy - gy)); };
+    const int s = Index(sx, sy), g = Index(gx, gy);
+    cost[s] = 0;
+    open.push({h(sx, sy), s});
+    while (!open.empty()) {
+      const auto [f, i] = open.top();
+      open.pop();
+      if (i == g) break;
+      const int ix = i % nx_, iy = i / nx_;
+      if (f - h(ix, iy) > cost[i] + 1e-4f) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || !Free(ix + dx, iy + dy)) continue;
+          const int j = Index(ix + dx, iy + dy);
+          const float c = cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f);
+          if (c < cost[j]) {
+            cost[j] = c;
+            parent[j] = i;
+            open.push({c + h(ix + dx, iy + dy), j});
+          }
+        }
+      }
+    }
+    if (parent[g] < 0 && g != s) return {};
+    std::vector<Eigen::Vector2d> cells;
+    for (int i = g; i >= 0; i = parent[i]) {
+      cells.push_back(Centre(i % nx_, i / nx_));
+      if (i == s) break;
+    }
+    std::reverse(cells.begin(), cells.end());
+    cells.front() = start;
+    cells.back() = goal;
+    std::vector<Eigen::Vector2d> out{cells.front()};
+    size_t i = 0;
+    while (i + 1 < cells.size()) {
+      size_t j = cells.size() - 1;
+      while (j > i + 1 && !LineFree(cells[i], cells[j])) --j;
+      out.push_back(cells[j]);
+      i = j;
+    }
+    return out;
+  }
+
+ private:
+  struct Box {
+    Eigen::Vector2d lo, hi;
+  };
+  double cell_;
+  Eigen::Vector2d origin_;
+  int nx_ = 0, ny_ = 0;
+  std::vector<Box> boxes_;
+  std::vector<uint8_t> occ_;
+};
+
+// Cuts the corners of a polyline (Chaikin), keeping the end points and the first and last
+// segments' outer ends.
+std::vector<Eigen::Vector2d> CutCorners(const std::vector<Eigen::Vector2d>& in, int iterations) {
+  std::vector<Eigen::Vector2d> p = in;
+  for (int it = 0; it < iterations && p.size() > 2; ++it) {
+    std::vector<Eigen::Vector2d> q{p.front()};
+    for (size_t i = 0; i + 1 < p.size(); ++i) {
+      const Eigen::Vector2d a = p[i], b = p[i + 1];
+      if (i > 0) q.push_back(0.75 * a + 0.25 * b);
+      if (i + 2 < p.size()) q.push_back(0.25 * a + 0.75 * b);
+    }
+    q.push_back(p.back());
+    p = q;
+  }
+  return p;
+}
+
+// A polyline parametrised by arc length.
+struct Polyline {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<double> s;  // cumulative length
+  explicit Polyline(std::vector<Eigen::Vector2d> pts) : points(std::move(pts)) {
+    s.assign(points.size(), 0.0);
+    for (size_t i = 1; i < points.size(); ++i) s[i] = s[i - 1] + (points[i] - points[i - 1]).norm();
+  }
+  double length() const { return s.empty() ? 0.0 : s.back(); }
+  size_t Segment(double d) const {
+    size_t i = 0;
+    while (i + 2 < points.size() && s[i + 1] < d) ++i;
+    return i;
+  }
+  Eigen::Vector2d At(double d) const {
+    if (points.size() == 1) return points[0];
+    const size_t i = Segment(d);
+    const double len = s[i + 1] - s[i];
+    const double u = len > 1e-12 ? std::clamp((d - s[i]) / len, 0.0, 1.0) : 1.0;
+    return points[i] + u * (points[i + 1] - points[i]);
+  }
+  Eigen::Vector2d Tangent(double d) const {
+    if (points.size() == 1) return Eigen::Vector2d(0, -1);
+    size_t i = Segment(d);
+    while (i + 1 < points.size() && (points[i + 1] - points[i]).norm() < 1e-9) ++i;
+    if (i + 1 >= points.size()) return Eigen::Vector2d(0, -1);
+    return (points[i + 1] - points[i]).normalized();
+  }
+};
+
+// ----------------------------------------------------------------------------------------------
+// Grasp geometry.
+
+struct ObjectGeometry {
+  double radius = 0.05;  // horizontal footprint radius, metres
+  double height = 0.1;   // vertical extent at rest, metres
+  bool top_grasp = false;
+};
+
+ObjectGeometry GeometryOf(const SceneModel& scene, int body) {
+  ObjectGeometry g;
+  const SceneBody& b = scene.body(body);
+  g.radius = scene.FootprintRadius(body);
+  double lo = 1e9, hi = -1e9;
+  for (const SceneShape& s : b.shapes) {
+    const Eigen::Matrix3d R = b.R_LB_rest * s.X_BS.linear();
+    const double cz = (b.R_LB_rest * s.X_BS.translation()).z();
+    double ext;
+    if (s.type == SceneShape::Type::kBox) {
+      ext = 0.5 * (R.row(2).cwiseAbs().dot(s.size));
+    } else {
+      const double c = std::abs(R(2, 2));
+      ext = c * 0.5 * s.size.y() + std::sqrt(std::max(0.0, 1.0 - c * c)) * s.size.x();
+    }
+    lo = std::min(lo, cz - ext);
+    hi = std::max(hi, cz + ext);
+  }
+  g.height = hi - lo;
+  g.top_grasp = g.height < 0.03;  // plates are picked at the rim from above
+  return g;
+}
+
+// The natural right-hand pose for an object standing with its footprint centre at p_floor
+// (on the support surface), approached along the horizontal direction a.
+Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_floor,
+                              const Eigen::Vector2d& a2) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d a(a2.x(), a2.y(), 0.0);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  if (g.top_grasp) {
+    // Fingers (-x of the wrist) along the approach, palm (z) down, at the near rim.
+    X.linear() << -a, up.cross(a), -up;
+    X.translation() = p_floor - a * std::max(0.0, g.radius - 0.035) + up * (g.height + 0.016);
+  } else {
+    // Side grasp: fingers wrap to the left, palm normal back toward the body, thumb up.
+    const Eigen::Vector3d right = a.cross(up);
+    X.linear() << right, up, -a;
+    X.translation() =
+        p_floor - a * (g.radius + 0.016) + up * std::clamp(0.5 * g.height, 0.045, 0.13);
+  }
+  return X;
+}
+
+// Footprint centre of an object pose on its support: the body origin projected down to the
+// lowest point (PoseAtPlacement puts the lowest point on p_WP).
+Eigen::Vector3d FootprintCentre(const SceneModel& scene, int body, int placement) {
+  return scene.placements()[placement].p_WP;
+}
+
+// ----------------------------------------------------------------------------------------------
+// The script: per-frame body commands and the events of each action.
+
+struct ScriptFrame {
+  BodyCommand cmd;
+  int held = -1;             // goal body index attached to the hand in this frame
+  bool hand_flight = false;  // the hand moves to a grasp or place target
+  double motion = 0.0;       // walking intensity in [0, 1]
+};
+
+struct ActionEvents {
+  int body = 0, goal = 0, from = 0, to = 0;
+  int idle_start = 0, walk_pick_start = 0, walk_pick_end = 0;
+  int reach_onset = 0, contact = 0, lift = 0;
+  int walk_place_start = 0, walk_place_end = 0, place_onset = 0, release = 0, done = 0;
+  Eigen::Isometry3d X_HandObj = Eigen::Isometry3d::Identity();  // object in the hand frame
+  Eigen::Isometry3d X_WObj_place = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d pick_destination = Eigen::Vector3d::Zero();  // walk gaze target
+  Eigen::Vector3d place_destination = Eigen::Vector3d::Zero();
+  Eigen::Vector3d place_spot = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hand_pick = Eigen::Vector3d::Zero(), hand_place = Eigen::Vector3d::Zero();
+};
+
+// Where the person stands to handle an object at a placement.
+struct Site {
+  Eigen::Vector2d base = Eigen::Vector2d::Zero();
+  Eigen::Vector2d outward = Eigen::Vector2d(0, 1);  // unit, from the furniture into the room
+  double yaw = 0.0;
+  double lean = 0.0, crouch = 0.0;
+  Eigen::Isometry3d X_WHand = Eigen::Isometry3d::Identity();
+  bool reachable = true;
+};
+
+class Scripter {
+ public:
+  Scripter(const SceneModel& scene, const ParticipantParams& participant, PostureComposer* composer,
+           std::mt19937_64* rng)
+      : scene_(scene),
+        p_(participant),
+        m_(participant.motion),
+        composer_(composer),
+        rng_(*rng),
+        grid_(scene, 0.32, 0.05) {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int b : scene.location_bodies()) c += scene.body(b).X_WB.translation().head<2>();
+    room_centre_ = scene.location_bodies().empty()
+                       ? c
+                       : Eigen::Vector2d(c / static_cast<double>(scene.location_bodies().size()));
+    values_ = Eigen::VectorXd::Zero(kNumJointColumns);
+  }
+
+  std::vector<ScriptFrame> frames;
+  std::vector<ActionEvents> events;
+
+  void Run(const std::vector<PickPlaceAction>& actions) {
+    // Start: standing in the middle of the room, facing the first object's furniture.
+    const Eigen::Vector2d start = grid_.NearestFree(room_centre_).value_or(room_centre_);
+    base_ = start;
+    yaw_ = 0.0;
+    if (!actions.empty()) {
+      const Eigen::Vector3d obj = scene_.placements()[actions[0].from].p_WP;
+      const Eigen::Vector2d d = obj.head<2>() - base_;
+      if (d.norm() > 1e-6) yaw_ = YawFacing(d.normalized());
+    }
+    hand_rel_ = composer_->neutral_hand_B();
+    for (const PickPlaceAction& a : actions) RunAction(a);
+    Stand(0.5 + Uniform(0.0, 0.5));
+  }
+
+  int unreachable_sites = 0;
+
+ private:
+  double Uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
+  double Normal(double mean, double sd) { return std::normal_distribution<double>(mean, sd)(rng_); }
+  int frame() const { return static_cast<int>(frames.size()); }
+
+  Eigen::Isometry3d HandWorld() const { return BaseFrame(base_, yaw_) * hand_rel_; }
+  Eigen::Vector3d ElbowHint() const {
+    return BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(-0.5, 0.35, -1.0);
+  }
+
+  void Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight, double motion) {
+    ScriptFrame f;
+    f.cmd.p_W_base = base_;
+    f.cmd.yaw = yaw_;
+    f.cmd.gait_phase = phase_;
+    f.cmd.gait_amplitude = gait_amp;
+    f.cmd.lean = lean_;
+    f.cmd.crouch = crouch_;
+    f.cmd.right_hand.R_WHand = X_WHand.linear();
+    f.cmd.right_hand.p_WHand = X_WHand.translation();
+    f.cmd.right_hand.elbow_hint_W = ElbowHint();
+    f.held = held_;
+    f.hand_flight = flight;
+    f.motion = motion;
+    frames.push_back(f);
+  }
+
+  // The relative hand pose while walking: neutral with swing, or the carrying pose.
+  Eigen::Isometry3d WalkingHand(double amp) const {
+    Eigen::Isometry3d X = hand_rel_;
+    if (held_ < 0) X.translation().y() += -0.10 * amp * std::sin(phase_);
+    return BaseFrame(base_, yaw_) * X;
+  }
+
+  void Stand(double duration_sec) {
+    const int n = std::max(1, static_cast<int>(std::lround(duration_sec * kFps)));
+    for (int k = 0; k < n; ++k) Emit(HandWorld(), 0.0, false, 0.0);
+  }
+
+  // Turns on the spot to `target_yaw` with small steps.
+  void Turn(double target_yaw) {
+    const double delta = WrapAngle(target_yaw - yaw_);
+    if (std::abs(delta) < 20.0 * kDegToRad) return;
+    const double duration = std::abs(delta) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
+    const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+    const double yaw0 = yaw_;
+    for (int k = 1; k <= n; ++k) {
+      yaw_ = yaw0 + delta * MinimumJerk(static_cast<double>(k) / n).s;
+      phase_ += 2.0 * kPi * 0.8 * kDt;
+      Emit(WalkingHand(0.25), 0.25, false, 0.3);
+    }
+    yaw_ = WrapAngle(yaw_);
+  }
+
+  // Walks along `path` (from the current base to its end).
+  void Walk(const std::vector<Eigen::Vector2d>& path, double speed) {
+    Polyline line(path);
+    if (line.length() < 0.02) {
+      base_ = path.back();
+      return;
+    }
+    Turn(YawFacing(line.Tangent(0.0)));
+    WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
+    const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
+    const double alpha = 1.0 - std::exp(-kDt / 0.18);
+    for (int k = 1; k <= n; ++k) {
+      const double t = k * kDt;
+      const double d = profile.Distance(t);
+      const double v = profile.Speed(t);
+      base_ = line.At(d);
+      const double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+      yaw_ = WrapAngle(yaw_ + alpha * WrapAngle(heading - yaw_));
+      phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
+      const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0);
+      Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
+    }
+    base_ = path.back();
+  }
+
+  // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds while
+  // the trunk goes to (lean, crouch). Two overlapping minimum-jerk sub-movements.
+  void MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
+                double lean, double crouch, bool flight) {
+    const Eigen::Isometry3d start = HandWorld();
+    const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
+    const double lean0 = lean_, crouch0 = crouch_;
+    const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+    for (int k = 1; k <= n; ++k) {
+      const double tau = static_cast<double>(k) / n;
+      const double s1 = MinimumJerk(tau / 0.62).s;
+      const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
+      const double so = MinimumJerk(tau / 0.8).s;
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = start.translation() + (pre.translation() - start.translation()) * s1 +
+                        (target.translation() - pre.translation()) * s2;
+      X.linear() = q0.slerp(so, q1).toRotationMatrix();
+      lean_ = lean0 + (lean - lean0) * so;
+      crouch_ = crouch0 + (crouch - crouch0) * so;
+      Emit(X, 0.0, flight, 0.0);
+    }
+    // The hand now rests at `target`; keep it relative to the (still) base.
+    hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
+  }
+
+  // The side of furniture `body` to stand at for placement `placement` (outward unit normal)
+  // and the distance from the placement point to that edge.
+  std::pair<Eigen::Vector2d, double> ChooseSide(int placement) const {
+    const ScenePlacement& pl = scene_.placements()[placement];
+    const SceneBody& f = scene_.body(pl.body);
+    // The support shape under the placement.
+    Eigen::Vector3d half(0.3, 0.3, 0.01);
+    Eigen::Vector3d p_S = pl.p_BP;
+    double best = 1e9;
+    for (const SceneShape& s : f.shapes) {
+      if (!s.support) continue;
+      const Eigen::Vector3d q = s.X_BS.inverse() * pl.p_BP;
+      const double dz = std::abs(q.z() - 0.5 * s.size.z());
+      if (dz < best) {
+        best = dz;
+        half = 0.5 * s.size;
+        p_S = q;
+      }
+    }
+    const Eigen::Matrix3d R_WB = f.X_WB.linear();
+    const Eigen::Vector2d to_room = room_centre_ - f.X_WB.translation().head<2>();
+    struct Side {
+      Eigen::Vector2d n;
+      double edge, score;
+    };
+    std::vector<Side> sides;
+    const bool table = f.type == "table";
+    for (int axis = 0; axis < 2; ++axis) {
+      for (int sign : {-1, 1}) {
+        Eigen::Vector3d n_B = Eigen::Vector3d::Zero();
+        n_B[axis] = sign;
+        Eigen::Vector2d n = (R_WB * n_B).head<2>();
+        if (n.norm() < 1e-6) continue;
+        n.normalize();
+        const double edge = half[axis] - sign * p_S[axis];
+        double score;
+        if (table) {
+          // The edge nearest the placement; ties (the centre) go to the room side.
+          score = -edge + 0.05 * n.dot(to_room.normalized());
+        } else {
+          // Shelves open along their local y toward the room.
+          score = axis == 1 ? n.dot(to_room) : -1e9;
+        }
+        sides.push_back({n, edge, score});
+      }
+    }
+    const Side& s = *std::max_element(
+        sides.begin(), sides.end(), [](const Side& a, const Side& b) { return a.score < b.score; });
+    return {s.n, std::max(0.0, s.edge)};
+  }
+
+  // Finds the standing pose and trunk posture from which the hand reaches `hand_of(approach)`.
+  template <typename HandFn>
+  Site MakeSite(int placement, HandFn hand_of) {
+    const auto [n, edge] = ChooseSide(placement);
+    const Eigen::Vector3d p_WP = scene_.placements()[placement].p_WP;
+    Site site;
+    site.outward = n;
+    const Eigen::Vector2d facing = -n;
+    site.yaw = YawFacing(facing);
+    const double lateral = 0.17 * p_.height_scale;
+    HumanPose pose;
+    for (int closer = 0; closer < 6; ++closer) {
+      const double dist = edge + m_.stand_off - 0.04 * closer;
+      site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
+      site.X_WHand = hand_of(facing);
+      const double h = site.X_WHand.translation().z();
+      site.crouch = std::clamp((0.85 - h) * 0.6, 0.0, 0.22);
+      for (double lean_deg = 0.0; lean_deg <= 70.0; lean_deg += 5.0) {
+        BodyCommand c;
+        c.p_W_base = site.base;
+        c.yaw = site.yaw;
+        c.lean = lean_deg * kDegToRad;
+        c.crouch = site.crouch;
+        c.right_hand.R_WHand = site.X_WHand.linear();
+        c.right_hand.p_WHand = site.X_WHand.translation();
+        c.right_hand.elbow_hint_W =
+            BaseFrame(site.base, site.yaw).linear() * Eigen::Vector3d(-0.5, 0.35, -1.0);
+        const ArmIkSolution ik = composer_->Compose(c, values_, &pose);
+        const double err = (pose.p_WRHand - site.X_WHand.translation()).norm();
+        if (ik.reachable && err < 2e-3) {
+          // A little slack so the arm is not fully stretched.
+          site.lean = std::min(70.0, lean_deg + (lean_deg > 0.0 ? 5.0 : 0.0)) * kDegToRad;
+          site.reachable = true;
+          return site;
+        }
+      }
+    }
+    site.lean = 60.0 * kDegToRad;
+    site.reachable = false;
+    ++unreachable_sites;
+    return site;
+  }
+
+  // Path from the current base to `site` (via the approach points in front of the furniture).
+  std::vector<Eigen::Vector2d> PathTo(const Site& site) {
+    const Eigen::Vector2d goal = site.base;
+    if ((goal - base_).norm() < 0.6) return {base_, goal};
+    const Eigen::Vector2d goal_approach = goal + site.outward * 0.35;
+    std::vector<Eigen::Vector2d> head{base_};
+    Eigen::Vector2d from = base_;
+    if (at_site_) {
+      from = base_ + site_outward_ * 0.35;
+      head.push_back(from);
+    }
+    const auto a = grid_.NearestFree(from);
+    const auto b = grid_.NearestFree(goal_approach);
+    std::vector<Eigen::Vector2d> middle;
+    if (a && b) middle = grid_.Plan(*a, *b);
+    if (middle.empty()) {
+      if (std::getenv("INTENTSIM_DEBUG_GRID")) grid_.Dump(*a, *b);
+      throw std::runtime_error(
+          "scripted human: no collision-free path in scene '" + scene_.name() + "' from (" +
+          std::to_string(from.x()) + ", " + std::to_string(from.y()) + ") to (" +
+          std::to_string(goal_approach.x()) + ", " + std::to_string(goal_approach.y()) + ")");
+    }
+    std::vector<Eigen::Vector2d> pts = head;
+    if ((middle.front() - pts.back()).norm() > 1e-6) pts.push_back(middle.front());
+    for (size_t i = 1; i < middle.size(); ++i) pts.push_back(middle[i]);
+    if ((goal_approach - pts.back()).norm() > 1e-6) pts.push_back(goal_approach);
+    // Corner cutting on the free middle part only.
+    std::vector<Eigen::Vector2d> smooth = CutCorners(pts, 2);
+    smooth.push_back(goal);
+    return smooth;
+  }
+
+  void RunAction(const PickPlaceAction& action) {
+    ActionEvents ev;
+    ev.body = action.body;
+    ev.from = action.from;
+    ev.to = action.to;
+    ev.goal = static_cast<int>(
+        std::find(scene_.goal_bodies().begin(), scene_.goal_bodies().end(), action.body) -
+        scene_.goal_bodies().begin());
+    const ObjectGeometry geo = GeometryOf(scene_, action.body);
+    if (object_pose_.empty()) {
+      for (int b = 0; b < scene_.num_bodies(); ++b) object_pose_.push_back(scene_.body(b).X_WB);
+    }
+    const Eigen::Isometry3d X_WObj_pick = object_pose_[action.body];
+    const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.body, action.from);
+    const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.body, action.to);
+
+    // Idle.
+    ev.idle_start = frame();
+    Stand(events.empty()
+              ? 0.4
+              : SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2, m_.idle_max_sec));
+
+    // Walk to the object.
+    const Site pick = MakeSite(
+        action.from, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor_pick, a); });
+    ev.walk_pick_start = frame();
+    Walk(PathTo(pick), m_.walk_speed * Uniform(0.92, 1.08));
+    base_ = pick.base;
+    Turn(pick.yaw);
+    ev.walk_pick_end = frame();
+    at_site_ = true;
+    site_outward_ = pick.outward;
+
+    // Reach, grasp, lift.
+    const Eigen::Vector3d a3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
+    Eigen::Isometry3d pre = pick.X_WHand;
+    pre.translation() -= a3 * m_.pre_grasp_distance;
+    if (geo.top_grasp) pre.translation().z() += 0.04;
+    const double reach_sec =
+        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
+    ev.reach_onset = frame();
+    MoveHand(pre, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true);
+    ev.contact = frame();
+    Stand(m_.grasp_hold_sec);
+    ev.lift = frame();
+    held_ = action.body;
+    ev.X_HandObj = pick.X_WHand.inverse() * X_WObj_pick;
+    ev.hand_pick = pick.X_WHand.translation();
+    Eigen::Isometry3d lift = pick.X_WHand;
+    lift.translation() += Eigen::Vector3d(0, 0, 0.05) - a3 * 0.06;
+    hand_rel_ = composer_->carry_hand_B();
+    const Eigen::Isometry3d carry_W = HandWorld();
+    hand_rel_ = BaseFrame(base_, yaw_).inverse() * pick.X_WHand;
+    MoveHand(lift, carry_W, m_.retract_sec * 1.2, 0.0, 0.0, false);
+
+    // Carry to the placement.
+    const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
+    Site place = MakeSite(action.to, [&](const Eigen::Vector2d& a) {
+      // The hand's natural pose at the placement; the object keeps its grip in the hand.
+      Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a);
+      // The object keeps its grip; move the hand so that the object's origin lands on the
+      // resting pose's origin (same height and footprint).
+      X_WHand.translation() += R_rest_place.translation() - (X_WHand * ev.X_HandObj).translation();
+      return X_WHand;
+    });
+    ev.X_WObj_place = place.X_WHand * ev.X_HandObj;
+    object_pose_[action.body] = ev.X_WObj_place;
+    ev.hand_place = place.X_WHand.translation();
+    ev.walk_place_start = frame();
+    Walk(PathTo(place), m_.walk_speed * m_.carry_speed_factor * Uniform(0.92, 1.08));
+    base_ = place.base;
+    Turn(place.yaw);
+    ev.walk_place_end = frame();
+    site_outward_ = place.outward;
+
+    // Place and release.
+    const Eigen::Vector3d b3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
+    Eigen::Isometry3d pre_place = place.X_WHand;
+    pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance * 0.5;
+    ev.place_onset = frame();
+    MoveHand(pre_place, place.X_WHand,
+             std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
+                 m_.place_duration_factor,
+             place.lean, place.crouch, true);
+    ev.release = frame() - 1;
+    held_ = -1;
+    Stand(m_.release_hold_sec);
+    Eigen::Isometry3d back = place.X_WHand;
+    back.translation() += Eigen::Vector3d(0, 0, 0.03) - b3 * m_.pre_grasp_distance;
+    hand_rel_ = composer_->neutral_hand_B();
+    const Eigen::Isometry3d neutral_W = HandWorld();
+    hand_rel_ = BaseFrame(base_, yaw_).inverse() * place.X_WHand;
+    MoveHand(back, neutral_W, m_.retract_sec, 0.0, 0.0, false);
+    ev.done = frame();
+
+    // Gaze targets of this action.
+    const SceneBody& pick_furniture = scene_.body(scene_.placements()[action.from].body);
+    const SceneBody& place_furniture = scene_.body(scene_.placements()[action.to].body);
+    ev.pick_destination = 0.5 * (pick_furniture.X_WB.translation() + floor_pick);
+    ev.pick_destination.z() = floor_pick.z() + 0.05;
+    ev.place_destination = 0.5 * (place_furniture.X_WB.translation() + floor_place);
+    ev.place_destination.z() = floor_place.z() + 0.05;
+    ev.place_spot = floor_place + Eigen::Vector3d(0, 0, 0.01);
+    events.push_back(ev);
+  }
+
+  const SceneModel& scene_;
+  const ParticipantParams& p_;
+  const MotionParams& m_;
+  PostureComposer* composer_;
+  std::mt19937_64& rng_;
+  FloorGrid grid_;
+  Eigen::Vector2d room_centre_;
+  Eigen::VectorXd values_;
+  // State.
+  Eigen::Vector2d base_ = Eigen::Vector2d::Zero();
+  double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
+  Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
+  int held_ = -1;
+  bool at_site_ = false;
+  Eigen::Vector2d site_outward_ = Eigen::Vector2d(0, 1);
+  std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
+};
+
+// ----------------------------------------------------------------------------------------------
+// The gaze timeline.
+
+struct GazeTarget {
+  enum class Kind { kGoal, kPoint, kPath };
+  Kind kind = Kind::kPoint;
+  int goal = -1;                                     // kGoal: goal index
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // kPoint
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // re-fixation jitter, world, metres
+};
+
+struct Fixation {
+  double t = 0.0;
+  GazeTarget target;
+};
+
+class TimelineBuilder {
+ public:
+  TimelineBuilder(const SceneModel& scene, const GazeParams& g, std::mt19937_64* rng)
+      : scene_(scene), g_(g), rng_(*rng) {}
+
+  std::vector<Fixation> Build(const std::vector<ActionEvents>& events, int num_frames) {
+    out_.clear();
+    for (size_t k = 0; k < events.size(); ++k) {
+      const ActionEvents& e = events[k];
+      const double t_idle = e.idle_start * kDt;
+      const double t_lead = Lead();
+      const double t_obj = std::max(t_idle, e.reach_onset * kDt - t_lead);
+      // Idle and the walk to the object.
+      const double t_walk = e.walk_pick_start * kDt;
+      Idle(t_idle, std::min(t_walk, t_obj), e.goal);
+      const double t_switch = e.walk_pick_end * kDt - g_.destination_switch_sec;
+      Walk(std::min(t_walk, t_obj), t_obj, e.pick_destination, e.goal, t_switch);
+      // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
+      const double t_exit = e.lift * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
+                                                           g_.exit_delay_sigma_log, 0.03, 0.4);
+      GazeTarget obj;
+      obj.kind = GazeTarget::Kind::kGoal;
+      obj.goal = e.goal;
+      Dwell(t_obj, t_exit, obj, 0.01);
+      // To the placement: destination/path while walking, the spot from t_spot to release.
+      double t_spot = e.place_onset * kDt - Lead();
+      t_spot = std::min(t_spot, e.release * kDt - g_.place_lead_min_sec);
+      t_spot = std::max(t_spot, t_exit);
+      Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18);
+      GazeTarget spot;
+      spot.point = e.place_spot;
+      const double t_end = e.release * kDt + g_.release_hold_sec;
+      Dwell(t_spot, t_end, spot, 0.015);
+      // Look-ahead to the next object during this action's idle or walks (Mennie et al. 2007).
+      if (k + 1 < events.size() && Uniform() < g_.look_ahead_probability) {
+        look_aheads_.push_back({events[k + 1].reach_onset * kDt - 2.0 - 2.0 * Uniform(),
+                                0.2 + 0.2 * Uniform(), events[k + 1].goal});
+      }
+      busy_.push_back({t_obj, e.contact * kDt + 0.1});
+      busy_.push_back({t_spot, t_end});
+    }
+    if (!events.empty()) {
+      Idle(events.back().release * kDt + g_.release_hold_sec, num_frames * kDt + 1.0, -1);
+    }
+    for (const LookAhead& la : look_aheads_) InsertGlance(la);
+    return out_;
+  }
+
+ private:
+  struct LookAhead {
+    double t, duration;
+    int goal;
+  };
+
+  double Uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+  double Fix() {
+    return SampleLogNormal(rng_, g_.fixation_median_sec, g_.fixation_sigma_log, g_.fixation_min_sec,
+                           g_.fixation_max_sec);
+  }
+  double Lead() {
+    if (Uniform() < g_.short_lead_probability) {
+      return g_.short_lead_min_sec + (g_.short_lead_max_sec - g_.short_lead_min_sec) * Uniform();
+    }
+    return SampleLogNormal(rng_, g_.lead_median_sec, g_.lead_sigma_log, g_.lead_min_sec,
+                           g_.lead_max_sec);
+  }
+  Eigen::Vector3d Jitter(double sd) {
+    std::normal_distribution<double> n(0.0, sd);
+    return Eigen::Vector3d(n(rng_), n(rng_), n(rng_));
+  }
+  void Push(double t, const GazeTarget& target) {
+    if (!out_.empty() && t < out_.back().t) t = out_.back().t;
+    out_.push_back({t, target});
+  }
+  GazeTarget Distractor(int current_goal) {
+    GazeTarget t;
+    const int n = scene_.num_goals();
+    if (n > 1 && Uniform() < 0.75) {
+      int g = std::uniform_int_distribution<int>(0, n - 2)(rng_);
+      if (current_goal >= 0 && g >= current_goal) ++g;
+      t.kind = GazeTarget::Kind::kGoal;
+      t.goal = g;
+      t.offset = Jitter(0.01);
+    } else {
+      const auto& locs = scene_.location_bodies();
+      const int b = locs[std::uniform_int_distribution<size_t>(0, locs.size() - 1)(rng_)];
+      t.point = scene_.body(b).X_WB.translation() + Jitter(0.15);
+    }
+    return t;
+  }
+  // Re-fixations on one target.
+  void Dwell(double t0, double t1, GazeTarget target, double jitter_m) {
+    for (double t = t0; t < t1; t += std::max(Fix(), 0.25)) {
+      target.offset = Jitter(jitter_m);
+      Push(t, target);
+    }
+  }
+  // Idle: the scene, distractor objects, the previous spot.
+  void Idle(double t0, double t1, int next_goal) {
+    for (double t = t0; t < t1;) {
+      const double d = Fix() * 1.5;
+      Push(t, Distractor(next_goal));
+      t += d;
+    }
+  }
+  // Walking: the destination, the path ahead (travel fixations) and distractor glances; after
+  // t_switch the object itself.
+  void Walk(double t0, double t1, const Eigen::Vector3d& destination, int goal, double t_switch) {
+    for (double t = t0; t < t1;) {
+      const double d = Fix() * 1.6;
+      GazeTarget target;
+      const double u = Uniform();
+      if (u < g_.path_fixation_share) {
+        target.kind = GazeTarget::Kind::kPath;
+      } else if (u < g_.path_fixation_share + g_.distractor_rate_hz * d) {
+        target = Distractor(goal);
+      } else if (t >= t_switch && goal >= 0) {
+        target.kind = GazeTarget::Kind::kGoal;
+        target.goal = goal;
+        target.offset = Jitter(0.02);
+      } else {
+        target.point = destination + Jitter(0.05);
+      }
+      Push(t, target);
+      t += d;
+    }
+  }
+  void InsertGlance(const LookAhead& la) {
+    const double t0 = la.t, t1 = la.t + la.duration;
+    for (const auto& [b0, b1] : busy_) {
+      if (t1 > b0 && t0 < b1) return;
+    }
+    if (t0 <= 0.0) return;
+    // The fixation active at t1 resumes after the glance.
+    auto active = [&](double t) {
+      size_t i = 0;
+      while (i + 1 < out_.size() && out_[i + 1].t <= t) ++i;
+      return i;
+    };
+    if (out_.empty()) return;
+    const Fixation resume{t1, out_[active(t1)].target};
+    out_.erase(std::remove_if(out_.begin(), out_.end(),
+                              [&](const Fixation& f) { return f.t >= t0 && f.t <= t1; }),
+               out_.end());
+    GazeTarget g;
+    g.kind = GazeTarget::Kind::kGoal;
+    g.goal = la.goal;
+    const size_t at = std::upper_bound(out_.begin(), out_.end(), t0,
+                                       [](double t, const Fixation& f) { return t < f.t; }) -
+                      out_.begin();
+    out_.insert(out_.begin() + at, {Fixation{t0, g}, resume});
+  }
+
+  const SceneModel& scene_;
+  const GazeParams& g_;
+  std::mt19937_64& rng_;
+  std::vector<Fixation> out_;
+  std::vector<LookAhead> look_aheads_;
+  std::vector<std::pair<double, double>> busy_;
+};
+
+Eigen::Matrix<double, 1, 7> PoseRow(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.linear());
+  Eigen::Matrix<double, 1, 7> r;
+  r << X.translation().x(), X.translation().y(), X.translation().z(), q.x(), q.y(), q.z(), q.w();
+  return r;
+}
+
+Eigen::Vector3d Slerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) {
+  const double c = std::clamp(a.dot(b), -1.0, 1.0);
+  const double angle = std::acos(c);
+  if (angle < 1e-9) return b;
+  const double sn = std::sin(angle);
+  if (sn < 1e-9) return (a * (1.0 - s) + b * s).normalized();
+  return (a * std::sin((1.0 - s) * angle) + b * std::sin(s * angle)) / sn;
+}
+
+BodyKind RecordedKind(const SceneModel& scene, int b) {
+  const SceneBody& body = scene.body(b);
+  switch (body.kind) {
+    case SceneBodyKind::kGoal:
+      return BodyKind::kGoal;
+    case SceneBodyKind::kObstacle:
+      return BodyKind::kObstacle;
+    case SceneBodyKind::kFurniture:
+      break;
+  }
+  const auto& locs = scene.location_bodies();
+  return std::find(locs.begin(), locs.end(), b) != locs.end() ? BodyKind::kLocation
+                                                              : BodyKind::kObstacle;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------------
+
+void MotionParams::Validate() const {
+  const char* t = "MotionParams";
+  CheckRange(t, "walk_speed", walk_speed, 0.2, 3.0);
+  CheckRange(t, "walk_ramp_sec", walk_ramp_sec, 0.1, 5.0);
+  CheckRange(t, "carry_speed_factor", carry_speed_factor, 0.2, 1.5);
+  CheckRange(t, "turn_rate_deg_per_sec", turn_rate_deg_per_sec, 10.0, 1000.0);
+  CheckRange(t, "reach_duration_sec", reach_duration_sec, 0.2, 5.0);
+  CheckRange(t, "reach_duration_sd_sec", reach_duration_sd_sec, 0.0, 2.0);
+  CheckRange(t, "place_duration_factor", place_duration_factor, 0.5, 3.0);
+  CheckRange(t, "pre_grasp_distance", pre_grasp_distance, 0.0, 0.5);
+  CheckRange(t, "grasp_hold_sec", grasp_hold_sec, 0.0, 5.0);
+  CheckRange(t, "release_hold_sec", release_hold_sec, 0.0, 5.0);
+  CheckRange(t, "retract_sec", retract_sec, 0.1, 5.0);
+  CheckRange(t, "idle_median_sec", idle_median_sec, 0.0, 60.0);
+  CheckRange(t, "idle_sigma_log", idle_sigma_log, 0.0, 3.0);
+  CheckRange(t, "idle_max_sec", idle_max_sec, 0.2, 600.0);
+  CheckRange(t, "stride_length", stride_length, 0.3, 3.0);
+  CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
+  posture.Validate();
+}
+
+ParticipantParams ParticipantParams::Default(int participant) {
+  Require(participant >= 1, "ParticipantParams::Default: participant = " +
+                                std::to_string(participant) + ". Violated constraint: >= 1");
+  ParticipantParams p;
+  p.participant = participant;
+  // Seven MoGaze-like people: size, pace, eye-hand span, head propensity, blink rate.
+  struct Row {
+    double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
+  };
+  static const Row kRows[] = {
+      {1.00, 1.00, 1.25, 0.55, 14.0, 0.80, 15.0, 0.75, 1.0, 1.0},
+      {1.05, 1.02, 1.35, 0.50, 10.0, 0.90, 12.0, 0.70, 0.8, 0.8},
+      {0.94, 0.98, 1.10, 0.65, 18.0, 0.70, 20.0, 0.85, 1.4, 1.2},
+      {1.03, 1.00, 1.30, 0.45, 12.0, 0.85, 17.0, 0.72, 0.9, 0.9},
+      {0.97, 1.03, 1.20, 0.60, 16.0, 0.75, 10.0, 0.80, 1.2, 1.1},
+      {1.08, 1.01, 1.40, 0.52, 9.0, 0.92, 14.0, 0.68, 0.7, 0.7},
+      {0.95, 0.99, 1.15, 0.70, 20.0, 0.65, 22.0, 0.88, 1.5, 1.4},
+  };
+  Row r;
+  if (participant <= 7) {
+    r = kRows[participant - 1];
+  } else {
+    std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.1 + 0.3 * u(rng),   0.45 + 0.25 * u(rng),
+         8.0 + 12.0 * u(rng),  0.6 + 0.35 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
+         0.7 + 0.8 * u(rng),   0.7 + 0.7 * u(rng)};
+  }
+  p.height_scale = r.height;
+  p.arm_scale = r.arm;
+  p.has_gaze = participant != 3;
+  p.motion.walk_speed = r.speed;
+  p.motion.reach_duration_sec = r.reach;
+  p.motion.idle_median_sec = r.idle;
+  p.gaze.lead_median_sec = r.lead;
+  p.gaze.head_dead_zone_deg = r.dead_zone;
+  p.gaze.head_gain = r.head_gain;
+  p.gaze.blink_rate_per_min = r.blink;
+  p.gaze.bias_deg = r.bias;
+  return p;
+}
+
+BoneOffsets ParticipantParams::Offsets(const HumanModel& model) const {
+  BoneOffsets o = model.default_offsets() * height_scale;
+  for (HumanJoint j :
+       {HumanJoint::kLElbow, HumanJoint::kLWrist, HumanJoint::kRElbow, HumanJoint::kRWrist}) {
+    o.col(static_cast<int>(j)) *= arm_scale;
+  }
+  return o;
+}
+
+void ParticipantParams::Validate() const {
+  Require(participant >= 1, "ParticipantParams::participant = " + std::to_string(participant) +
+                                ". Violated constraint: participant >= 1");
+  CheckRange("ParticipantParams", "height_scale", height_scale, 0.7, 1.3);
+  CheckRange("ParticipantParams", "arm_scale", arm_scale, 0.8, 1.2);
+  motion.Validate();
+  gaze.Validate();
+}
+
+void EpisodeSpec::Validate() const {
+  Require(participant >= 1, "EpisodeSpec::participant = " + std::to_string(participant) +
+                                ". Violated constraint: participant >= 1");
+  Require(session >= 1, "EpisodeSpec::session = " + std::to_string(session) +
+                            ". Violated constraint: session >= 1");
+  Require(actions >= 1, "EpisodeSpec::actions = " + std::to_string(actions) +
+                            ". Violated constraint: actions >= 1");
+}
+
+std::uint64_t DeriveSeed(std::uint64_t seed, int participant, int session, int component) {
+  auto mix = [](std::uint64_t z) {
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  std::uint64_t h = mix(seed);
+  h = mix(h ^ static_cast<std::uint64_t>(participant));
+  h = mix(h ^ static_cast<std::uint64_t>(session));
+  h = mix(h ^ static_cast<std::uint64_t>(component));
+  return h;
+}
+
+Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& participant,
+                          const EpisodeSpec& spec, EpisodeStats* stats_out,
+                          const HumanModel& model) {
+  participant.Validate();
+  spec.Validate();
+  EpisodeStats stats;
+  const BoneOffsets offsets = participant.Offsets(model);
+  PostureComposer composer(model, offsets, participant.motion.posture);
+
+  // Task program and actions.
+  std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
+  std::vector<PickPlaceAction> actions;
+  RandomSessionProgram(scene, spec.actions, task_rng, &actions);
+
+  // Pass 1: the body script.
+  std::mt19937_64 motion_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kMotionStream));
+  Scripter script(scene, participant, &composer, &motion_rng);
+  script.Run(actions);
+  const int n = static_cast<int>(script.frames.size());
+
+  // Pass 2: the gaze timeline.
+  std::mt19937_64 gaze_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kGazeStream));
+  TimelineBuilder timeline_builder(scene, participant.gaze, &gaze_rng);
+  const std::vector<Fixation> fixations = timeline_builder.Build(script.events, n);
+
+  // Recording skeleton.
+  Recording rec;
+  rec.participant = spec.participant;
+  rec.session = spec.session;
+  rec.name = "p" + std::to_string(spec.participant) + "_" + std::to_string(spec.session);
+  rec.offsets = offsets;
+  rec.joints.resize(n, kNumJointColumns);
+  std::vector<int> body_of_scene(scene.num_bodies());
+  for (int b = 0; b < scene.num_bodies(); ++b) {
+    RecordedBody rb;
+    rb.name = scene.body(b).name;
+    rb.kind = RecordedKind(scene, b);
+    rb.rgba = scene.body(b).shapes.front().rgba;
+    rec.bodies.push_back(rb);
+  }
+  {
+    RecordedBody goggles;
+    goggles.name = "goggles";
+    goggles.kind = BodyKind::kTracker;
+    rec.bodies.push_back(goggles);
+  }
+  AssignBodyIds(&rec.bodies);
+  std::vector<int> order(rec.bodies.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return "body " + std::to_string(rec.bodies[a].id) < "body " + std::to_string(rec.bodies[b].id);
+  });
+  {
+    std::vector<RecordedBody> sorted;
+    for (int i : order) sorted.push_back(rec.bodies[i]);
+    for (size_t k = 0; k < order.size(); ++k) {
+      if (order[k] < scene.num_bodies()) body_of_scene[order[k]] = static_cast<int>(k);
+    }
+    rec.bodies = std::move(sorted);
+  }
+  int goggles_body = 0;
+  for (size_t k = 0; k < rec.bodies.size(); ++k) {
+    rec.bodies[k].poses.resize(n, 7);
+    if (rec.bodies[k].kind == BodyKind::kTracker) goggles_body = static_cast<int>(k);
+  }
+  GazeSamples gaze_samples(n, 6);
+  const Eigen::Quaterniond calibration = [&] {
+    std::mt19937_64 rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream + 10));
+    std::normal_distribution<double> nd(0.0, 3.0 * kDegToRad);
+    return TrackerCalibration(Eigen::Vector3d(nd(rng), nd(rng), nd(rng)));
+  }();
+  const Eigen::Matrix3d R_GT = calibration.toRotationMatrix();
+  TrackerErrorModel tracker(participant.gaze, n, kFps,
+                            DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream));
+  std::mt19937_64 blink_rng(
+      DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream + 20));
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+
+  // Pass 3: frames in the world.
+  World world(scene, model);
+  HumanPose pose;
+  Eigen::VectorXd row(kNumJointColumns);
+  std::vector<int> goal_of_body(scene.num_bodies(), -1);
+  for (int g = 0; g < scene.num_goals(); ++g) goal_of_body[scene.goal_bodies()[g]] = g;
+  std::vector<int> settling;  // bodies released and not yet at rest
+  settling.reserve(scene.num_goals());
+  std::vector<int> rest_count(scene.num_bodies(), 0);
+  const GazeParams& gp = participant.gaze;
+  size_t fix = 0;
+  // Saccade state of the current fixation.
+  double sacc_t0 = 0.0, sacc_dur = 0.0, sacc_gain = 1.0, corr_dur = 0.0;
+  size_t prev_fix = 0;
+  Eigen::Vector3d last_dir = Eigen::Vector3d(0, -1, 0);
+  double head_yaw = 0.0, head_pitch = 0.0;
+  const double head_alpha = 1.0 - std::exp(-kDt / gp.head_time_constant_sec);
+  Eigen::Vector3d p_eye = Eigen::Vector3d(0, 0, 1.5);
+  size_t next_event = 0;
+  int lift_body = -1;
+  Eigen::Isometry3d X_HandObj = Eigen::Isometry3d::Identity();
+  const double eye_range = gp.eye_range_deg * kDegToRad;
+
+  auto target_point = [&](const GazeTarget& t, int f) -> Eigen::Vector3d {
+    switch (t.kind) {
+      case GazeTarget::Kind::kGoal:
+        return world.GoalCentre(t.goal) + t.offset;
+      case GazeTarget::Kind::kPath: {
+        const int ahead = std::min(
+            n - 1,
+            f + static_cast<int>(gp.path_lookahead_m / participant.motion.walk_speed * kFps));
+        const Eigen::Vector2d p = script.frames[ahead].cmd.p_W_base;
+        const Eigen::Vector2d here = script.frames[f].cmd.p_W_base;
+        const Eigen::Vector2d fwd = Forward(script.frames[f].cmd.yaw);
+        const Eigen::Vector2d q = (p - here).norm() < 0.8 ? Eigen::Vector2d(here + 1.2 * fwd) : p;
+        return Eigen::Vector3d(q.x(), q.y(), 0.0);
+      }
+      case GazeTarget::Kind::kPoint:
+        break;
+    }
+    return t.point + t.offset;
+  };
+
+  // First eye position.
+  composer.Compose(script.frames.front().cmd, row, &pose);
+  p_eye = pose.X_WGoggles.translation();
+
+  for (int f = 0; f < n; ++f) {
+    const double t = f * kDt;
+    ScriptFrame sf = script.frames[f];
+
+    // Object events of this frame.
+    while (next_event < script.events.size() && script.events[next_event].done <= f) ++next_event;
+    const ActionEvents* ev =
+        next_event < script.events.size() ? &script.events[next_event] : nullptr;
+
+    // Gaze: advance the fixation, start a saccade on a switch.
+    bool switched = false;
+    while (fix + 1 < fixations.size() && fixations[fix + 1].t <= t) {
+      ++fix;
+      switched = true;
+    }
+    if (switched) {
+      prev_fix = fix > 0 ? fix - 1 : 0;
+      const Eigen::Vector3d to_new = (target_point(fixations[fix].target, f) - p_eye).normalized();
+      const double amp_deg = std::acos(std::clamp(last_dir.dot(to_new), -1.0, 1.0)) / kDegToRad;
+      sacc_t0 = fixations[fix].t;
+      sacc_dur = SaccadeDurationSec(gp, amp_deg);
+      sacc_gain = amp_deg > 10.0 ? gp.hypometric_gain : 1.0;
+      corr_dur = SaccadeDurationSec(gp, amp_deg * (1.0 - sacc_gain));
+      if (amp_deg > 40.0 && uni(blink_rng) < gp.blink_on_large_shift_probability) {
+        tracker.AddBlink(f, SampleLogNormal(blink_rng, gp.blink_duration_median_sec,
+                                            gp.blink_duration_sigma_log, 0.08, 0.5));
+      }
+    }
+    auto gaze_dir = [&](const Eigen::Vector3d& eye) {
+      const Eigen::Vector3d d_new = (target_point(fixations[fix].target, f) - eye).normalized();
+      if (fix == 0 || !std::isfinite(sacc_dur)) return d_new;
+      const double since = t - sacc_t0;
+      double frac = 1.0;
+      if (since < sacc_dur) {
+        frac = sacc_gain * MinimumJerk(since / sacc_dur).s;
+      } else if (since < sacc_dur + gp.corrective_delay_sec) {
+        frac = sacc_gain;
+      } else if (since < sacc_dur + gp.corrective_delay_sec + corr_dur) {
+        frac =
+            sacc_gain + (1.0 - sacc_gain) *
+                            MinimumJerk((since - sacc_dur - gp.corrective_delay_sec) / corr_dur).s;
+      }
+      if (frac >= 1.0) return d_new;
+      const Eigen::Vector3d d_old =
+          (target_point(fixations[prev_fix].target, f) - eye).normalized();
+      return Slerp(d_old, d_new, frac);
+    };
+    const Eigen::Vector3d d_est = gaze_dir(p_eye);
+
+    // Head: toward the gaze beyond the dead zone, toward the hand goal in reaches; lagged;
+    // the eye stays within its range.
+    const Eigen::Matrix3d R_WB = BaseFrame(sf.cmd.p_W_base, sf.cmd.yaw).linear();
+    auto angles = [&](const Eigen::Vector3d& v_W) {
+      const Eigen::Vector3d v = R_WB.transpose() * v_W;
+      return Eigen::Vector2d(std::atan2(v.x(), -v.y()), std::atan2(-v.z(), v.head<2>().norm()));
+    };
+    const Eigen::Vector2d g_ang = angles(d_est);
+    Eigen::Vector2d goal(HeadGoalDeg(gp, g_ang.x() / kDegToRad) * kDegToRad,
+                         HeadGoalDeg(gp, g_ang.y() / kDegToRad) * kDegToRad);
+    if (sf.hand_flight) {
+      const Eigen::Vector2d h_ang = angles((sf.cmd.right_hand.p_WHand - p_eye).normalized());
+      goal = (1.0 - gp.head_hand_weight) * goal + gp.head_hand_weight * h_ang;
+    }
+    head_yaw += head_alpha * WrapAngle(goal.x() - head_yaw);
+    head_pitch += head_alpha * (goal.y() - head_pitch);
+    head_yaw = std::clamp(head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
+    head_pitch = std::clamp(head_pitch, g_ang.y() - eye_range, g_ang.y() + eye_range);
+    head_yaw = std::clamp(head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
+    head_pitch = std::clamp(head_pitch, -40.0 * kDegToRad, 60.0 * kDegToRad);
+    sf.cmd.head_yaw = head_yaw + 0.03 * sf.cmd.gait_amplitude * std::sin(sf.cmd.gait_phase);
+    sf.cmd.head_pitch = head_pitch;
+
+    // Body.
+    const ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
+    rec.joints.row(f) = row.transpose();
+    const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();
+    if (!ik.reachable) ++stats.unreachable_frames;
+    stats.max_hand_error = std::max(stats.max_hand_error, ik.reachable ? hand_err : 0.0);
+    world.SetHumanPose(pose);
+    Eigen::Isometry3d X_WHand = pose[HumanJoint::kRWrist];
+    X_WHand.translation() = pose.p_WRHand;
+
+    // Objects: attach at lift-off, follow the hand, release onto the placement.
+    if (ev && f == ev->lift) {
+      lift_body = ev->body;
+      X_HandObj = ev->X_HandObj;
+      settling.erase(std::remove(settling.begin(), settling.end(), ev->body), settling.end());
+    }
+    if (lift_body >= 0) {
+      if (ev && f == ev->release) {
+        world.SetBodyPose(lift_body, ev->X_WObj_place);
+        world.Release(lift_body);
+        settling.push_back(lift_body);
+        rest_count[lift_body] = 0;
+        lift_body = -1;
+      } else {
+        world.SetBodyPose(lift_body, X_WHand * X_HandObj);
+      }
+    }
+    if (!settling.empty()) {
+      world.Advance(kDt);
+      stats.settle_steps += 2;
+      for (size_t k = 0; k < settling.size();) {
+        const int b = settling[k];
+        rest_count[b] = world.IsAtRest(b) ? rest_count[b] + 1 : 0;
+        if (rest_count[b] >= 24) {
+          settling.erase(settling.begin() + static_cast<long>(k));
+        } else {
+          ++k;
+        }
+      }
+    }
+    for (int g = 0; g < scene.num_goals(); ++g) {
+      const int b = scene.goal_bodies()[g];
+      rec.bodies[body_of_scene[b]].poses.row(f) = PoseRow(world.BodyPose(b));
+    }
+    rec.bodies[goggles_body].poses.row(f) = PoseRow(pose.X_WGoggles);
+
+    // Gaze sample from the actual goggles pose.
+    p_eye = pose.X_WGoggles.translation();
+    const Eigen::Vector3d d_W = gaze_dir(p_eye);
+    const Eigen::Matrix3d R_WG = pose.X_WGoggles.linear();
+    const Eigen::Vector3d true_T = R_GT.transpose() * (R_WG.transpose() * d_W);
+    Eigen::Vector3d meas_T;
+    double confidence = 0.0;
+    tracker.Apply(f, sf.motion, true_T, &meas_T, &confidence);
+    gaze_samples.row(f) << t, static_cast<double>(f), kGazeVectorLength * meas_T.x(),
+        kGazeVectorLength * meas_T.y(), kGazeVectorLength * meas_T.z(), confidence;
+    predictor::GazeRay ray;
+    ray.origin_W = p_eye;
+    ray.direction_W = R_WG * (R_GT * meas_T);
+    ray.valid = confidence >= 0.6;
+    if (const auto hit = world.CastGazeRay(ray);
+        hit && hit->body >= 0 && goal_of_body[hit->body] >= 0) {
+      ++stats.gaze_on_goal_frames;
+    }
+    last_dir = d_W;
+  }
+  // Static bodies keep their scene pose.
+  for (int b = 0; b < scene.num_bodies(); ++b) {
+    if (goal_of_body[b] >= 0) continue;
+    rec.bodies[body_of_scene[b]].poses.rowwise() = PoseRow(scene.body(b).X_WB);
+  }
+
+  // Segments: null, then the object from lift-off to release, contiguous.
+  int next = 0;
+  for (const ActionEvents& e : script.events) {
+    if (e.lift > next) rec.segments.push_back({next, e.lift - 1, "null"});
+    rec.segments.push_back({e.lift, e.release, scene.body(e.body).name});
+    next = e.release + 1;
+  }
+  if (next <= n - 1) rec.segments.push_back({next, n - 1, "null"});
+
+  if (participant.has_gaze) {
+    RecordedGaze gz;
+    gz.samples = std::move(gaze_samples);
+    gz.calibration = calibration;
+    rec.gaze = std::move(gz);
+  }
+  rec.attributes["generator"] = kGeneratorVersion;
+  rec.attributes["seed"] = std::to_string(spec.seed);
+  rec.attributes["scene"] = scene.name();
+  rec.attributes["actions"] = std::to_string(script.events.size());
+  rec.attributes["gaze_columns"] = "time_sec, frame, gx, gy, gz, confidence";
+
+  stats.actions = static_cast<int>(script.events.size());
+  stats.frames = n;
+  stats.seconds = n * kDt;
+  stats.low_confidence_frames = tracker.low_confidence_frames();
+  if (stats_out) *stats_out = stats;
+  return rec;
+}
+
+}  // namespace intentsim::sim

@@ -1,0 +1,304 @@
+// Scripted human: motion primitives, arm IK, determinism, physical plausibility, segments, gaze.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "intentsim/sim/motion.h"
+#include "intentsim/sim/recording.h"
+#include "intentsim/sim/scripted_human.h"
+#include "intentsim/sim/task_program.h"
+#include "intentsim/sim/world.h"
+
+namespace intentsim::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// One small episode shared by the tests of this file (simulated once).
+const Recording& SmallEpisode() {
+  static const Recording rec = [] {
+    EpisodeSpec spec;
+    spec.participant = 1;
+    spec.session = 1;
+    spec.actions = 6;
+    spec.seed = 7;
+    return SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec);
+  }();
+  return rec;
+}
+
+TEST(MinimumJerkTest, EndpointsHaveZeroVelocityAndAcceleration) {
+  const MinimumJerkSample a = MinimumJerk(0.0), b = MinimumJerk(1.0);
+  EXPECT_DOUBLE_EQ(a.s, 0.0);
+  EXPECT_DOUBLE_EQ(b.s, 1.0);
+  EXPECT_DOUBLE_EQ(a.ds, 0.0);
+  EXPECT_DOUBLE_EQ(b.ds, 0.0);
+  EXPECT_DOUBLE_EQ(a.dds, 0.0);
+  EXPECT_NEAR(b.dds, 0.0, 1e-12);
+  EXPECT_NEAR(MinimumJerk(0.5).ds, 1.875, 1e-12);
+}
+
+TEST(MinimumJerkTest, DerivativesMatchFiniteDifferences) {
+  const double h = 1e-6;
+  for (double tau : {0.1, 0.3, 0.5, 0.77, 0.9}) {
+    EXPECT_NEAR(MinimumJerk(tau).ds, (MinimumJerk(tau + h).s - MinimumJerk(tau - h).s) / (2 * h),
+                1e-6);
+    EXPECT_NEAR(MinimumJerk(tau).dds,
+                (MinimumJerk(tau + h).ds - MinimumJerk(tau - h).ds) / (2 * h), 1e-5);
+  }
+}
+
+TEST(WalkProfileTest, CoversTheLengthWithSmoothStartAndStop) {
+  const WalkProfile w(2.4, 1.2, 0.9);
+  EXPECT_NEAR(w.Distance(w.duration_sec()), 2.4, 1e-12);
+  EXPECT_DOUBLE_EQ(w.Distance(0.0), 0.0);
+  EXPECT_NEAR(w.Speed(1e-6), 0.0, 1e-6);
+  EXPECT_NEAR(w.Speed(0.5 * w.duration_sec()), 1.2, 1e-12);
+  // Speed is the derivative of distance.
+  for (double t : {0.3, 1.0, 1.7, 2.5}) {
+    EXPECT_NEAR(w.Speed(t), (w.Distance(t + 1e-6) - w.Distance(t - 1e-6)) / 2e-6, 1e-5);
+  }
+  const WalkProfile short_walk(0.3, 1.2, 0.9);  // the ramps meet
+  EXPECT_NEAR(short_walk.Distance(short_walk.duration_sec()), 0.3, 1e-12);
+  EXPECT_LT(short_walk.Speed(0.5 * short_walk.duration_sec()), 1.2);
+}
+
+TEST(DecomposeXyzTest, InvertsJointRotation) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.4, 1.4);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d abc(2 * u(rng), u(rng), 2 * u(rng));
+    const Eigen::Vector3d back = DecomposeXyz(JointRotation(abc.x(), abc.y(), abc.z()));
+    EXPECT_LT((JointRotation(back.x(), back.y(), back.z()) -
+               JointRotation(abc.x(), abc.y(), abc.z()))
+                  .norm(),
+              1e-9);
+    EXPECT_LT((back - abc).norm(), 1e-9);
+  }
+}
+
+TEST(ArmIkTest, HandReachesItsTargetWithinOneCentimetre) {
+  const HumanModel& model = HumanModel::MoGaze();
+  PostureComposer composer(model, model.default_offsets(), PostureParams{});
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  HumanPose pose;
+  Eigen::VectorXd values(kNumJointColumns);
+  int tested = 0;
+  for (int i = 0; i < 200; ++i) {
+    BodyCommand c;
+    c.yaw = 2 * kPi * u(rng);
+    c.lean = 0.5 * u(rng);
+    const Eigen::Matrix3d R_WB = BaseFrame(c.p_W_base, c.yaw).linear();
+    // Targets in front of the right shoulder, within reach.
+    const Eigen::Vector3d p_B(-0.15 - 0.2 * u(rng), -0.15 - 0.3 * u(rng), 0.7 + 0.6 * u(rng));
+    c.right_hand.p_WHand = R_WB * p_B;
+    const Eigen::Vector3d a = R_WB * Eigen::Vector3d(0, -1, 0);
+    c.right_hand.R_WHand << a.cross(Eigen::Vector3d::UnitZ()), Eigen::Vector3d::UnitZ(), -a;
+    c.right_hand.elbow_hint_W = R_WB * Eigen::Vector3d(-0.5, 0.35, -1.0);
+    const ArmIkSolution ik = composer.Compose(c, values, &pose);
+    if (!ik.reachable) continue;
+    ++tested;
+    EXPECT_LT((pose.p_WRHand - c.right_hand.p_WHand).norm(), 0.01) << "target " << i;
+    const Eigen::AngleAxisd err(pose[HumanJoint::kRWrist].linear().transpose() *
+                                c.right_hand.R_WHand);
+    EXPECT_LT(std::abs(err.angle()), 1e-6);
+  }
+  EXPECT_GT(tested, 100);
+}
+
+TEST(ArmIkTest, ReportsUnreachableTargets) {
+  const HumanModel& model = HumanModel::MoGaze();
+  PostureComposer composer(model, model.default_offsets(), PostureParams{});
+  BodyCommand c;
+  c.right_hand.p_WHand = Eigen::Vector3d(0, -2.0, 1.0);
+  c.right_hand.R_WHand.setIdentity();
+  HumanPose pose;
+  Eigen::VectorXd values(kNumJointColumns);
+  EXPECT_FALSE(composer.Compose(c, values, &pose).reachable);
+}
+
+TEST(TaskProgramTest, SetTableThenClearTableMovesEverythingBack) {
+  const SceneModel& scene = SceneModel::Default();
+  std::mt19937_64 rng(5);
+  SceneState state = SceneState::Start(scene);
+  TaskProgram set;
+  set.kind = TaskProgram::Kind::kSetTable;
+  set.persons = 3;
+  const auto a = ExpandTask(scene, set, 0, &state, rng);
+  EXPECT_EQ(a.size(), 7u);  // 3 plates, 3 cups, jug or bowl
+  const int table = *scene.goal_set().FindLocation("table");
+  int on_table = 0;
+  for (int p : state.placement_of_goal) on_table += scene.placements()[p].location == table;
+  EXPECT_EQ(on_table, 7);
+  TaskProgram clear;
+  clear.kind = TaskProgram::Kind::kClearTable;
+  const auto b = ExpandTask(scene, clear, 1, &state, rng);
+  EXPECT_EQ(b.size(), 7u);
+  for (int p : state.placement_of_goal) EXPECT_NE(scene.placements()[p].location, table);
+  // No two goals share a placement.
+  std::vector<int> sorted = state.placement_of_goal;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+}
+
+TEST(TaskProgramTest, RejectsUnknownObjects) {
+  const SceneModel& scene = SceneModel::Default();
+  std::mt19937_64 rng(5);
+  SceneState state = SceneState::Start(scene);
+  TaskProgram put;
+  put.kind = TaskProgram::Kind::kPutOnShelf;
+  put.location = "vesken_shelf";
+  put.objects = {"teapot"};
+  EXPECT_THROW(ExpandTask(scene, put, 0, &state, rng), std::invalid_argument);
+}
+
+TEST(ScriptedHumanTest, SameSeedGivesIdenticalRecordings) {
+  EpisodeSpec spec;
+  spec.actions = 2;
+  spec.seed = 42;
+  const SceneModel& scene = SceneModel::Default();
+  const ParticipantParams p = ParticipantParams::Default(2);
+  const Recording a = SimulateEpisode(scene, p, spec);
+  const Recording b = SimulateEpisode(scene, p, spec);
+  ASSERT_EQ(a.num_frames(), b.num_frames());
+  EXPECT_TRUE(a.joints == b.joints);
+  ASSERT_TRUE(a.gaze && b.gaze);
+  EXPECT_TRUE(a.gaze->samples == b.gaze->samples);
+  ASSERT_EQ(a.bodies.size(), b.bodies.size());
+  for (size_t i = 0; i < a.bodies.size(); ++i) EXPECT_TRUE(a.bodies[i].poses == b.bodies[i].poses);
+  spec.seed = 43;
+  const Recording c = SimulateEpisode(scene, p, spec);
+  EXPECT_FALSE(c.num_frames() == a.num_frames() && c.joints == a.joints);
+}
+
+TEST(ScriptedHumanTest, SegmentsAreContiguousAndLabelTheMovingObject) {
+  const Recording& rec = SmallEpisode();
+  ASSERT_FALSE(rec.segments.empty());
+  EXPECT_EQ(rec.segments.front().start, 0);
+  EXPECT_EQ(rec.segments.back().end, rec.num_frames() - 1);
+  int objects = 0;
+  for (size_t i = 0; i < rec.segments.size(); ++i) {
+    if (i > 0) EXPECT_EQ(rec.segments[i].start, rec.segments[i - 1].end + 1);
+    objects += rec.segments[i].is_null() ? 0 : 1;
+  }
+  EXPECT_EQ(objects, 6);
+  // An object moves (more than 2 mm per frame, or 1 cm away from where it stood before the
+  // segment) only inside a segment with its label.
+  for (const RecordedBody& b : rec.bodies) {
+    if (b.kind != BodyKind::kGoal) continue;
+    for (const predictor::Segment& s : rec.segments) {
+      const bool own = s.label == b.name;
+      double moved = 0.0;
+      for (int f = s.start + 1; f <= s.end; ++f) {
+        moved = std::max(moved, (b.poses.row(f).head<3>() - b.poses.row(s.start).head<3>()).norm());
+      }
+      if (own) {
+        EXPECT_GT(moved, 0.2) << b.name << " segment [" << s.start << ", " << s.end << "]";
+      } else {
+        EXPECT_LT(moved, 0.01) << b.name << " moved during segment '" << s.label << "' ["
+                               << s.start << ", " << s.end << "]";
+      }
+    }
+  }
+}
+
+TEST(ScriptedHumanTest, PlacedObjectsRestOnTheirSupport) {
+  const Recording& rec = SmallEpisode();
+  const SceneModel& scene = SceneModel::Default();
+  const int last = rec.num_frames() - 1;
+  for (const RecordedBody& b : rec.bodies) {
+    if (b.kind != BodyKind::kGoal) continue;
+    const int body = *scene.FindBody(b.name);
+    const Eigen::Vector3d p = b.poses.row(last).head<3>().transpose();
+    // Still: no motion over the last half second.
+    EXPECT_LT((b.poses.row(last - 60).head<3>().transpose() - p).norm(), 1e-3) << b.name;
+    // On a placement that accepts it, at the resting height.
+    double best = 1e9;
+    for (int k = 0; k < static_cast<int>(scene.placements().size()); ++k) {
+      if (!scene.placements()[k].Accepts(scene.body(body).type)) continue;
+      const Eigen::Vector3d rest = scene.PoseAtPlacement(body, k).translation();
+      if ((rest.head<2>() - p.head<2>()).norm() < 0.03) best = std::min(best, std::abs(rest.z() - p.z()));
+    }
+    EXPECT_LT(best, 0.01) << b.name << " at " << p.transpose() << " is on no placement";
+  }
+}
+
+TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
+  const Recording& rec = SmallEpisode();
+  World world(SceneModel::Default());
+  HumanPose pose;
+  std::vector<Contact> contacts;
+  double worst = 0.0;
+  int worst_frame = -1;
+  for (int f = 0; f < rec.num_frames(); f += 3) {
+    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+    world.SetHumanPose(pose);
+    world.HumanFurnitureContacts(&contacts);
+    for (const Contact& c : contacts) {
+      if (c.penetration > worst) {
+        worst = c.penetration;
+        worst_frame = f;
+      }
+    }
+  }
+  EXPECT_LE(worst, 0.02) << "frame " << worst_frame;
+}
+
+TEST(ScriptedHumanTest, GazeSamplesLookLikeMoGaze) {
+  const Recording& rec = SmallEpisode();
+  ASSERT_TRUE(rec.gaze.has_value());
+  ASSERT_EQ(rec.gaze->samples.rows(), rec.num_frames());
+  ASSERT_EQ(rec.gaze->samples.cols(), 6);
+  int low = 0;
+  for (int f = 0; f < rec.num_frames(); ++f) {
+    const auto g = rec.gaze->samples.row(f);
+    EXPECT_NEAR(g.segment<3>(2).norm(), kGazeVectorLength, 1e-6);
+    EXPECT_GT(g(4), 0.0);  // camera style: +z forward
+    EXPECT_GE(g(5), 0.0);
+    EXPECT_LE(g(5), 1.0);
+    low += g(5) < 0.6 ? 1 : 0;
+  }
+  // Blinks and dropouts: some samples are invalid, most are not.
+  EXPECT_GT(low, 0);
+  EXPECT_LT(low, rec.num_frames() / 5);
+  const Recording p3 = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(3),
+                                       EpisodeSpec{3, 1, 1, 7});
+  EXPECT_FALSE(p3.gaze.has_value());
+}
+
+TEST(ScriptedHumanTest, GazeReachesTheObjectBeforeTheHandButNotAlways) {
+  const Recording& rec = SmallEpisode();
+  auto source = std::make_shared<const Recording>(rec);
+  RecordingSource src(source);
+  predictor::Frame frame = predictor::MakeFrame(src.goals());
+  int on = 0, total = 0;
+  for (const predictor::Segment& s : rec.segments) {
+    if (s.is_null()) continue;
+    const int goal = *src.goals().Find(s.label);
+    // 0.35 s before lift-off: the hand is closing on the object.
+    src.ReadFrame(std::max(0, s.start - 42), &frame);
+    if (!frame.gaze.valid) continue;
+    const Eigen::Vector3d to = (frame.p_WG.row(goal).transpose() - frame.gaze.origin_W).normalized();
+    ++total;
+    on += std::acos(std::clamp(to.dot(frame.gaze.direction_W), -1.0, 1.0)) < 6.0 * kPi / 180.0;
+  }
+  ASSERT_GT(total, 3);
+  EXPECT_GE(on, total * 2 / 3);
+}
+
+TEST(ParticipantParamsTest, ValidateNamesTheField) {
+  ParticipantParams p = ParticipantParams::Default(1);
+  p.gaze.head_gain = 2.0;
+  try {
+    p.Validate();
+    FAIL() << "expected invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("GazeParams::head_gain"), std::string::npos);
+  }
+  EXPECT_NE(ParticipantParams::Default(2).height_scale, ParticipantParams::Default(1).height_scale);
+}
+
+}  // namespace
+}  // namespace intentsim::sim
