@@ -4,7 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/scene_model.h"
 
 namespace intentsim::apps {
 namespace {
@@ -16,6 +18,7 @@ struct InspectOptions {
   std::optional<int> frame;
   bool json = false;
   double min_confidence = 0.6;
+  std::string scene;  // scene file for the gaze hit; empty = the embedded MoGaze room
 };
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -54,7 +57,7 @@ json Summary(const sim::RecordingSource& source) {
   return j;
 }
 
-json FrameJson(const sim::RecordingSource& source, int index) {
+json FrameJson(const sim::RecordingSource& source, int index, const sim::SceneModel& scene) {
   sim::HumanPose pose;
   source.Pose(index, &pose);
   predictor::Frame frame = predictor::MakeFrame(source.goals());
@@ -70,7 +73,11 @@ json FrameJson(const sim::RecordingSource& source, int index) {
   j["hands"] = {{"left", Vec(pose.p_WLHand)}, {"right", Vec(pose.p_WRHand)}};
   j["gaze"] = {{"origin", Vec(frame.gaze.origin_W)},
                {"direction", Vec(frame.gaze.direction_W)},
-               {"valid", frame.gaze.valid}};
+               {"valid", frame.gaze.valid},
+               {"hit", nullptr}};
+  if (auto hit = sim::GazeHitAtFrame(source, index, scene)) {
+    j["gaze"]["hit"] = {{"body", hit->body}, {"point", Vec(hit->point_W)}, {"distance", hit->distance}};
+  }
   json objects = json::object();
   for (const auto& b : source.recording().bodies) {
     objects[b.name] = Vec(b.poses.row(index).head<3>().transpose());
@@ -88,7 +95,11 @@ int RunInspect(const InspectOptions& o) {
                                 std::to_string(source->num_frames()) + ") of " + o.prefix);
   }
   json j = Summary(*source);
-  if (o.frame) j["frame"] = FrameJson(*source, *o.frame);
+  if (o.frame) {
+    const sim::SceneModel scene =
+        o.scene.empty() ? sim::SceneModel::Default() : sim::SceneModel::Load(o.scene);
+    j["frame"] = FrameJson(*source, *o.frame, scene);
+  }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -110,6 +121,8 @@ const CommandRegistration kInspect(
       sub->add_option("prefix", o->prefix, "recording prefix, e.g. data/p1_1")->required();
       sub->add_option("--frame", o->frame, "also report world poses at this frame");
       sub->add_flag("--json", o->json, "print JSON instead of text");
+      sub->add_option("--scene", o->scene,
+                      "scene file for the gaze hit (default: the embedded MoGaze room)");
       sub->add_option("--min-confidence", o->min_confidence,
                       "gaze samples below this confidence are invalid")
           ->capture_default_str()

@@ -22,7 +22,9 @@ endif()
 
 file(GLOB app_tests CONFIGURE_DEPENDS apps/*_test.cc)
 if(app_tests)
+  find_package(nlohmann_json 3 REQUIRED)
   intentsim_add_test(NAME app_tests SOURCES ${app_tests} LIBS intentsim::sim nlohmann_json::nlohmann_json)
+  add_dependencies(app_tests intentsim)
 endif()
 
 if(INTENTSIM_BUILD_BENCHMARKS)

@@ -1,0 +1,41 @@
+#pragma once
+// Helpers for tests that run the `intentsim` command as a user would.
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace intentsim::apps::testing {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+/// Runs `intentsim <args>` through the shell; captures stdout and stderr.
+inline CommandResult RunIntentsim(const std::string& args) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "app_runs";
+  fs::create_directories(dir);
+  static int counter = 0;
+  const fs::path err_file = dir / ("stderr-" + std::to_string(++counter) + ".txt");
+  const std::string cmd = std::string(INTENTSIM_BINARY) + " " + args + " 2>" + err_file.string();
+  CommandResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  FILE* e = fopen(err_file.c_str(), "r");
+  if (e) {
+    while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    fclose(e);
+  }
+  return r;
+}
+
+}  // namespace intentsim::apps::testing

@@ -1,0 +1,97 @@
+// `intentsim inspect` as scripts use it: the JSON shape, the gaze hit, and the errors.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "app_test_util.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::RunIntentsim;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A standing person facing +X with the gaze straight ahead at a cup 1.5 m away.
+std::string WriteLookingAtCup(const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int n = 12;
+  sim::Recording rec;
+  rec.name = "p2_1";
+  rec.joints = sim::JointTrajectory::Zero(n, sim::kNumJointColumns);
+  for (int i = 0; i < n; ++i) {
+    rec.joints(i, 0) = 0.0;
+    rec.joints(i, 1) = 0.8;
+    rec.joints(i, 2) = 0.9;
+    rec.joints(i, 5) = kPi / 2;
+  }
+  rec.offsets = sim::HumanModel::MoGaze().default_offsets();
+  auto body = [&](const std::string& name, Eigen::Vector3d p, Eigen::Quaterniond q) {
+    sim::RecordedBody b;
+    b.name = name;
+    b.kind = sim::InferBodyKind(name);
+    b.poses.resize(n, 7);
+    for (int i = 0; i < n; ++i) b.poses.row(i) << p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w();
+    rec.bodies.push_back(b);
+  };
+  // The goggles' +z (the tracker's forward) turned to world +X.
+  body("goggles", {0.1, 0.8, 1.55}, Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY())));
+  body("cup_red", {1.6, 0.8, 1.55}, Eigen::Quaterniond::Identity());
+  body("table", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());
+  sim::AssignBodyIds(&rec.bodies);
+  rec.gaze.emplace();
+  rec.gaze->samples = sim::GazeSamples::Zero(n, 6);
+  rec.gaze->samples.col(4).setConstant(1000.0);
+  rec.gaze->samples.col(5).setConstant(0.9);
+  rec.segments = {{0, 5, "null"}, {6, 11, "cup_red"}};
+  const std::string prefix = (dir / "p2_1").string();
+  sim::WriteRecording(prefix, rec);
+  return prefix;
+}
+
+TEST(InspectCommandTest, FrameJsonHasJointsGazeHitAndObjects) {
+  const std::string prefix =
+      WriteLookingAtCup(fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "cup");
+  const auto r = RunIntentsim("inspect " + prefix + " --frame 4 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["recording"], "p2_1");
+  EXPECT_EQ(j["frames"], 12);
+  EXPECT_EQ(j["fps"], 120.0);
+  ASSERT_EQ(j["segments"].size(), 2u);
+  EXPECT_EQ(j["segments"][1]["label"], "cup_red");
+  EXPECT_EQ(j["segments"][1]["start"], 6);
+  EXPECT_EQ(j["frame"]["index"], 4);
+  EXPECT_EQ(j["frame"]["joints"].size(), 21u);
+  EXPECT_NEAR(j["frame"]["joints"]["base"][1].get<double>(), 0.8, 1e-12);
+  EXPECT_TRUE(j["frame"]["gaze"]["valid"].get<bool>());
+  EXPECT_NEAR(j["frame"]["gaze"]["direction"][0].get<double>(), 1.0, 1e-9);
+  ASSERT_TRUE(j["frame"]["gaze"]["hit"].is_object()) << j["frame"]["gaze"].dump();
+  EXPECT_EQ(j["frame"]["gaze"]["hit"]["body"], "cup_red");
+  // The cup (radius 0.041 m in the default scene) is hit on its near side.
+  EXPECT_NEAR(j["frame"]["gaze"]["hit"]["point"][0].get<double>(), 1.6 - 0.041, 0.01);
+  EXPECT_NEAR(j["frame"]["objects"]["table"][1].get<double>(), 2.2, 1e-12);
+}
+
+TEST(InspectCommandTest, BadInputGivesAClearErrorAndNonZeroExit) {
+  auto r = RunIntentsim("inspect /nonexistent/p1_1 --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("intentsim inspect: /nonexistent/p1_1_human_data.hdf5: file not found"));
+  const std::string prefix =
+      WriteLookingAtCup(fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "range");
+  r = RunIntentsim("inspect " + prefix + " --frame 12 --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--frame 12 is outside [0, 12)"));
+  r = RunIntentsim("inspect");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("prefix is required"));
+}
+
+}  // namespace
+}  // namespace intentsim::apps
