@@ -198,18 +198,16 @@ Eigen::Matrix3d JointRotation(double a, double b, double c) {
   const double cc = std::cos(c), sc = std::sin(c);
   // Rx(a) * Ry(b) * Rz(c), expanded.
   Eigen::Matrix3d R;
-  R << cb * cc, -cb * sc, sb,
-       sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
-       -ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb;
+  R << cb * cc, -cb * sc, sb, sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
+      -ca * sb * cc + sa * sc, ca * sb * sc + sa * cc, ca * cb;
   return R;
 }
 
 void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
                        const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
   if (values.size() != kNumJointColumns) {
-    throw std::invalid_argument("forward kinematics: expected " +
-                                std::to_string(kNumJointColumns) + " joint values, got " +
-                                std::to_string(values.size()));
+    throw std::invalid_argument("forward kinematics: expected " + std::to_string(kNumJointColumns) +
+                                " joint values, got " + std::to_string(values.size()));
   }
   auto& X = pose->X_WJ;
   X[0].linear() = JointRotation(values[3], values[4], values[5]);
@@ -218,8 +216,8 @@ void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
   for (int j = 1; j < kNumHumanJoints; ++j) {
     const Eigen::Isometry3d& X_WP = X[model.joint(j).parent];
     X[j].translation() = X_WP.translation() + X_WP.linear() * offsets.col(j);
-    X[j].linear() = X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j],
-                                                  values[5 + 3 * j]);
+    X[j].linear() =
+        X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j], values[5 + 3 * j]);
     X[j].makeAffine();
   }
   auto point = [&](const HumanPoint& p) { return X[p.joint] * p.p_JP; };

@@ -111,7 +111,8 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
   return bodies;
 }
 
-void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+void WriteFileAtomically(const std::string& path,
+                         const std::function<void(const std::string&)>& write) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   try {
     write(tmp);
@@ -124,8 +125,8 @@ void WriteFileAtomically(const std::string& path, const std::function<void(const
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot move the finished file into place (" +
-                             ec.message() + ")");
+    throw std::runtime_error(path + ": cannot move the finished file into place (" + ec.message() +
+                             ")");
   }
 }
 
@@ -236,12 +237,15 @@ void ReadGaze(const std::string& file, Recording* rec) {
     const std::string where = file + ", dataset gaze";
     auto q = h5::ReadDoublesAttr(ds, where, "calibration");
     if (q.size() != 4) {
-      throw std::runtime_error(where + ", attribute calibration: expected 4 values (x, y, z, w), "
-                               "found " + std::to_string(q.size()));
+      throw std::runtime_error(where +
+                               ", attribute calibration: expected 4 values (x, y, z, w), "
+                               "found " +
+                               std::to_string(q.size()));
     }
     const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-3) {
-      throw std::runtime_error(where + ", attribute calibration: expected a unit quaternion, norm " +
+      throw std::runtime_error(where +
+                               ", attribute calibration: expected a unit quaternion, norm " +
                                std::to_string(norm));
     }
     // MoGaze stores (x, y, z, w); Eigen's constructor takes (w, x, y, z).
@@ -287,8 +291,10 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
         id = std::stoi(second, &used);
         if (used != second.size()) throw std::invalid_argument(second);
       } catch (const std::exception&) {
-        throw std::runtime_error(where + ": the key must hold an integer body id as its second "
-                                 "word (e.g. 'body 3'), found '" + key + "'");
+        throw std::runtime_error(where +
+                                 ": the key must hold an integer body id as its second "
+                                 "word (e.g. 'body 3'), found '" +
+                                 key + "'");
       }
       auto it = std::find_if(scene.begin(), scene.end(),
                              [&](const SceneXmlBody& b) { return b.id == id; });
@@ -363,8 +369,8 @@ std::vector<Segment> ReadSegments(const std::string& file) {
       std::vector<VarRecord> recs(n);
       ds.read(recs.data(), mem);
       for (const auto& r : recs) {
-        segments.push_back({static_cast<int>(r.start), static_cast<int>(r.end),
-                            r.label ? r.label : ""});
+        segments.push_back(
+            {static_cast<int>(r.start), static_cast<int>(r.end), r.label ? r.label : ""});
       }
       H5Dvlen_reclaim(mem.getId(), ds.getSpace().getId(), H5P_DEFAULT, recs.data());
     } else {
@@ -382,8 +388,8 @@ std::vector<Segment> ReadSegments(const std::string& file) {
         std::memcpy(&s, p, sizeof s);
         std::memcpy(&e, p + sizeof s, sizeof e);
         const char* label = p + 2 * sizeof(long long);
-        segments.push_back({static_cast<int>(s), static_cast<int>(e),
-                            std::string(label, strnlen(label, len))});
+        segments.push_back(
+            {static_cast<int>(s), static_cast<int>(e), std::string(label, strnlen(label, len))});
       }
     }
     return segments;
@@ -472,10 +478,9 @@ void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segm
   for (Segment& s : out) {
     if (s.end >= num_frames) {
       if (s.start >= num_frames || s.end > num_frames - 1 + kEndSlack) {
-        throw std::runtime_error(where + ": segment [" + std::to_string(s.start) + ", " +
-                                 std::to_string(s.end) + "] '" + s.label +
-                                 "' lies beyond the recording's " + std::to_string(num_frames) +
-                                 " frames");
+        throw std::runtime_error(
+            where + ": segment [" + std::to_string(s.start) + ", " + std::to_string(s.end) + "] '" +
+            s.label + "' lies beyond the recording's " + std::to_string(num_frames) + " frames");
       }
       s.end = num_frames - 1;
       ++report->segment_ends_clamped;
@@ -490,11 +495,16 @@ void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segm
 
 const char* BodyKindName(BodyKind kind) {
   switch (kind) {
-    case BodyKind::kGoal: return "goal";
-    case BodyKind::kLocation: return "location";
-    case BodyKind::kObstacle: return "obstacle";
-    case BodyKind::kTracker: return "tracker";
-    case BodyKind::kOther: return "other";
+    case BodyKind::kGoal:
+      return "goal";
+    case BodyKind::kLocation:
+      return "location";
+    case BodyKind::kObstacle:
+      return "obstacle";
+    case BodyKind::kTracker:
+      return "tracker";
+    case BodyKind::kOther:
+      return "other";
   }
   return "other";
 }
@@ -513,10 +523,10 @@ std::optional<int> MoGazeBodyId(const std::string& name) {
   // order of the real files: table, cup_red, laiva_shelf, vesken_shelf, plate_blue, jug, goggles,
   // plate_green, plate_red, cup_green, cup_blue, red_chair, cup_pink, plate_pink, bowl, blue_chair.
   static const std::pair<const char*, int> kIds[] = {
-      {"table", 1},       {"cup_red", 10},    {"laiva_shelf", 11}, {"vesken_shelf", 12},
-      {"plate_blue", 13}, {"jug", 14},        {"goggles", 15},     {"plate_green", 16},
-      {"plate_red", 2},   {"cup_green", 3},   {"cup_blue", 4},     {"red_chair", 5},
-      {"cup_pink", 6},    {"plate_pink", 7},  {"bowl", 8},         {"blue_chair", 9}};
+      {"table", 1},       {"cup_red", 10},   {"laiva_shelf", 11}, {"vesken_shelf", 12},
+      {"plate_blue", 13}, {"jug", 14},       {"goggles", 15},     {"plate_green", 16},
+      {"plate_red", 2},   {"cup_green", 3},  {"cup_blue", 4},     {"red_chair", 5},
+      {"cup_pink", 6},    {"plate_pink", 7}, {"bowl", 8},         {"blue_chair", 9}};
   for (const auto& [n, id] : kIds) {
     if (name == n) return id;
   }
@@ -537,9 +547,9 @@ const RecordedBody* Recording::FindBody(const std::string& body_name) const {
 
 void ReadOptions::Validate() const {
   if (!(min_gaze_confidence >= 0.0 && min_gaze_confidence <= 1.0)) {
-    throw std::invalid_argument("ReadOptions::min_gaze_confidence = " +
-                                std::to_string(min_gaze_confidence) +
-                                ". Violated constraint: 0 <= min_gaze_confidence <= 1");
+    throw std::invalid_argument(
+        "ReadOptions::min_gaze_confidence = " + std::to_string(min_gaze_confidence) +
+        ". Violated constraint: 0 <= min_gaze_confidence <= 1");
   }
 }
 
@@ -637,7 +647,8 @@ std::vector<std::string> FindRecordings(const std::string& dir) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string file = entry.path().filename().string();
-    if (std::regex_match(file, m, kHuman)) prefixes.push_back((fs::path(dir) / m[1].str()).string());
+    if (std::regex_match(file, m, kHuman))
+      prefixes.push_back((fs::path(dir) / m[1].str()).string());
   }
   std::sort(prefixes.begin(), prefixes.end());
   return prefixes;
