@@ -18,6 +18,8 @@ target_link_libraries(sim_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 if(INTENTSIM_BUILD_RENDER)
   file(GLOB render_tests CONFIGURE_DEPENDS render/*_test.cc)
   intentsim_add_test(NAME render_tests SOURCES ${render_tests} LIBS intentsim::render)
+  # The command tests run the `intentsim` binary.
+  add_dependencies(render_tests intentsim)
 endif()
 
 file(GLOB app_tests CONFIGURE_DEPENDS apps/*_test.cc)

@@ -236,30 +236,45 @@ void DrawOverlays(cairo_t* cr, const Snapshot& s, const RenderOptions& options) 
                    [&](int a, int b) { return priority(marks[a]) > priority(marks[b]); });
   const double label_px = 0.85 * font_px;
   cairo_set_font_size(cr, label_px);
+  // Rings are obstacles too, so a label never sits beside a neighbour's ring.
   std::vector<Rect> placed;
+  for (const GoalMark& m : marks) {
+    placed.push_back({m.centre_px.x() - m.ring_px, m.centre_px.y() - m.ring_px,
+                      m.centre_px.x() + m.ring_px, m.centre_px.y() + m.ring_px});
+  }
   for (int k : order) {
     const GoalMark& m = marks[k];
     std::string text = scene.goal_set().names[m.goal];
     if (has_scores) text += " " + Fixed(s.goal_scores[m.goal], 2);
     const double w = TextWidth(cr, text);
-    const double off = m.ring_px + 5.0;
-    const std::array<Eigen::Vector2d, 4> candidates = {
-        Eigen::Vector2d(m.centre_px.x() + off, m.centre_px.y() + 0.35 * label_px),
-        Eigen::Vector2d(m.centre_px.x() - off - w, m.centre_px.y() + 0.35 * label_px),
-        Eigen::Vector2d(m.centre_px.x() + off, m.centre_px.y() + off + label_px),
-        Eigen::Vector2d(m.centre_px.x() - off - w, m.centre_px.y() + off + label_px)};
+    const double off = m.ring_px + 4.0;
+    const double cx = m.centre_px.x(), cy = m.centre_px.y();
+    const std::array<Eigen::Vector2d, 6> candidates = {
+        Eigen::Vector2d(cx + off, cy + 0.35 * label_px),
+        Eigen::Vector2d(cx - off - w, cy + 0.35 * label_px),
+        Eigen::Vector2d(cx - 0.5 * w, cy + off + label_px),
+        Eigen::Vector2d(cx - 0.5 * w, cy - off - 0.3 * label_px),
+        Eigen::Vector2d(cx + 0.7 * off, cy + 0.7 * off + label_px),
+        Eigen::Vector2d(cx - 0.7 * off - w, cy + 0.7 * off + label_px)};
     const bool must = priority(m) >= 5.0;
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      const Rect r{candidates[c].x() - 2, candidates[c].y() - label_px - 1,
-                   candidates[c].x() + w + 2, candidates[c].y() + 0.3 * label_px};
-      const bool free =
-          std::none_of(placed.begin(), placed.end(), [&](const Rect& o) { return o.Overlaps(r); });
-      if (free || (must && c + 1 == candidates.size())) {
+    const Rect own{cx - m.ring_px, cy - m.ring_px, cx + m.ring_px, cy + m.ring_px};
+    bool done = false;
+    for (const Eigen::Vector2d& c : candidates) {
+      const Rect r{c.x() - 2, c.y() - label_px - 1, c.x() + w + 2, c.y() + 0.3 * label_px};
+      const bool inside = r.x0 >= 0 && r.y0 >= 0 && r.x1 <= s.width_px && r.y1 <= s.height_px;
+      const bool free = inside && std::none_of(placed.begin(), placed.end(), [&](const Rect& o) {
+                          const bool is_own = o.x0 == own.x0 && o.y0 == own.y0 && o.x1 == own.x1;
+                          return !is_own && o.Overlaps(r);
+                        });
+      if (free) {
         placed.push_back(r);
-        DrawHaloText(cr, candidates[c].x(), candidates[c].y(), text, kInk, kPaper);
+        DrawHaloText(cr, c.x(), c.y(), text, kInk, kPaper);
+        done = true;
         break;
       }
     }
+    // No free place: the predicted and true goals are labelled anyway, to the right.
+    if (!done && must) DrawHaloText(cr, candidates[0].x(), candidates[0].y(), text, kInk, kPaper);
   }
   DrawLegend(cr, s, font_px);
 }

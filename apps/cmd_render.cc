@@ -1,0 +1,278 @@
+// `intentsim render --data DIR --recording pP_S --frame F --out FILE.png`: a headless snapshot of
+// one frame of a recording (scene, human, gaze line to its hit, goal scores, predicted and true
+// targets); with --every K, every K-th frame of the segment containing F into a folder of
+// numbered PNGs or, with --sheet, one contact sheet.
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "command.h"
+#include "intentsim/predictor/ensemble.h"
+#include "intentsim/predictor/evaluation.h"
+#include "intentsim/predictor/model.h"
+#include "intentsim/render/renderer.h"
+#include "intentsim/sim/playback.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+struct RenderCommandOptions {
+  std::string data;
+  std::string recording;
+  int frame = 0;
+  std::string model;
+  std::string scene;
+  std::string out;
+  std::string camera = "overview";
+  std::string size = "640x480";
+  int every = 0;
+  bool sheet = false;
+  int columns = 4;
+  int max_tiles = 64;
+  bool no_labels = false;
+};
+
+std::pair<int, int> ParseSize(const std::string& text) {
+  std::smatch m;
+  if (!std::regex_match(text, m, std::regex(R"((\d{1,5})x(\d{1,5}))"))) {
+    throw std::invalid_argument("--size '" + text + "' is not WxH; hint: e.g. --size 640x480");
+  }
+  return {std::stoi(m[1]), std::stoi(m[2])};
+}
+
+Eigen::Vector3d ParseTriple(const std::string& text, const std::string& whole) {
+  std::stringstream in(text);
+  std::string part;
+  Eigen::Vector3d v;
+  int i = 0;
+  while (std::getline(in, part, ',')) {
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), value);
+    if (i >= 3 || error != std::errc() || end != part.data() + part.size()) i = 4;
+    if (i < 3) v[i] = value;
+    ++i;
+  }
+  if (i != 3) {
+    throw std::invalid_argument("--camera '" + whole +
+                                "' is not overview, eye, top or x,y,z:tx,ty,tz (metres); hint: "
+                                "e.g. --camera 2.5,-2,2:0,0.5,0.8");
+  }
+  return v;
+}
+
+// The camera named by --camera at this frame.
+render::Camera MakeCamera(const std::string& spec, const sim::SceneModel& scene,
+                          const predictor::Frame& frame) {
+  if (spec == "overview") return render::OverviewCamera(scene);
+  if (spec == "top") return render::TopCamera(scene);
+  if (spec == "eye") {
+    // Along the gaze when it is valid, else along the head's forward axis (-y of its frame).
+    const Eigen::Isometry3d& X_WH = frame.pose(predictor::TrackedJoint::kHead);
+    const Eigen::Vector3d p_WE =
+        frame.gaze.valid ? frame.gaze.origin_W : Eigen::Vector3d(X_WH.translation());
+    const Eigen::Vector3d v_W =
+        frame.gaze.valid ? frame.gaze.direction_W : Eigen::Vector3d(-X_WH.linear().col(1));
+    return render::EyeCamera(p_WE, v_W);
+  }
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) ParseTriple("", spec);  // throws the format message
+  render::Camera camera = render::LookAtCamera(ParseTriple(spec.substr(0, colon), spec),
+                                               ParseTriple(spec.substr(colon + 1), spec));
+  camera.Validate();
+  return camera;
+}
+
+// The frames a request covers: F alone, or every K-th frame of the segment containing F (the
+// approach [start, grasp) when F lies in one, else the labelled segment).
+struct FramePlan {
+  std::vector<int> frames;
+  std::optional<predictor::PickSegment> pick;  // the approach containing F, if any
+  int first = 0;                               // first frame of the segment containing F
+};
+
+FramePlan PlanFrames(const sim::RecordingSource& source, int frame, int every) {
+  FramePlan plan;
+  for (const predictor::PickSegment& p : predictor::FindPicks(source)) {
+    if (frame >= p.start && frame < p.grasp) plan.pick = p;
+  }
+  int start = frame, end = frame;
+  if (plan.pick) {
+    start = plan.pick->start;
+    end = plan.pick->grasp - 1;
+  } else {
+    for (const predictor::Segment& s : source.segments()) {
+      if (frame >= s.start && frame <= s.end) start = s.start, end = s.end;
+    }
+  }
+  plan.first = start;
+  if (every <= 0) {
+    plan.frames = {frame};
+  } else {
+    for (int f = start; f <= end; f += every) plan.frames.push_back(f);
+  }
+  return plan;
+}
+
+int RunRender(const RenderCommandOptions& o) {
+  const auto [width, height] = ParseSize(o.size);
+  if (o.sheet && o.every <= 0) {
+    throw std::invalid_argument(
+        "--sheet needs --every K; hint: --every 60 --sheet --out sheet.png");
+  }
+  const sim::SceneModel scene =
+      o.scene.empty() ? sim::SceneModel::Default() : sim::SceneModel::Load(o.scene);
+  const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
+  std::shared_ptr<const sim::RecordingSource> source = sim::OpenRecording(prefix);
+  if (o.frame < 0 || o.frame >= source->num_frames()) {
+    throw std::invalid_argument("--frame " + std::to_string(o.frame) + " is outside [0, " +
+                                std::to_string(source->num_frames()) + ") of " + prefix);
+  }
+  std::shared_ptr<const predictor::LstmModel> model;
+  if (!o.model.empty()) {
+    model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
+  }
+  sim::PlaybackOptions playback_options;
+  playback_options.compute_visibility = model != nullptr;
+  sim::WorldPlayback playback(source, scene, playback_options);
+  const predictor::GoalSet& goals = source->goals();
+  // Source goal -> scene goal (goals the scene does not have are not drawn).
+  std::vector<std::optional<int>> to_scene(goals.size());
+  for (int g = 0; g < goals.size(); ++g) to_scene[g] = scene.goal_set().Find(goals.names[g]);
+
+  const FramePlan plan = PlanFrames(*source, o.frame, o.every);
+  if (o.sheet && static_cast<int>(plan.frames.size()) > o.max_tiles) {
+    throw std::invalid_argument("--every " + std::to_string(o.every) + " gives " +
+                                std::to_string(plan.frames.size()) +
+                                " frames, more than --max-tiles " + std::to_string(o.max_tiles) +
+                                " for one sheet; hint: choose a larger --every");
+  }
+  std::unique_ptr<predictor::LstmEnsemblePredictor> lstm;
+  if (model) {
+    lstm = std::make_unique<predictor::LstmEnsemblePredictor>(model);
+    lstm->Reset(goals);
+  }
+  render::RenderOptions render_options;
+  render_options.draw_labels = !o.no_labels;
+  render::Renderer renderer(render_options);
+  std::cerr << "intentsim render: " << renderer.gl_renderer() << ", " << plan.frames.size()
+            << " frame(s) of " << source->name() << "\n";
+
+  if (o.every > 0 && !o.sheet) std::filesystem::create_directories(o.out);
+  predictor::Frame frame = predictor::MakeFrame(goals);
+  std::vector<render::Image> tiles;
+  std::vector<std::string> captions;
+  std::set<int> wanted(plan.frames.begin(), plan.frames.end());
+  // With a model, the predictor runs over every frame from the segment start; without, only the
+  // frames drawn are read.
+  const int first = lstm ? plan.first : plan.frames.front();
+  for (int f = first; f <= plan.frames.back(); ++f) {
+    if (!lstm && !wanted.count(f)) continue;
+    playback.ReadFrame(f, &frame);
+    if (lstm) lstm->Update(frame);
+    if (!wanted.count(f)) continue;
+
+    render::Snapshot s;
+    s.scene = &scene;
+    s.X_WB.resize(scene.num_bodies());
+    for (int b = 0; b < scene.num_bodies(); ++b) s.X_WB[b] = playback.world().BodyPose(b);
+    sim::HumanPose pose;
+    source->Pose(f, &pose);
+    s.human_pose = pose;
+    if (frame.gaze.valid) {
+      render::GazeOverlay gaze;
+      gaze.origin_W = frame.gaze.origin_W;
+      gaze.direction_W = frame.gaze.direction_W;
+      if (frame.gaze_hit) gaze.hit_W = frame.gaze_hit->point_W;
+      s.gaze = gaze;
+    }
+    const Eigen::VectorXd scores =
+        lstm ? lstm->scores() : render::GazeBaselineScores(frame.gaze, frame.p_WG);
+    const int predicted = lstm ? lstm->PredictedGoal() : predictor::ArgMax(scores);
+    s.goal_scores = Eigen::VectorXd::Zero(scene.num_goals());
+    for (int g = 0; g < goals.size(); ++g) {
+      if (to_scene[g]) s.goal_scores[*to_scene[g]] = scores[g];
+    }
+    if (frame.gaze.valid || lstm) s.predicted_goal = to_scene[predicted];
+    if (plan.pick) {
+      s.true_goal = to_scene[plan.pick->goal];
+      s.time_to_grasp_sec = predictor::FramesToSeconds(f - plan.pick->grasp, source->fps());
+    }
+    s.predictor_name = lstm ? lstm->name() : "gaze (distance to the gaze ray)";
+    s.title = source->name() + " frame " + std::to_string(f);
+    s.camera = MakeCamera(o.camera, scene, frame);
+    s.width_px = width;
+    s.height_px = height;
+    render::Image image = renderer.Render(s);
+    if (o.sheet) {
+      tiles.push_back(std::move(image));
+      std::string caption = "frame " + std::to_string(f);
+      if (s.time_to_grasp_sec) {
+        std::ostringstream t;
+        t.precision(2);
+        t << std::fixed << *s.time_to_grasp_sec;
+        caption += ", " + t.str() + " s";
+      }
+      captions.push_back(caption);
+    } else if (o.every > 0) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "%s_%06d.png", source->name().c_str(), f);
+      render::WritePng(image, (std::filesystem::path(o.out) / name).string());
+    } else {
+      render::WritePng(image, o.out);
+    }
+  }
+  if (o.sheet) {
+    render::ContactSheetOptions sheet;
+    sheet.columns = o.columns;
+    render::WritePng(render::ContactSheet(tiles, captions, sheet), o.out);
+  }
+  std::cout << "wrote "
+            << (o.every > 0 && !o.sheet
+                    ? std::to_string(plan.frames.size()) + " snapshots to " + o.out
+                    : o.out)
+            << "\n";
+  return 0;
+}
+
+const CommandRegistration kRender(
+    60, "render",
+    "Headless snapshot of a recording frame: scene, human, gaze line and hit, predicted and true "
+    "targets (OSMesa, no display needed)",
+    [](CLI::App* sub) {
+      auto o = std::make_shared<RenderCommandOptions>();
+      sub->add_option("--data", o->data, "folder of the recordings")->required();
+      sub->add_option("--recording", o->recording, "recording name, e.g. p1_1")->required();
+      sub->add_option("--frame", o->frame, "frame to draw (with --every: a frame of the segment)")
+          ->required();
+      sub->add_option("--out", o->out,
+                      "PNG file; with --every (and no --sheet) a folder of numbered PNGs")
+          ->required();
+      sub->add_option("--model", o->model,
+                      "model file from `intentsim train` (default: the gaze baseline's scores)");
+      sub->add_option("--scene", o->scene, "scene file (default: the embedded MoGaze room)");
+      sub->add_option("--camera", o->camera, "overview, eye, top, or x,y,z:tx,ty,tz (metres)")
+          ->capture_default_str();
+      sub->add_option("--size", o->size, "image size WxH in pixels")->capture_default_str();
+      sub->add_option("--every", o->every,
+                      "draw every K-th frame of the segment containing --frame")
+          ->check(CLI::PositiveNumber);
+      sub->add_flag("--sheet", o->sheet, "with --every: one contact sheet instead of a folder");
+      sub->add_option("--columns", o->columns, "tiles per row of the contact sheet")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 64));
+      sub->add_option("--max-tiles", o->max_tiles, "largest number of tiles on one sheet")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 1024));
+      sub->add_flag("--no-labels", o->no_labels, "no goal labels, title or legend");
+      return [o] { return RunRender(*o); };
+    });
+
+}  // namespace
+}  // namespace intentsim::apps

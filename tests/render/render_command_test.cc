@@ -1,0 +1,166 @@
+// `intentsim render` as a user runs it, on a recording written here: a person in front of the
+// LAIVA shelf looking at the red cup, then taking it.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "intentsim/render/image.h"
+#include "intentsim/render/snapshot.h"
+#include "intentsim/sim/recording.h"
+#include "intentsim/sim/scene_model.h"
+
+namespace intentsim::render {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kFrames = 240;
+constexpr int kGrasp = 180;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Result RunRender(const std::string& args) {
+  const fs::path err_file = fs::path(INTENTSIM_TEST_TMPDIR) / "render_command_stderr.txt";
+  const std::string cmd =
+      std::string(INTENTSIM_BINARY) + " render " + args + " 2>" + err_file.string();
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (FILE* e = fopen(err_file.c_str(), "r")) {
+    while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    fclose(e);
+  }
+  return r;
+}
+
+// The recording: scene bodies at their scene poses, the person 0.9 m in front of the shelf
+// facing it, the goggles turned towards the red cup.
+fs::path WriteShelfRecording() {
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "render_command" / "data";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const sim::SceneModel& scene = sim::SceneModel::Default();
+  const sim::SceneBody& shelf = scene.body(*scene.FindBody("laiva_shelf"));
+  const Eigen::Vector3d open_W = shelf.X_WB.linear() * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d p_WBase = shelf.X_WB.translation() + 0.9 * open_W +
+                                  Eigen::Vector3d(0, 0, 0.95 - shelf.X_WB.translation().z());
+  sim::Recording rec;
+  rec.name = "p2_1";
+  rec.joints = sim::JointTrajectory::Zero(kFrames, sim::kNumJointColumns);
+  const double yaw = std::atan2(-open_W.y(), -open_W.x()) + 0.5 * kPi;  // body forward is -y
+  for (int i = 0; i < kFrames; ++i) {
+    rec.joints.row(i).head<3>() = p_WBase.transpose();
+    rec.joints(i, 5) = yaw;
+  }
+  rec.offsets = sim::HumanModel::MoGaze().default_offsets();
+  auto add = [&](const std::string& name, const Eigen::Isometry3d& X_WB) {
+    sim::RecordedBody b;
+    b.name = name;
+    b.kind = sim::InferBodyKind(name);
+    const Eigen::Quaterniond q(X_WB.linear());
+    b.poses.resize(kFrames, 7);
+    for (int i = 0; i < kFrames; ++i) {
+      b.poses.row(i) << X_WB.translation().x(), X_WB.translation().y(), X_WB.translation().z(),
+          q.x(), q.y(), q.z(), q.w();
+    }
+    rec.bodies.push_back(b);
+  };
+  for (const sim::SceneBody& body : scene.bodies()) add(body.name, body.X_WB);
+  const Eigen::Vector3d p_WEye = p_WBase + Eigen::Vector3d(0, 0, 0.62);
+  const Eigen::Vector3d p_WCup =
+      scene.body(*scene.FindBody("cup_red")).X_WB.translation() + Eigen::Vector3d(0, 0, 0.04);
+  Eigen::Isometry3d X_WGoggles = Eigen::Isometry3d::Identity();
+  X_WGoggles.translation() = p_WEye;
+  X_WGoggles.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), p_WCup - p_WEye)
+          .toRotationMatrix();
+  add("goggles", X_WGoggles);
+  sim::AssignBodyIds(&rec.bodies);
+  rec.gaze.emplace();
+  rec.gaze->samples = sim::GazeSamples::Zero(kFrames, 6);
+  rec.gaze->samples.col(4).setConstant(1000.0);
+  rec.gaze->samples.col(5).setConstant(0.95);
+  rec.segments = {{0, kGrasp - 1, "null"}, {kGrasp, kFrames - 1, "cup_red"}};
+  sim::WriteRecording((dir / "p2_1").string(), rec);
+  return dir;
+}
+
+class RenderCommandTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { data_ = new fs::path(WriteShelfRecording()); }
+  static void TearDownTestSuite() { delete data_; }
+  static std::string Data() { return "--data " + data_->string() + " --recording p2_1"; }
+  static fs::path Out(const std::string& name) { return data_->parent_path() / name; }
+  static fs::path* data_;
+};
+fs::path* RenderCommandTest::data_ = nullptr;
+
+TEST_F(RenderCommandTest, EyeViewLooksAlongTheGazeAtItsHit) {
+  const fs::path out = Out("eye.png");
+  const Result r = RunRender(
+      Data() + " --frame 120 --camera eye --no-labels --size 161x121 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("pipe"));  // the GL renderer is reported
+  const Image image = ReadPng(out.string());
+  ASSERT_EQ(image.width_px, 161);
+  ASSERT_EQ(image.height_px, 121);
+  // The gaze is seen end-on: its hit point on the cup lies at the image centre.
+  const Eigen::Vector3i cyan = (kGazeColour * 255.0).array().round().cast<int>();
+  EXPECT_LE((image.Pixel(80, 60) - cyan).cwiseAbs().maxCoeff(), 2) << image.Pixel(80, 60);
+}
+
+TEST_F(RenderCommandTest, SequenceAndContactSheet) {
+  const fs::path dir = Out("sequence");
+  fs::remove_all(dir);
+  Result r = RunRender(Data() + " --frame 100 --every 60 --size 96x72 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The approach [0, 180): frames 0, 60, 120.
+  for (const char* name : {"p2_1_000000.png", "p2_1_000060.png", "p2_1_000120.png"}) {
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "p2_1_000180.png"));
+  const fs::path sheet = Out("sheet.png");
+  r = RunRender(Data() + " --frame 100 --every 60 --sheet --columns 2 --size 96x72 --out " +
+                sheet.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image image = ReadPng(sheet.string());
+  EXPECT_EQ(image.width_px, 6 + 2 * (96 + 6));
+  EXPECT_EQ(image.height_px, 6 + 2 * (72 + 18 + 6));
+}
+
+TEST_F(RenderCommandTest, BadRequestsFailWithClearMessages) {
+  const std::string out = " --out " + Out("bad.png").string();
+  Result r = RunRender(Data() + " --frame 10 --size 640" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("intentsim render: --size '640' is not WxH"));
+  r = RunRender(Data() + " --frame 10 --size 0x480" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("Snapshot: width_px = 0, height_px = 480"));
+  r = RunRender(Data() + " --frame 999" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--frame 999 is outside [0, 240)"));
+  r = RunRender(Data() + " --frame 10 --camera 1,2:0,0,0" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("is not overview, eye, top or x,y,z:tx,ty,tz"));
+  r = RunRender(Data() + " --frame 10 --sheet" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--sheet needs --every K"));
+  EXPECT_FALSE(fs::exists(Out("bad.png")));
+}
+
+}  // namespace
+}  // namespace intentsim::render
