@@ -24,28 +24,6 @@ struct EvaluateOptions {
   std::string json_out;
 };
 
-// Opens the recordings of `participants` in `dir`; throws when one has none.
-std::vector<std::unique_ptr<sim::RecordingSource>> OpenSplit(const std::string& dir,
-                                                             const std::vector<int>& participants) {
-  std::vector<std::unique_ptr<sim::RecordingSource>> sources;
-  const std::vector<std::string> prefixes = sim::FindRecordings(dir);
-  for (const std::string& prefix : prefixes) {
-    const int p = sim::ParseRecordingName(prefix).first;
-    if (std::find(participants.begin(), participants.end(), p) == participants.end()) continue;
-    sources.push_back(sim::OpenRecording(prefix));
-  }
-  for (int p : participants) {
-    bool found = false;
-    for (const auto& s : sources) found = found || s->participant() == p;
-    if (!found) {
-      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
-                                  dir + " (" + std::to_string(prefixes.size()) +
-                                  " recordings there); hint: check --data and --participants");
-    }
-  }
-  return sources;
-}
-
 json Curve(const predictor::AccuracyCurve& c) {
   const Eigen::VectorXd acc = c.Accuracy();
   return {{"auc", c.Auc()}, {"accuracy", std::vector<double>(acc.begin(), acc.end())}};
@@ -84,7 +62,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(path));
     models.push_back({std::filesystem::path(path).stem().string(), model});
   }
-  const auto sources = OpenSplit(o.data, predictor::ParseParticipants(o.participants));
+  const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
   std::vector<const predictor::FrameSource*> split;
   for (const auto& s : sources) split.push_back(s.get());
 

@@ -36,30 +36,6 @@ std::vector<std::string> SplitComma(const std::string& text) {
   return out;
 }
 
-// Opens the recordings of `participants` in `dir`; throws when one has none.
-std::vector<std::unique_ptr<sim::RecordingSource>> OpenSplit(const std::string& dir,
-                                                             const std::vector<int>& participants) {
-  std::vector<std::unique_ptr<sim::RecordingSource>> sources;
-  const std::vector<std::string> prefixes = sim::FindRecordings(dir);
-  for (const std::string& prefix : prefixes) {
-    const int p = sim::ParseRecordingName(prefix).first;
-    if (std::find(participants.begin(), participants.end(), p) == participants.end()) continue;
-    sources.push_back(sim::OpenRecording(prefix));
-  }
-  std::vector<const predictor::FrameSource*> views;
-  for (const auto& s : sources) views.push_back(s.get());
-  for (int p : participants) {
-    bool found = false;
-    for (const auto* s : views) found = found || s->participant() == p;
-    if (!found) {
-      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
-                                  dir + " (" + std::to_string(prefixes.size()) +
-                                  " recordings there); hint: check --data and --participants");
-    }
-  }
-  return sources;
-}
-
 int RunTrain(const TrainCommandOptions& o) {
   predictor::TrainOptions options;
   options.variant = predictor::ParseVariant(o.variant);
@@ -71,7 +47,7 @@ int RunTrain(const TrainCommandOptions& o) {
   options.lstm.seed = o.seed;
   options.Validate();
 
-  const auto sources = OpenSplit(o.data, predictor::ParseParticipants(o.participants));
+  const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
   std::vector<const predictor::FrameSource*> split;
   for (const auto& s : sources) split.push_back(s.get());
   std::cerr << "intentsim train: " << o.variant << " on " << split.size()

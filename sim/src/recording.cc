@@ -763,4 +763,27 @@ std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
   return std::make_unique<RecordingSource>(std::move(rec), source_options);
 }
 
+std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string& dir,
+                                                               const std::vector<int>& participants,
+                                                               const ReadOptions& options) {
+  const std::vector<std::string> prefixes = FindRecordings(dir);
+  std::vector<std::unique_ptr<RecordingSource>> sources;
+  for (int p : participants) {
+    bool found = false;
+    for (const std::string& prefix : prefixes) {
+      if (ParseRecordingName(prefix).first != p) continue;
+      sources.push_back(OpenRecording(prefix, options));
+      found = true;
+    }
+    if (!found) {
+      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
+                                  dir + " (" + std::to_string(prefixes.size()) +
+                                  " recordings there); hint: check --data and --participants");
+    }
+  }
+  std::sort(sources.begin(), sources.end(),
+            [](const auto& a, const auto& b) { return a->name() < b->name(); });
+  return sources;
+}
+
 }  // namespace intentsim::sim

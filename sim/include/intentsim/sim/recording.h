@@ -162,4 +162,11 @@ class RecordingSource : public predictor::FrameSource {
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
                                                const ReadOptions& options = {});
 
+/// Opens every recording in `dir` whose participant is in `participants`, in name order.
+/// Throws std::invalid_argument naming the folder when a participant has no recording there, and
+/// std::runtime_error as ReadRecording does.
+std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string& dir,
+                                                               const std::vector<int>& participants,
+                                                               const ReadOptions& options = {});
+
 }  // namespace intentsim::sim
