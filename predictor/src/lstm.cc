@@ -1,9 +1,17 @@
 #include "intentsim/predictor/lstm.h"
 
 #include <cmath>
+#include <cstddef>
 #include <random>
 #include <stdexcept>
 #include <string>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define INTENTSIM_LSTM_AVX2 1
+#else
+#define INTENTSIM_LSTM_AVX2 0
+#endif
 
 namespace intentsim::predictor {
 namespace {
@@ -130,7 +138,11 @@ void LstmState::SetZero() {
   c.setZero();
 }
 
-void LstmStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>& x, LstmState* state) {
+namespace {
+
+// The portable step: Eigen products and Eigen's vectorised exp at the build's SIMD width.
+void PortableStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>& x,
+                  LstmState* state) {
   const int hidden = w.hidden_size();
   Eigen::MatrixXd& a = state->gates;
   a.noalias() = w.weight_ih * x;
@@ -145,12 +157,179 @@ void LstmStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>& x, 
   state->h.array() = o * (2.0 * (1.0 + (-2.0 * state->c.array()).exp()).inverse() - 1.0);
 }
 
+#if INTENTSIM_LSTM_AVX2
+// The AVX2 + FMA step, compiled for those instructions only here (the rest of the build stays at
+// the portable baseline) and chosen at run time. Every output element is computed by the same
+// sequence of operations whatever its position, so results do not depend on the batch size or on
+// the blocking; they differ from PortableStep only by rounding (about 1e-16 relative).
+#define INTENTSIM_AVX2_FN __attribute__((target("avx2,fma"), always_inline)) inline
+
+// exp(x) for |x| <= 708 (clamped beyond): x = n ln2 + r with |r| <= ln2 / 2 (Cody-Waite split of
+// ln2, so n ln2_hi is exact), exp(r) by its Taylor series to degree 13 (truncation < 1e-17
+// relative), times 2^n built in the exponent bits. Error about 1 ulp.
+INTENTSIM_AVX2_FN __m256d Exp4(__m256d x) {
+  x = _mm256_min_pd(_mm256_max_pd(x, _mm256_set1_pd(-708.0)), _mm256_set1_pd(708.0));
+  const __m256d n = _mm256_round_pd(_mm256_mul_pd(x, _mm256_set1_pd(1.4426950408889634)),
+                                    _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256d r = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93147180369123816490e-01), x);
+  r = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.90821492927058770002e-10), r);
+  // 1/k! for k = 13 down to 0
+  static constexpr double kInvFactorial[] = {1.0 / 6227020800.0,
+                                             1.0 / 479001600.0,
+                                             1.0 / 39916800.0,
+                                             1.0 / 3628800.0,
+                                             1.0 / 362880.0,
+                                             1.0 / 40320.0,
+                                             1.0 / 5040.0,
+                                             1.0 / 720.0,
+                                             1.0 / 120.0,
+                                             1.0 / 24.0,
+                                             1.0 / 6.0,
+                                             0.5,
+                                             1.0,
+                                             1.0};
+  __m256d p = _mm256_set1_pd(kInvFactorial[0]);
+  for (int k = 1; k < 14; ++k) p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(kInvFactorial[k]));
+  // n + 1.5 * 2^52 + 1023 holds n + 1023 in its low mantissa bits; shifted into the exponent field
+  // they give 2^n (n in [-1022, 1022] here).
+  const __m256d biased = _mm256_add_pd(n, _mm256_set1_pd(0x1.8p52 + 1023.0));
+  const __m256d scale = _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_castpd_si256(biased), 52));
+  return _mm256_mul_pd(p, scale);
+}
+
+// 1 / (1 + exp(-x))
+INTENTSIM_AVX2_FN __m256d Sigmoid4(__m256d x) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  return _mm256_div_pd(one, _mm256_add_pd(one, Exp4(_mm256_sub_pd(_mm256_setzero_pd(), x))));
+}
+
+// tanh(x) = 2 sigmoid(2x) - 1, as in Activate.
+INTENTSIM_AVX2_FN __m256d Tanh4(__m256d x) {
+  const __m256d two = _mm256_set1_pd(2.0);
+  return _mm256_fmsub_pd(two, Sigmoid4(_mm256_mul_pd(two, x)), _mm256_set1_pd(1.0));
+}
+
+// Pre-activations of rows [r0, r0 + 16) and columns [b0, b0 + NB):
+//   a = (b_ih + b_hh) + sum_k W_ih(:, k) x(k, :) + sum_k W_hh(:, k) h(k, :),
+// accumulated in k order with one FMA per term.
+template <int NB>
+INTENTSIM_AVX2_FN void GateBlock(const LstmWeights& w, const double* x, std::ptrdiff_t x_stride,
+                                 const double* h, double* a, int r0, int b0) {
+  const int rows = static_cast<int>(w.weight_ih.rows());
+  const int inputs = static_cast<int>(w.weight_ih.cols());
+  const int hidden = static_cast<int>(w.weight_hh.cols());
+  __m256d acc[NB][4];
+  for (int v = 0; v < 4; ++v) {
+    const __m256d bias = _mm256_add_pd(_mm256_loadu_pd(w.bias_ih.data() + r0 + 4 * v),
+                                       _mm256_loadu_pd(w.bias_hh.data() + r0 + 4 * v));
+    for (int j = 0; j < NB; ++j) acc[j][v] = bias;
+  }
+  const double* w_ih = w.weight_ih.data() + r0;
+  for (int k = 0; k < inputs; ++k) {
+    __m256d xb[NB];
+    for (int j = 0; j < NB; ++j) xb[j] = _mm256_broadcast_sd(x + (b0 + j) * x_stride + k);
+    for (int v = 0; v < 4; ++v) {
+      const __m256d wv = _mm256_loadu_pd(w_ih + static_cast<std::ptrdiff_t>(k) * rows + 4 * v);
+      for (int j = 0; j < NB; ++j) acc[j][v] = _mm256_fmadd_pd(wv, xb[j], acc[j][v]);
+    }
+  }
+  const double* w_hh = w.weight_hh.data() + r0;
+  for (int k = 0; k < hidden; ++k) {
+    __m256d hb[NB];
+    for (int j = 0; j < NB; ++j) hb[j] = _mm256_broadcast_sd(h + (b0 + j) * hidden + k);
+    for (int v = 0; v < 4; ++v) {
+      const __m256d wv = _mm256_loadu_pd(w_hh + static_cast<std::ptrdiff_t>(k) * rows + 4 * v);
+      for (int j = 0; j < NB; ++j) acc[j][v] = _mm256_fmadd_pd(wv, hb[j], acc[j][v]);
+    }
+  }
+  for (int j = 0; j < NB; ++j) {
+    for (int v = 0; v < 4; ++v) {
+      _mm256_storeu_pd(a + static_cast<std::ptrdiff_t>(b0 + j) * rows + r0 + 4 * v, acc[j][v]);
+    }
+  }
+}
+
+// Needs hidden % 4 == 0 (so 4H is a multiple of 16 and every gate block starts on a vector).
+__attribute__((target("avx2,fma"))) void Avx2Step(const LstmWeights& w,
+                                                  const Eigen::Ref<const Eigen::MatrixXd>& x,
+                                                  LstmState* state) {
+  const int hidden = w.hidden_size();
+  const int rows = 4 * hidden;
+  const int batch = state->batch();
+  double* a = state->gates.data();
+  const double* h_old = state->h.data();
+  const std::ptrdiff_t x_stride = x.outerStride();
+  for (int r0 = 0; r0 < rows; r0 += 16) {
+    int b0 = 0;
+    for (; b0 + 3 <= batch; b0 += 3) GateBlock<3>(w, x.data(), x_stride, h_old, a, r0, b0);
+    if (batch - b0 == 2) GateBlock<2>(w, x.data(), x_stride, h_old, a, r0, b0);
+    if (batch - b0 == 1) GateBlock<1>(w, x.data(), x_stride, h_old, a, r0, b0);
+  }
+  // All gates are computed from the old h; now activate and update the state column by column.
+  for (int b = 0; b < batch; ++b) {
+    double* ab = a + static_cast<std::ptrdiff_t>(b) * rows;
+    double* cb = state->c.data() + static_cast<std::ptrdiff_t>(b) * hidden;
+    double* hb = state->h.data() + static_cast<std::ptrdiff_t>(b) * hidden;
+    for (int k = 0; k < hidden; k += 4) {
+      const __m256d i = Sigmoid4(_mm256_loadu_pd(ab + k));
+      const __m256d f = Sigmoid4(_mm256_loadu_pd(ab + hidden + k));
+      const __m256d g = Tanh4(_mm256_loadu_pd(ab + 2 * hidden + k));
+      const __m256d o = Sigmoid4(_mm256_loadu_pd(ab + 3 * hidden + k));
+      _mm256_storeu_pd(ab + k, i);
+      _mm256_storeu_pd(ab + hidden + k, f);
+      _mm256_storeu_pd(ab + 2 * hidden + k, g);
+      _mm256_storeu_pd(ab + 3 * hidden + k, o);
+      const __m256d c = _mm256_fmadd_pd(f, _mm256_loadu_pd(cb + k), _mm256_mul_pd(i, g));
+      _mm256_storeu_pd(cb + k, c);
+      _mm256_storeu_pd(hb + k, _mm256_mul_pd(o, Tanh4(c)));
+    }
+  }
+}
+
+bool CpuHasAvx2Fma() {
+  static const bool kHas = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return kHas;
+}
+#endif  // INTENTSIM_LSTM_AVX2
+
+}  // namespace
+
+bool LstmSimdStepAvailable(int hidden_size) {
+#if INTENTSIM_LSTM_AVX2
+  return hidden_size % 4 == 0 && CpuHasAvx2Fma();
+#else
+  (void)hidden_size;
+  return false;
+#endif
+}
+
+void LstmStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>& x, LstmState* state) {
+#if INTENTSIM_LSTM_AVX2
+  if (state->kernel == LstmKernel::kAuto && LstmSimdStepAvailable(w.hidden_size())) {
+    Avx2Step(w, x, state);
+    return;
+  }
+#endif
+  PortableStep(w, x, state);
+}
+
 void LstmGoalProbability(const LstmWeights& w, LstmState* state,
                          Eigen::Ref<Eigen::VectorXd> p_goal) {
-  state->logits.noalias() = w.fc_weight * state->h;
-  for (Eigen::Index b = 0; b < state->logits.cols(); ++b) {
-    // softmax over two classes = sigmoid of the logit difference
-    const double d = state->logits(1, b) + w.fc_bias(1) - state->logits(0, b) - w.fc_bias(0);
+  // softmax over two classes = sigmoid of the logit difference; plain loops in a fixed order
+  // (a general product costs more than the arithmetic at 2 x H x B).
+  const int hidden = w.hidden_size();
+  for (Eigen::Index b = 0; b < state->h.cols(); ++b) {
+    double z0 = 0.0, z1 = 0.0;
+    for (int k = 0; k < hidden; ++k) {
+      z0 += w.fc_weight(0, k) * state->h(k, b);
+      z1 += w.fc_weight(1, k) * state->h(k, b);
+    }
+    state->logits(0, b) = z0;
+    state->logits(1, b) = z1;
+    const double d = z1 + w.fc_bias(1) - z0 - w.fc_bias(0);
     p_goal(b) = 1.0 / (1.0 + std::exp(-d));
   }
 }

@@ -56,6 +56,33 @@ BENCHMARK(BM_EnsembleTick)
     ->Arg(static_cast<int>(Variant::kLstmBuff))
     ->Arg(static_cast<int>(Variant::kLstmNoGaze));
 
+// The network part of a tick alone, one LSTM step and the goal probabilities of 10 goals, with
+// either kernel: range(0) inputs, range(1) 0 = kAuto (AVX2 + FMA when the CPU has it), 1 =
+// kPortable (Eigen, the implementation before the AVX2 kernel). Same run, so the ratio is fair.
+void BM_LstmStep(benchmark::State& state) {
+  const int inputs = static_cast<int>(state.range(0));
+  const auto kernel = static_cast<LstmKernel>(state.range(1));
+  const LstmWeights w = InitLstmWeights(inputs, 20, 1);
+  LstmState lstm;
+  lstm.Resize(20, kGoals);
+  lstm.kernel = kernel;
+  std::mt19937_64 rng(3);
+  Eigen::MatrixXd a(inputs, kGoals), b(inputs, kGoals);
+  for (int k = 0; k < a.size(); ++k) a.data()[k] = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  for (int k = 0; k < b.size(); ++k) b.data()[k] = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  Eigen::VectorXd p(kGoals);
+  bool flip = false;
+  for (auto _ : state) {
+    LstmStep(w, flip ? a : b, &lstm);
+    LstmGoalProbability(w, &lstm, p);
+    flip = !flip;
+    benchmark::DoNotOptimize(p.data());
+  }
+  const bool simd = kernel == LstmKernel::kAuto && LstmSimdStepAvailable(20);
+  state.SetLabel(simd ? "avx2+fma" : "portable");
+}
+BENCHMARK(BM_LstmStep)->ArgsProduct({{5, 16}, {0, 1}});
+
 // Features of one 120 Hz frame for 10 goals.
 void BM_FeatureFrame(benchmark::State& state) {
   GoalSet goals;

@@ -47,12 +47,25 @@ struct LstmWeights {
 /// from std::mt19937_64 seeded with `seed` (same seed, same bytes on every platform).
 LstmWeights InitLstmWeights(int input_size, int hidden_size, std::uint64_t seed);
 
+/// Implementation of LstmStep.
+enum class LstmKernel {
+  /// The AVX2 + FMA kernel when LstmSimdStepAvailable(H), else kPortable.
+  kAuto,
+  /// Eigen products and activations at the build's SIMD width (any x86-64 or other CPU).
+  kPortable,
+};
+
+/// Whether this CPU runs the AVX2 + FMA step for `hidden_size` units (needs hidden_size % 4 == 0).
+/// The two kernels agree to about 1e-16 relative; each is deterministic (same inputs, same bytes).
+bool LstmSimdStepAvailable(int hidden_size);
+
 /// Mutable state of B sequences stepped together; buffers sized once by Resize.
 struct LstmState {
-  Eigen::MatrixXd h;       ///< H x B hidden state
-  Eigen::MatrixXd c;       ///< H x B cell state
-  Eigen::MatrixXd gates;   ///< 4H x B scratch: activated gates of the last step
-  Eigen::MatrixXd logits;  ///< 2 x B scratch
+  Eigen::MatrixXd h;                      ///< H x B hidden state
+  Eigen::MatrixXd c;                      ///< H x B cell state
+  Eigen::MatrixXd gates;                  ///< 4H x B scratch: activated gates of the last step
+  Eigen::MatrixXd logits;                 ///< 2 x B scratch
+  LstmKernel kernel = LstmKernel::kAuto;  ///< implementation used by LstmStep
   /// Sizes for `hidden_size` units and `batch` columns and zeroes the state.
   void Resize(int hidden_size, int batch);
   /// Zeroes h and c (start of a sequence).
