@@ -387,6 +387,20 @@ TEST(RecordingTest, PlainH5pyReadsWhatTheWriterWrites) {
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
 }
 
+TEST(RecordingTest, OpenParticipantsSelectsBySplitAndNamesMissingOnes) {
+  const fs::path dir = FreshDir("split");
+  RawRecording raw;
+  raw.Write(dir, "p2_1");
+  raw.Write(dir, "p1_2");
+  raw.Write(dir, "p1_1");
+  const auto sources = OpenParticipants(dir.string(), {1});
+  ASSERT_EQ(sources.size(), 2u);
+  EXPECT_EQ(sources[0]->name(), "p1_1");
+  EXPECT_EQ(sources[1]->name(), "p1_2");
+  EXPECT_THAT([&] { OpenParticipants(dir.string(), {2, 3}); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("participant 3 has no recording in")));
+}
+
 TEST(RecordingTest, MoGazeBodyIdsReproduceTheRealKeyOrder) {
   const std::vector<std::string> real_order = {
       "table",     "cup_red",    "laiva_shelf", "vesken_shelf", "plate_blue", "jug",
