@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -161,6 +162,77 @@ TEST(PlotsTest, SegmentFigureDrawsTheGraspedGoalInGreen) {
   EXPECT_LT(green_left, 60);  // only the legend swatch
   EXPECT_THAT(SegmentCsv(fig), StartsWith("time_to_grasp_sec,cup_red_feature*,cup_red_score*,"
                                           "plate_blue_feature,plate_blue_score\n-3,1,0,0.8,0.2\n"));
+}
+
+// Figures shaped like the paper's (synthetic numbers): docs/rendering.md shows these.
+AccuracyFigure ExampleAccuracy() {
+  AccuracyFigure fig;
+  fig.title = "Object prediction (synthetic example)";
+  const std::vector<std::pair<std::string, double>> shapes = {
+      {"gaze", 1.2}, {"head", 0.7}, {"lstm-buff", 1.6}};
+  for (const auto& [name, rate] : shapes) {
+    AccuracyCurve c{name, 0.0, std::vector<double>(360)};
+    for (int i = 0; i < 360; ++i) {
+      const double t = -3.0 + i / 120.0;
+      c.accuracy[i] = 0.1 + 0.85 / (1.0 + std::exp(-rate * 3.0 * (t + 1.5 - 0.3 * rate)));
+      c.auc += c.accuracy[i];
+    }
+    fig.curves.push_back(c);
+  }
+  return fig;
+}
+
+CorrelationFigure ExampleCorrelation() {
+  CorrelationFigure fig;
+  fig.title = "Feature correlation (synthetic example)";
+  fig.names = {"gaze_dist", "gaze_cum", "head_dist", "hand_dist", "hand_vel", "torso_dist"};
+  fig.correlation.resize(6, 6);
+  fig.correlation << 1, -0.62, 0.71, 0.45, 0.1, 0.38,  //
+      -0.62, 1, -0.55, -0.3, -0.05, -0.2,              //
+      0.71, -0.55, 1, 0.52, 0.08, 0.6,                 //
+      0.45, -0.3, 0.52, 1, 0.33, 0.81,                 //
+      0.1, -0.05, 0.08, 0.33, 1, 0.12,                 //
+      0.38, -0.2, 0.6, 0.81, 0.12, 1;
+  return fig;
+}
+
+SegmentFigure ExampleSegment() {
+  SegmentFigure fig;
+  fig.title = "One segment: gaze distance and score per goal (synthetic example)";
+  fig.feature_name = "gaze distance [m]";
+  fig.score_name = "score";
+  for (int i = 0; i < 36; ++i) fig.times_sec.push_back(-3.0 + i / 12.0);
+  for (int g = 0; g < 6; ++g) {
+    GoalSeries s{"goal_" + std::to_string(g), g == 2, {}, {}};
+    for (double t : fig.times_sec) {
+      const double approach = 1.0 / (1.0 + std::exp(-4.0 * (t + 1.2)));
+      const double d = 0.3 + 0.12 * g + 0.1 * std::sin(3.0 * t + g);
+      s.feature.push_back(s.grasped ? d * (1.0 - 0.9 * approach) : d);
+      s.score.push_back(s.grasped ? 0.15 + 0.8 * approach : 0.15 + 0.05 * std::cos(2.0 * t + g));
+    }
+    fig.goals.push_back(s);
+  }
+  return fig;
+}
+
+TEST(PlotsTest, ExampleFiguresForTheDocs) {
+  const std::string dir = std::string(INTENTSIM_TEST_TMPDIR) + "/render_plot_examples";
+  PaperPlots plots;
+  plots.options.width_px = 640;
+  plots.options.height_px = 420;
+  plots.accuracy.emplace_back("accuracy_objects", ExampleAccuracy());
+  plots.correlation.emplace_back("feature_correlation", ExampleCorrelation());
+  plots.segments.emplace_back("segment_example", ExampleSegment());
+  const std::vector<std::string> written = WritePaperPlots(plots, dir);
+  ASSERT_EQ(written.size(), 6u);
+  const Image image = ReadPng(dir + "/feature_correlation.png");
+  EXPECT_EQ(image.width_px, 640);
+  EXPECT_EQ(image.height_px, 420);
+  std::ifstream csv(dir + "/accuracy_objects.csv");
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, 362);  // header, 360 values, AUC
 }
 
 TEST(PlotsTest, WritePaperPlotsWritesPngAndCsvPairs) {

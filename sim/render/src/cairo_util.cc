@@ -84,12 +84,13 @@ void DrawText(cairo_t* cr, double x, double y, const std::string& text) {
 
 void DrawHaloText(cairo_t* cr, double x, double y, const std::string& text,
                   const Eigen::Vector3d& fill, const Eigen::Vector3d& halo) {
-  cairo_move_to(cr, x, y);
-  cairo_text_path(cr, text.c_str());
-  SetColour(cr, halo, 0.85);
-  cairo_set_line_width(cr, 3.0);
-  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-  cairo_stroke(cr);
+  // A translucent box behind the text: as readable as a stroked outline and much cheaper.
+  cairo_font_extents_t font;
+  cairo_font_extents(cr, &font);
+  cairo_rectangle(cr, x - 2.0, y - font.ascent, TextWidth(cr, text) + 4.0,
+                  font.ascent + font.descent);
+  SetColour(cr, halo, 0.72);
+  cairo_fill(cr);
   SetColour(cr, fill);
   DrawText(cr, x, y, text);
 }

@@ -34,7 +34,7 @@ void SetColour(cairo_t* cr, const Eigen::Vector3d& rgb, double alpha = 1.0);
 double TextWidth(cairo_t* cr, const std::string& text);
 /// Draws text with its left baseline at (x, y).
 void DrawText(cairo_t* cr, double x, double y, const std::string& text);
-/// Draws text with a light halo so it reads on any background.
+/// Draws text on a translucent box of colour `halo` so it reads on any background.
 void DrawHaloText(cairo_t* cr, double x, double y, const std::string& text,
                   const Eigen::Vector3d& fill, const Eigen::Vector3d& halo);
 
