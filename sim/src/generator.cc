@@ -107,12 +107,18 @@ std::string RecordingSpec::name() const {
 
 void GenerateOptions::Validate() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
-  if (out_dir.empty()) fail("GenerateOptions::out_dir is empty. Violated constraint: an output directory");
-  if (participants.empty()) fail("GenerateOptions::participants is empty. Violated constraint: at least one");
+  if (out_dir.empty())
+    fail("GenerateOptions::out_dir is empty. Violated constraint: an output directory");
+  if (participants.empty())
+    fail("GenerateOptions::participants is empty. Violated constraint: at least one");
   for (int p : participants) {
-    if (p < 1) fail("GenerateOptions::participants holds " + std::to_string(p) + ". Violated constraint: >= 1");
+    if (p < 1)
+      fail("GenerateOptions::participants holds " + std::to_string(p) +
+           ". Violated constraint: >= 1");
   }
-  if (threads < 1) fail("GenerateOptions::threads = " + std::to_string(threads) + ". Violated constraint: threads >= 1");
+  if (threads < 1)
+    fail("GenerateOptions::threads = " + std::to_string(threads) +
+         ". Violated constraint: threads >= 1");
   if (shard_count < 1 || shard_index < 1 || shard_index > shard_count) {
     fail("GenerateOptions::shard = " + std::to_string(shard_index) + "/" +
          std::to_string(shard_count) + ". Violated constraint: 1 <= K <= N");
@@ -175,13 +181,15 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   json manifest;
   manifest["generator"] = kGeneratorVersion;
   manifest["seed"] = options.seed;
-  manifest["scene"] = {{"name", scene.name()},
-                       {"file", options.scene_file.empty() ? "embedded:mogaze" : options.scene_file},
-                       {"hash_fnv1a64", SceneHash(scene_text)}};
+  manifest["scene"] = {
+      {"name", scene.name()},
+      {"file", options.scene_file.empty() ? "embedded:mogaze" : options.scene_file},
+      {"hash_fnv1a64", SceneHash(scene_text)}};
   manifest["fps"] = predictor::kMoGazeFps;
   manifest["mogaze_sessions"] = options.mogaze_sessions;
-  manifest["actions_per_recording"] =
-      options.actions_per_recording > 0 ? options.actions_per_recording : kMoGazeActionsPerRecording;
+  manifest["actions_per_recording"] = options.actions_per_recording > 0
+                                          ? options.actions_per_recording
+                                          : kMoGazeActionsPerRecording;
   json recs = json::array();
   json people = json::array();
   std::vector<int> seen;

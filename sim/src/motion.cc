@@ -249,8 +249,10 @@ void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd>
   SetAngles(values, HumanJoint::kNeck, (1.0 - s) * pitch, 0.0, (1.0 - s) * yaw);
   SetAngles(values, HumanJoint::kHead, s * pitch, 0.0, s * yaw);
 
-  // Left arm hangs and swings against the left leg.
-  SetAngles(values, HumanJoint::kLShoulder, params_.arm_swing * amp * std::sin(phi), 1.40, 0.0);
+  // Left arm hangs and swings against the left leg; with the trunk leaning it swings back (for
+  // balance) instead of hanging into the furniture in front.
+  SetAngles(values, HumanJoint::kLShoulder, params_.arm_swing * amp * std::sin(phi) + 0.5 * c.lean,
+            1.40, 0.0);
   SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp);
 }
 

@@ -1,8 +1,6 @@
 #include "intentsim/sim/scripted_human.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -50,9 +48,10 @@ void CheckRange(const char* type, const char* name, double v, double lo, double 
 // shape's footprint (shapes between ankle and head height).
 class FloorGrid {
  public:
-  FloorGrid(const SceneModel& scene, double inflate, double cell) : cell_(cell) {
+  FloorGrid(const SceneModel& scene, double hard, double inflate, double cell) : cell_(cell) {
     Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-    for (const SceneBody& b : scene.bodies()) {
+    for (int bi = 0; bi < scene.num_bodies(); ++bi) {
+      const SceneBody& b = scene.body(bi);
       if (b.kind == SceneBodyKind::kGoal) continue;
       for (const SceneShape& s : b.shapes) {
         const Eigen::Isometry3d X = b.X_WB * s.X_BS;
@@ -62,7 +61,7 @@ class FloorGrid {
         const Eigen::Vector3d ext = X.linear().cwiseAbs() * h;
         const Eigen::Vector3d c = X.translation();
         if (c.z() + ext.z() < 0.05 || c.z() - ext.z() > 1.9) continue;
-        boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>()});
+        boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>(), bi});
         lo = lo.cwiseMin(boxes_.back().lo);
         hi = hi.cwiseMax(boxes_.back().hi);
       }
@@ -76,16 +75,21 @@ class FloorGrid {
     nx_ = static_cast<int>(std::ceil(size.x() / cell_));
     ny_ = static_cast<int>(std::ceil(size.y() / cell_));
     occ_.assign(static_cast<size_t>(nx_) * ny_, 0);
+    hard_body_.assign(occ_.size(), -1);
     for (int iy = 0; iy < ny_; ++iy) {
       for (int ix = 0; ix < nx_; ++ix) {
         const Eigen::Vector2d p = Centre(ix, iy);
+        double nearest = 1e9;
+        int body = -1;
         for (const Box& b : boxes_) {
           const Eigen::Vector2d q = p.cwiseMax(b.lo).cwiseMin(b.hi);
-          if ((p - q).norm() < inflate) {
-            occ_[Index(ix, iy)] = 1;
-            break;
+          if ((p - q).norm() < nearest) {
+            nearest = (p - q).norm();
+            body = b.body;
           }
         }
+        occ_[Index(ix, iy)] = nearest < hard ? 2 : (nearest < inflate ? 1 : 0);
+        hard_body_[Index(ix, iy)] = nearest < hard ? body : -1;
       }
     }
   }
@@ -94,7 +98,24 @@ class FloorGrid {
     return origin_ + cell_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
   }
   bool Inside(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < nx_ && iy < ny_; }
-  bool Free(int ix, int iy) const { return Inside(ix, iy) && occ_[Index(ix, iy)] == 0; }
+  // The body whose hard margin holds the point, or -1.
+  int HardBodyAt(const Eigen::Vector2d& p) const {
+    const auto [ix, iy] = Cell(p);
+    return Inside(ix, iy) ? hard_body_[Index(ix, iy)] : -1;
+  }
+  // Walkable: not within the hard margin of a footprint (the soft margin costs extra).
+  bool Free(int ix, int iy) const { return Inside(ix, iy) && occ_[Index(ix, iy)] < 2; }
+  bool Clear(int ix, int iy) const { return Inside(ix, iy) && occ_[Index(ix, iy)] == 0; }
+  int SoftCells(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * cell_))));
+    int soft = 0;
+    for (int k = 0; k <= n; ++k) {
+      const auto [ix, iy] = Cell(a + (b - a) * (static_cast<double>(k) / n));
+      if (!Free(ix, iy)) return 1 << 20;
+      soft += occ_[Index(ix, iy)] == 1 ? 1 : 0;
+    }
+    return soft;
+  }
   std::pair<int, int> Cell(const Eigen::Vector2d& p) const {
     const Eigen::Vector2d q = (p - origin_) / cell_;
     return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y()))};
@@ -103,37 +124,17 @@ class FloorGrid {
     const auto [ix, iy] = Cell(p);
     return Free(ix, iy);
   }
-  bool LineFree(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * cell_))));
-    for (int k = 0; k <= n; ++k) {
-      if (!FreeAt(a + (b - a) * (static_cast<double>(k) / n))) return false;
-    }
-    return true;
-  }
   int Index(int ix, int iy) const { return iy * nx_ + ix; }
-  void Dump(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
-    const auto ca = Cell(a), cb = Cell(b);
-    for (int iy = ny_ - 1; iy >= 0; --iy) {
-      for (int ix = 0; ix < nx_; ++ix) {
-        char c = occ_[Index(ix, iy)] ? '#' : '.';
-        if (ix == ca.first && iy == ca.second) c = 'A';
-        if (ix == cb.first && iy == cb.second) c = 'B';
-        std::fputc(c, stderr);
-      }
-      std::fputc('\n', stderr);
-    }
-  }
-
   // Nearest free cell centre to p (breadth-first over cells).
   std::optional<Eigen::Vector2d> NearestFree(const Eigen::Vector2d& p) const {
     auto [sx, sy] = Cell(p);
-    if (Free(sx, sy)) return p;
+    if (Clear(sx, sy)) return p;
     for (int r = 1; r < std::max(nx_, ny_); ++r) {
       double best = 1e18;
       std::optional<Eigen::Vector2d> out;
       for (int dy = -r; dy <= r; ++dy) {
         for (int dx = -r; dx <= r; ++dx) {
-          if (std::max(std::abs(dx), std::abs(dy)) != r || !Free(sx + dx, sy + dy)) continue;
+          if (std::max(std::abs(dx), std::abs(dy)) != r || !Clear(sx + dx, sy + dy)) continue;
           const Eigen::Vector2d c = Centre(sx + dx, sy + dy);
           if ((c - p).squaredNorm() < best) {
             best = (c - p).squaredNorm();
@@ -171,7 +172,8 @@ class FloorGrid {
         for (int dx = -1; dx <= 1; ++dx) {
           if ((dx == 0 && dy == 0) || !Free(ix + dx, iy + dy)) continue;
           const int j = Index(ix + dx, iy + dy);
-          const float c = cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f);
+          const float c =
+              cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f) + (occ_[j] == 1 ? 6.0f : 0.0f);
           if (c < cost[j]) {
             cost[j] = c;
             parent[j] = i;
@@ -189,11 +191,18 @@ class FloorGrid {
     std::reverse(cells.begin(), cells.end());
     cells.front() = start;
     cells.back() = goal;
+    // Shortcut by line of sight: never through the hard margin, and through the soft margin
+    // no more than the cell path it replaces.
+    std::vector<int> soft_prefix(cells.size() + 1, 0);
+    for (size_t k = 0; k < cells.size(); ++k) {
+      const auto [ix, iy] = Cell(cells[k]);
+      soft_prefix[k + 1] = soft_prefix[k] + (Inside(ix, iy) && occ_[Index(ix, iy)] == 1 ? 2 : 0);
+    }
     std::vector<Eigen::Vector2d> out{cells.front()};
     size_t i = 0;
     while (i + 1 < cells.size()) {
       size_t j = cells.size() - 1;
-      while (j > i + 1 && !LineFree(cells[i], cells[j])) --j;
+      while (j > i + 1 && SoftCells(cells[i], cells[j]) > soft_prefix[j + 1] - soft_prefix[i]) --j;
       out.push_back(cells[j]);
       i = j;
     }
@@ -203,12 +212,14 @@ class FloorGrid {
  private:
   struct Box {
     Eigen::Vector2d lo, hi;
+    int body = -1;
   };
   double cell_;
   Eigen::Vector2d origin_;
   int nx_ = 0, ny_ = 0;
   std::vector<Box> boxes_;
   std::vector<uint8_t> occ_;
+  std::vector<int> hard_body_;  // body whose hard margin holds the cell, or -1
 };
 
 // Cuts the corners of a polyline (Chaikin), keeping the end points and the first and last
@@ -317,6 +328,13 @@ Eigen::Vector3d FootprintCentre(const SceneModel& scene, int body, int placement
   return scene.placements()[placement].p_WP;
 }
 
+// Preferred elbow direction in the base frame: down, a little back and out to the right.
+const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
+// After a grasp or a release the person steps back this far from the stand point, metres.
+constexpr double kStepBack = 0.3;
+// After a grasp or a release the hand is first drawn back this far along the approach, metres.
+constexpr double kDrawBack = 0.28;
+
 // ----------------------------------------------------------------------------------------------
 // The script: per-frame body commands and the events of each action.
 
@@ -352,14 +370,15 @@ struct Site {
 
 class Scripter {
  public:
-  Scripter(const SceneModel& scene, const ParticipantParams& participant, PostureComposer* composer,
-           std::mt19937_64* rng)
+  Scripter(const SceneModel& scene, const HumanModel& model, const ParticipantParams& participant,
+           PostureComposer* composer, std::mt19937_64* rng)
       : scene_(scene),
         p_(participant),
         m_(participant.motion),
         composer_(composer),
         rng_(*rng),
-        grid_(scene, 0.32, 0.05) {
+        grid_(scene, 0.32, 0.42, 0.05),
+        plan_world_(scene, model) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (int b : scene.location_bodies()) c += scene.body(b).X_WB.translation().head<2>();
     room_centre_ = scene.location_bodies().empty()
@@ -396,9 +415,7 @@ class Scripter {
   int frame() const { return static_cast<int>(frames.size()); }
 
   Eigen::Isometry3d HandWorld() const { return BaseFrame(base_, yaw_) * hand_rel_; }
-  Eigen::Vector3d ElbowHint() const {
-    return BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(-0.5, 0.35, -1.0);
-  }
+  Eigen::Vector3d ElbowHint() const { return BaseFrame(base_, yaw_).linear() * kElbowHint_B; }
 
   void Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight, double motion) {
     ScriptFrame f;
@@ -471,24 +488,36 @@ class Scripter {
 
   // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds while
   // the trunk goes to (lean, crouch). Two overlapping minimum-jerk sub-movements.
+  // With a non-zero `base_shift` the person steps by that much (world, metres) meanwhile.
   void MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
-                double lean, double crouch, bool flight) {
+                double lean, double crouch, bool flight,
+                const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
+                double trunk_start = 0.0) {
     const Eigen::Isometry3d start = HandWorld();
+    const Eigen::Vector2d base0 = base_;
+    const bool stepping = base_shift.norm() > 1e-9;
     const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
     const double lean0 = lean_, crouch0 = crouch_;
     const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
     for (int k = 1; k <= n; ++k) {
       const double tau = static_cast<double>(k) / n;
-      const double s1 = MinimumJerk(tau / 0.62).s;
+      // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
+      const double s1 = MinimumJerk(tau / (flight ? 0.62 : 0.5)).s;
       const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
       const double so = MinimumJerk(tau / 0.8).s;
+      // Trunk and feet move in [trunk_start, 1] (retracts: only once the hand is out).
+      const double st = MinimumJerk((tau - trunk_start) / (1.0 - trunk_start)).s;
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.translation() = start.translation() + (pre.translation() - start.translation()) * s1 +
                         (target.translation() - pre.translation()) * s2;
-      X.linear() = q0.slerp(so, q1).toRotationMatrix();
-      lean_ = lean0 + (lean - lean0) * so;
-      crouch_ = crouch0 + (crouch - crouch0) * so;
-      Emit(X, 0.0, flight, 0.0);
+      X.linear() = q0.slerp(flight ? s1 : s2, q1).toRotationMatrix();
+      lean_ = lean0 + (lean - lean0) * st;
+      crouch_ = crouch0 + (crouch - crouch0) * st;
+      if (stepping) {
+        base_ = base0 + base_shift * st;
+        phase_ += 2.0 * kPi * 0.8 * kDt;
+      }
+      Emit(X, stepping ? 0.25 : 0.0, flight, stepping ? 0.2 : 0.0);
     }
     // The hand now rests at `target`; keep it relative to the (still) base.
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
@@ -531,8 +560,15 @@ class Scripter {
         const double edge = half[axis] - sign * p_S[axis];
         double score;
         if (table) {
-          // The edge nearest the placement; ties (the centre) go to the room side.
+          // The edge nearest the placement; ties (the centre) go to the room side. Sides where
+          // another body (a chair) leaves no room to stand and step back are avoided.
           score = -edge + 0.05 * n.dot(to_room.normalized());
+          const Eigen::Vector2d stand =
+              pl.p_WP.head<2>() + n * (std::max(0.0, edge) + m_.stand_off);
+          for (double d = 0.0; d <= kStepBack + 1e-9; d += 0.1) {
+            const int other = grid_.HardBodyAt(stand + n * d);
+            if (other >= 0 && other != pl.body) score -= 10.0;
+          }
         } else {
           // Shelves open along their local y toward the room.
           score = axis == 1 ? n.dot(to_room) : -1e9;
@@ -545,66 +581,131 @@ class Scripter {
     return {s.n, std::max(0.0, s.edge)};
   }
 
-  // Finds the standing pose and trunk posture from which the hand reaches `hand_of(approach)`.
+  // Deepest penetration of the body into furniture in the posture of `c`.
+  double Penetration(const BodyCommand& c) {
+    HumanPose pose;
+    composer_->Compose(c, values_, &pose);
+    plan_world_.SetHumanPose(pose);
+    plan_world_.HumanFurnitureContacts(&contacts_);
+    double worst = 0.0;
+    for (const Contact& k : contacts_) worst = std::max(worst, k.penetration);
+    return worst;
+  }
+
+  // Finds the standing pose, grasp direction and trunk posture from which the hand reaches
+  // `hand_of(approach)` without the arm or trunk entering the furniture: grasp directions turned
+  // by 0, +-40 and +-80 degrees about the vertical, the stand point moved closer in steps, the
+  // trunk leaning forward in steps of 5 degrees.
   template <typename HandFn>
   Site MakeSite(int placement, HandFn hand_of) {
     const auto [n, edge] = ChooseSide(placement);
     const Eigen::Vector3d p_WP = scene_.placements()[placement].p_WP;
-    Site site;
-    site.outward = n;
     const Eigen::Vector2d facing = -n;
-    site.yaw = YawFacing(facing);
-    const double lateral = 0.17 * p_.height_scale;
     HumanPose pose;
-    for (int closer = 0; closer < 6; ++closer) {
-      const double dist = edge + m_.stand_off - 0.04 * closer;
-      site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
-      site.X_WHand = hand_of(facing);
-      const double h = site.X_WHand.translation().z();
-      site.crouch = std::clamp((0.85 - h) * 0.6, 0.0, 0.22);
-      for (double lean_deg = 0.0; lean_deg <= 70.0; lean_deg += 5.0) {
-        BodyCommand c;
-        c.p_W_base = site.base;
-        c.yaw = site.yaw;
-        c.lean = lean_deg * kDegToRad;
-        c.crouch = site.crouch;
-        c.right_hand.R_WHand = site.X_WHand.linear();
-        c.right_hand.p_WHand = site.X_WHand.translation();
-        c.right_hand.elbow_hint_W =
-            BaseFrame(site.base, site.yaw).linear() * Eigen::Vector3d(-0.5, 0.35, -1.0);
-        const ArmIkSolution ik = composer_->Compose(c, values_, &pose);
-        const double err = (pose.p_WRHand - site.X_WHand.translation()).norm();
-        if (ik.reachable && err < 2e-3) {
-          // A little slack so the arm is not fully stretched.
-          site.lean = std::min(70.0, lean_deg + (lean_deg > 0.0 ? 5.0 : 0.0)) * kDegToRad;
-          site.reachable = true;
-          return site;
+    Site best;
+    double best_depth = std::numeric_limits<double>::infinity();
+    for (const double lateral_share : {1.0, 0.5, 0.0, 1.5})
+      for (const double grasp_yaw : {0.0, 0.7, -0.7, 1.4, -1.4}) {
+        const double lateral = 0.17 * lateral_share * p_.height_scale;
+        const Eigen::Vector2d a = Eigen::Rotation2Dd(grasp_yaw) * facing;
+        Site site;
+        site.outward = n;
+        site.yaw = YawFacing(facing);
+        for (const double crouch_share : {1.0, 0.5, 0.0}) {
+          for (int closer = -2, found = 0; closer < 6 && !found; ++closer) {
+            const double dist = edge + m_.stand_off - 0.04 * closer;
+            site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
+            site.X_WHand = hand_of(a);
+            const double h = site.X_WHand.translation().z();
+            site.crouch = crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22);
+            for (double lean_deg = 0.0; lean_deg <= 70.0 && !found; lean_deg += 5.0) {
+              BodyCommand c;
+              c.p_W_base = site.base;
+              c.yaw = site.yaw;
+              c.lean = lean_deg * kDegToRad;
+              c.crouch = site.crouch;
+              c.right_hand.R_WHand = site.X_WHand.linear();
+              c.right_hand.p_WHand = site.X_WHand.translation();
+              c.right_hand.elbow_hint_W = BaseFrame(site.base, site.yaw).linear() * kElbowHint_B;
+              const ArmIkSolution ik = composer_->Compose(c, values_, &pose);
+              const double err = (pose.p_WRHand - site.X_WHand.translation()).norm();
+              if (ik.reachable && err < 2e-3) {
+                // A little slack so the arm is not fully stretched.
+                site.lean = std::min(70.0, lean_deg + (lean_deg > 0.0 ? 5.0 : 0.0)) * kDegToRad;
+                c.lean = site.lean;
+                site.reachable = composer_->Compose(c, values_, &pose).reachable;
+                if (!site.reachable) {
+                  site.lean = lean_deg * kDegToRad;
+                  c.lean = site.lean;
+                  site.reachable = true;
+                }
+                found = 1;
+                // The grasp posture and the hand drawn back along the approach (pre-grasp and lift
+                // points) must stay clear of the furniture.
+                double depth = Penetration(c);
+                const Eigen::Vector3d f3(facing.x(), facing.y(), 0.0);
+                for (const Eigen::Vector3d& d :
+                     {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
+                      Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
+                  BodyCommand back = c;
+                  back.right_hand.p_WHand += d;
+                  depth = std::max(depth, Penetration(back));
+                }
+                if (depth < best_depth) {
+                  best_depth = depth;
+                  best = site;
+                }
+              }
+            }
+          }
+          if (best_depth < 0.005) return best;
         }
       }
-    }
-    site.lean = 60.0 * kDegToRad;
-    site.reachable = false;
+    if (std::isfinite(best_depth)) return best;
+    best.outward = n;
+    best.yaw = YawFacing(facing);
+    best.base = p_WP.head<2>() + n * (edge + m_.stand_off) + LeftOf(facing) * 0.17;
+    best.X_WHand = hand_of(facing);
+    best.lean = 60.0 * kDegToRad;
+    best.reachable = false;
     ++unreachable_sites;
-    return site;
+    return best;
+  }
+
+  // How far to step back from a stand point at furniture `body`: up to kStepBack, less where
+  // the floor behind is within the hard margin of another body (a chair).
+  double StepBack(const Eigen::Vector2d& stand, const Eigen::Vector2d& outward, int body) const {
+    double ok = 0.0;
+    for (double d = 0.05; d <= kStepBack + 1e-9; d += 0.05) {
+      const int other = grid_.HardBodyAt(stand + outward * d);
+      if (other >= 0 && other != body) break;
+      ok = d;
+    }
+    return ok;
+  }
+
+  // The point in front of a stand point where the free floor begins (at most 0.35 m out).
+  Eigen::Vector2d Approach(const Eigen::Vector2d& stand, const Eigen::Vector2d& outward) const {
+    for (double d = 0.35; d > 0.05; d -= 0.05) {
+      const Eigen::Vector2d p = stand + outward * d;
+      const auto [ix, iy] = grid_.Cell(p);
+      if (grid_.Free(ix, iy)) return p;
+    }
+    return stand + outward * 0.05;
   }
 
   // Path from the current base to `site` (via the approach points in front of the furniture).
   std::vector<Eigen::Vector2d> PathTo(const Site& site) {
     const Eigen::Vector2d goal = site.base;
     if ((goal - base_).norm() < 0.6) return {base_, goal};
-    const Eigen::Vector2d goal_approach = goal + site.outward * 0.35;
+    const Eigen::Vector2d goal_approach = Approach(goal, site.outward);
     std::vector<Eigen::Vector2d> head{base_};
-    Eigen::Vector2d from = base_;
-    if (at_site_) {
-      from = base_ + site_outward_ * 0.35;
-      head.push_back(from);
-    }
+    const Eigen::Vector2d from = base_;
     const auto a = grid_.NearestFree(from);
     const auto b = grid_.NearestFree(goal_approach);
     std::vector<Eigen::Vector2d> middle;
     if (a && b) middle = grid_.Plan(*a, *b);
     if (middle.empty()) {
-      if (std::getenv("INTENTSIM_DEBUG_GRID")) grid_.Dump(*a, *b);
       throw std::runtime_error(
           "scripted human: no collision-free path in scene '" + scene_.name() + "' from (" +
           std::to_string(from.x()) + ", " + std::to_string(from.y()) + ") to (" +
@@ -613,9 +714,16 @@ class Scripter {
     std::vector<Eigen::Vector2d> pts = head;
     if ((middle.front() - pts.back()).norm() > 1e-6) pts.push_back(middle.front());
     for (size_t i = 1; i < middle.size(); ++i) pts.push_back(middle[i]);
+    if ((*b - pts.back()).norm() > 1e-6) pts.push_back(*b);
     if ((goal_approach - pts.back()).norm() > 1e-6) pts.push_back(goal_approach);
     // Corner cutting on the free middle part only.
     std::vector<Eigen::Vector2d> smooth = CutCorners(pts, 2);
+    for (size_t k = 1; k + 1 < smooth.size(); ++k) {
+      if (grid_.SoftCells(smooth[k], smooth[k + 1]) >= (1 << 20)) {
+        smooth = pts;  // the cut corner would enter a footprint's hard margin
+        break;
+      }
+    }
     smooth.push_back(goal);
     return smooth;
   }
@@ -650,18 +758,18 @@ class Scripter {
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
-    at_site_ = true;
-    site_outward_ = pick.outward;
 
     // Reach, grasp, lift.
     const Eigen::Vector3d a3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
     Eigen::Isometry3d pre = pick.X_WHand;
     pre.translation() -= a3 * m_.pre_grasp_distance;
-    if (geo.top_grasp) pre.translation().z() += 0.04;
+    // The hand comes in slightly from above (clear of support edges), then descends.
+    pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
     const double reach_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
     ev.reach_onset = frame();
-    MoveHand(pre, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true);
+    MoveHand(pre, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true, Eigen::Vector2d::Zero(),
+             0.0);
     ev.contact = frame();
     Stand(m_.grasp_hold_sec);
     ev.lift = frame();
@@ -669,11 +777,15 @@ class Scripter {
     ev.X_HandObj = pick.X_WHand.inverse() * X_WObj_pick;
     ev.hand_pick = pick.X_WHand.translation();
     Eigen::Isometry3d lift = pick.X_WHand;
-    lift.translation() += Eigen::Vector3d(0, 0, 0.05) - a3 * 0.06;
-    hand_rel_ = composer_->carry_hand_B();
-    const Eigen::Isometry3d carry_W = HandWorld();
+    // Lift a little and draw the object out of the shelf horizontally first.
+    lift.translation() += Eigen::Vector3d(0, 0, 0.015) - a3 * kDrawBack;
+    // Step back from the furniture while the hand comes to the carrying pose.
+    const Eigen::Vector2d step_back =
+        pick.outward * StepBack(base_, pick.outward, scene_.placements()[action.from].body);
+    const Eigen::Isometry3d carry_W =
+        BaseFrame(base_ + step_back, yaw_) * composer_->carry_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * pick.X_WHand;
-    MoveHand(lift, carry_W, m_.retract_sec * 1.2, 0.0, 0.0, false);
+    MoveHand(lift, carry_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back, 0.45);
 
     // Carry to the placement.
     const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
@@ -693,12 +805,11 @@ class Scripter {
     base_ = place.base;
     Turn(place.yaw);
     ev.walk_place_end = frame();
-    site_outward_ = place.outward;
 
     // Place and release.
     const Eigen::Vector3d b3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
     Eigen::Isometry3d pre_place = place.X_WHand;
-    pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance * 0.5;
+    pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
     ev.place_onset = frame();
     MoveHand(pre_place, place.X_WHand,
              std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
@@ -708,11 +819,13 @@ class Scripter {
     held_ = -1;
     Stand(m_.release_hold_sec);
     Eigen::Isometry3d back = place.X_WHand;
-    back.translation() += Eigen::Vector3d(0, 0, 0.03) - b3 * m_.pre_grasp_distance;
-    hand_rel_ = composer_->neutral_hand_B();
-    const Eigen::Isometry3d neutral_W = HandWorld();
+    back.translation() += Eigen::Vector3d(0, 0, 0.03) - b3 * kDrawBack;
+    const Eigen::Vector2d step_back_place =
+        place.outward * StepBack(base_, place.outward, scene_.placements()[action.to].body);
+    const Eigen::Isometry3d neutral_W =
+        BaseFrame(base_ + step_back_place, yaw_) * composer_->neutral_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * place.X_WHand;
-    MoveHand(back, neutral_W, m_.retract_sec, 0.0, 0.0, false);
+    MoveHand(back, neutral_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back_place, 0.45);
     ev.done = frame();
 
     // Gaze targets of this action.
@@ -732,6 +845,8 @@ class Scripter {
   PostureComposer* composer_;
   std::mt19937_64& rng_;
   FloorGrid grid_;
+  World plan_world_;  // collision checks of candidate reach postures
+  std::vector<Contact> contacts_;
   Eigen::Vector2d room_centre_;
   Eigen::VectorXd values_;
   // State.
@@ -739,8 +854,6 @@ class Scripter {
   double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
   Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
   int held_ = -1;
-  bool at_site_ = false;
-  Eigen::Vector2d site_outward_ = Eigen::Vector2d(0, 1);
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
 };
 
@@ -1076,7 +1189,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
 
   // Pass 1: the body script.
   std::mt19937_64 motion_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kMotionStream));
-  Scripter script(scene, participant, &composer, &motion_rng);
+  Scripter script(scene, model, participant, &composer, &motion_rng);
   script.Run(actions);
   const int n = static_cast<int>(script.frames.size());
 
@@ -1305,8 +1418,14 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
 
     // Gaze sample from the actual goggles pose.
     p_eye = pose.X_WGoggles.translation();
-    const Eigen::Vector3d d_W = gaze_dir(p_eye);
     const Eigen::Matrix3d R_WG = pose.X_WGoggles.linear();
+    Eigen::Vector3d d_W = gaze_dir(p_eye);
+    {
+      // The eye saturates at its range: beyond it the gaze waits for the head and body.
+      const Eigen::Vector3d h_W = R_WG * Eigen::Vector3d(0, -1, 0);
+      const double off = std::acos(std::clamp(h_W.dot(d_W), -1.0, 1.0));
+      if (off > eye_range) d_W = Slerp(h_W, d_W, eye_range / off).normalized();
+    }
     const Eigen::Vector3d true_T = R_GT.transpose() * (R_WG.transpose() * d_W);
     Eigen::Vector3d meas_T;
     double confidence = 0.0;

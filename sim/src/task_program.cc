@@ -236,7 +236,9 @@ std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_a
       }
       task.objects = known;
       if (task.objects.empty()) {
-        if (++empty_in_a_row > 200) throw std::runtime_error("RandomSessionProgram: no task fits scene '" + scene.name() + "'");
+        if (++empty_in_a_row > 200)
+          throw std::runtime_error("RandomSessionProgram: no task fits scene '" + scene.name() +
+                                   "'");
         continue;
       }
     }

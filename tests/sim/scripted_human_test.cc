@@ -1,4 +1,6 @@
 // Scripted human: motion primitives, arm IK, determinism, physical plausibility, segments, gaze.
+#include "intentsim/sim/scripted_human.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
-#include "intentsim/sim/scripted_human.h"
 #include "intentsim/sim/task_program.h"
 #include "intentsim/sim/world.h"
 
@@ -44,8 +45,8 @@ TEST(MinimumJerkTest, DerivativesMatchFiniteDifferences) {
   for (double tau : {0.1, 0.3, 0.5, 0.77, 0.9}) {
     EXPECT_NEAR(MinimumJerk(tau).ds, (MinimumJerk(tau + h).s - MinimumJerk(tau - h).s) / (2 * h),
                 1e-6);
-    EXPECT_NEAR(MinimumJerk(tau).dds,
-                (MinimumJerk(tau + h).ds - MinimumJerk(tau - h).ds) / (2 * h), 1e-5);
+    EXPECT_NEAR(MinimumJerk(tau).dds, (MinimumJerk(tau + h).ds - MinimumJerk(tau - h).ds) / (2 * h),
+                1e-5);
   }
 }
 
@@ -70,10 +71,10 @@ TEST(DecomposeXyzTest, InvertsJointRotation) {
   for (int i = 0; i < 100; ++i) {
     const Eigen::Vector3d abc(2 * u(rng), u(rng), 2 * u(rng));
     const Eigen::Vector3d back = DecomposeXyz(JointRotation(abc.x(), abc.y(), abc.z()));
-    EXPECT_LT((JointRotation(back.x(), back.y(), back.z()) -
-               JointRotation(abc.x(), abc.y(), abc.z()))
-                  .norm(),
-              1e-9);
+    EXPECT_LT(
+        (JointRotation(back.x(), back.y(), back.z()) - JointRotation(abc.x(), abc.y(), abc.z()))
+            .norm(),
+        1e-9);
     EXPECT_LT((back - abc).norm(), 1e-9);
   }
 }
@@ -197,8 +198,8 @@ TEST(ScriptedHumanTest, SegmentsAreContiguousAndLabelTheMovingObject) {
       if (own) {
         EXPECT_GT(moved, 0.2) << b.name << " segment [" << s.start << ", " << s.end << "]";
       } else {
-        EXPECT_LT(moved, 0.01) << b.name << " moved during segment '" << s.label << "' ["
-                               << s.start << ", " << s.end << "]";
+        EXPECT_LT(moved, 0.01) << b.name << " moved during segment '" << s.label << "' [" << s.start
+                               << ", " << s.end << "]";
       }
     }
   }
@@ -219,7 +220,8 @@ TEST(ScriptedHumanTest, PlacedObjectsRestOnTheirSupport) {
     for (int k = 0; k < static_cast<int>(scene.placements().size()); ++k) {
       if (!scene.placements()[k].Accepts(scene.body(body).type)) continue;
       const Eigen::Vector3d rest = scene.PoseAtPlacement(body, k).translation();
-      if ((rest.head<2>() - p.head<2>()).norm() < 0.03) best = std::min(best, std::abs(rest.z() - p.z()));
+      if ((rest.head<2>() - p.head<2>()).norm() < 0.03)
+        best = std::min(best, std::abs(rest.z() - p.z()));
     }
     EXPECT_LT(best, 0.01) << b.name << " at " << p.transpose() << " is on no placement";
   }
@@ -232,6 +234,7 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
   std::vector<Contact> contacts;
   double worst = 0.0;
   int worst_frame = -1;
+  Contact worst_contact;
   for (int f = 0; f < rec.num_frames(); f += 3) {
     ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
     world.SetHumanPose(pose);
@@ -240,10 +243,15 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
       if (c.penetration > worst) {
         worst = c.penetration;
         worst_frame = f;
+        worst_contact = c;
       }
     }
   }
-  EXPECT_LE(worst, 0.02) << "frame " << worst_frame;
+  EXPECT_LE(worst, 0.02) << "frame " << worst_frame << ": "
+                         << HumanModel::MoGaze().joint(std::max(0, worst_contact.human_joint)).name
+                         << " in "
+                         << SceneModel::Default().body(std::max(0, worst_contact.body)).name
+                         << " at " << worst_contact.point_W.transpose();
 }
 
 TEST(ScriptedHumanTest, GazeSamplesLookLikeMoGaze) {
@@ -280,7 +288,8 @@ TEST(ScriptedHumanTest, GazeReachesTheObjectBeforeTheHandButNotAlways) {
     // 0.35 s before lift-off: the hand is closing on the object.
     src.ReadFrame(std::max(0, s.start - 42), &frame);
     if (!frame.gaze.valid) continue;
-    const Eigen::Vector3d to = (frame.p_WG.row(goal).transpose() - frame.gaze.origin_W).normalized();
+    const Eigen::Vector3d to =
+        (frame.p_WG.row(goal).transpose() - frame.gaze.origin_W).normalized();
     ++total;
     on += std::acos(std::clamp(to.dot(frame.gaze.direction_W), -1.0, 1.0)) < 6.0 * kPi / 180.0;
   }

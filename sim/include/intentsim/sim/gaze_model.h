@@ -19,36 +19,36 @@ inline constexpr double kGazeVectorLength = 1000.0;
 /// Per-participant gaze parameters (defaults: GAZE.md digest, docs/synthetic-humans.md).
 struct GazeParams {
   // Eye-hand timing (Land et al. 1999; Johansson et al. 2001; Bowman et al. 2009).
-  double lead_median_sec = 0.55;       ///< gaze on the object before reach onset, median
-  double lead_sigma_log = 0.30;        ///< lognormal spread of the lead
-  double lead_min_sec = 0.30;          ///< clamp of the long-lead component
+  double lead_median_sec = 0.55;  ///< gaze on the object before reach onset, median
+  double lead_sigma_log = 0.30;   ///< lognormal spread of the lead
+  double lead_min_sec = 0.30;     ///< clamp of the long-lead component
   double lead_max_sec = 0.90;
   double short_lead_probability = 0.25;  ///< share of grasps with a short lead (Wolf 2021)
   double short_lead_min_sec = 0.10, short_lead_max_sec = 0.30;
   double exit_delay_median_sec = 0.10;  ///< gaze leaves the object after lift-off, median
   double exit_delay_sigma_log = 0.50;
-  double place_lead_min_sec = 0.50;     ///< placement fixated at least this long before release
-  double release_hold_sec = 0.10;       ///< gaze stays on the placement after release
+  double place_lead_min_sec = 0.50;  ///< placement fixated at least this long before release
+  double release_hold_sec = 0.10;    ///< gaze stays on the placement after release
   // Fixations and saccades (Carpenter 1988; Cohen & Fischer; Helsen et al. 1998).
   double fixation_median_sec = 0.30, fixation_sigma_log = 0.50;
   double fixation_min_sec = 0.08, fixation_max_sec = 1.50;
   double refixation_amplitude_deg = 1.5;  ///< small re-fixations on the same target
   double saccade_slope_ms_per_deg = 2.2, saccade_intercept_ms = 21.0;
-  double hypometric_gain = 0.93;           ///< primary saccade lands at this share (> 10 deg)
-  double corrective_delay_sec = 0.15;      ///< corrective saccade after the primary
+  double hypometric_gain = 0.93;       ///< primary saccade lands at this share (> 10 deg)
+  double corrective_delay_sec = 0.15;  ///< corrective saccade after the primary
   // Glances (Land & Hayhoe 2001; Mennie et al. 2007; Patla & Vickers 2003).
-  double distractor_rate_hz = 0.10;        ///< glances at other objects while busy
-  double idle_distractor_rate_hz = 0.50;   ///< glances at other objects while idle
-  double look_ahead_probability = 0.20;    ///< look-ahead to the next object 2-4 s early
-  double path_fixation_share = 0.30;       ///< share of a walk spent looking at the path ahead
-  double path_lookahead_m = 1.5;           ///< path fixations this far ahead of the feet
-  double destination_switch_sec = 1.5;     ///< gaze moves from the destination to the object
+  double distractor_rate_hz = 0.10;       ///< glances at other objects while busy
+  double idle_distractor_rate_hz = 0.50;  ///< glances at other objects while idle
+  double look_ahead_probability = 0.20;   ///< look-ahead to the next object 2-4 s early
+  double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
+  double path_lookahead_m = 1.5;          ///< path fixations this far ahead of the feet
+  double destination_switch_sec = 1.5;    ///< gaze moves from the destination to the object
   // Head-eye coordination (Freedman & Sparks 1997; Fuller 1992; Stahl).
-  double head_dead_zone_deg = 14.0;  ///< gaze shifts within this are made by the eyes alone
-  double head_gain = 0.80;           ///< head share of the gaze angle beyond the dead zone
+  double head_dead_zone_deg = 14.0;      ///< gaze shifts within this are made by the eyes alone
+  double head_gain = 0.80;               ///< head share of the gaze angle beyond the dead zone
   double head_time_constant_sec = 0.15;  ///< first-order lag of the head toward its goal
-  double eye_range_deg = 35.0;       ///< eye-in-head limit; the head is pulled along beyond it
-  double head_hand_weight = 0.30;    ///< head pulled toward the hand goal during reaches
+  double eye_range_deg = 35.0;           ///< eye-in-head limit; the head is pulled along beyond it
+  double head_hand_weight = 0.30;        ///< head pulled toward the hand goal during reaches
   // Blinks and dropouts (Bentivoglio et al. 1997; Stern et al. 1984; Nyström et al. 2024).
   double blink_rate_per_min = 15.0;
   double blink_duration_median_sec = 0.20, blink_duration_sigma_log = 0.35;
@@ -56,11 +56,11 @@ struct GazeParams {
   double dropout_rate_per_min = 1.0;               ///< non-blink data loss
   double dropout_max_sec = 0.40;
   // Tracker errors (Kassner et al. 2014; MacInnes et al. 2018; Ehinger et al. 2019).
-  double bias_deg = 1.0;            ///< per-session calibration bias magnitude
-  double noise_deg = 0.20;          ///< white noise, RMS per axis
+  double bias_deg = 1.0;             ///< per-session calibration bias magnitude
+  double noise_deg = 0.20;           ///< white noise, RMS per axis
   double drift_deg_per_10min = 0.4;  ///< random-walk drift of the bias
-  double motion_noise_deg = 0.5;    ///< extra noise at full walking speed
-  double confidence_mean = 0.93;    ///< confidence of good samples
+  double motion_noise_deg = 0.5;     ///< extra noise at full walking speed
+  double confidence_mean = 0.93;     ///< confidence of good samples
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
@@ -69,8 +69,7 @@ struct GazeParams {
 double SaccadeDurationSec(const GazeParams& params, double amplitude_deg);
 
 /// Draws from a lognormal with the given median and sigma of log, clamped to [lo, hi].
-double SampleLogNormal(std::mt19937_64& rng, double median, double sigma_log, double lo,
-                       double hi);
+double SampleLogNormal(std::mt19937_64& rng, double median, double sigma_log, double lo, double hi);
 
 /// The head's goal angle for a gaze angle relative to the trunk (degrees, one axis): zero inside
 /// the dead zone, head_gain times the excess beyond it.
@@ -103,7 +102,7 @@ class TrackerErrorModel {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   Eigen::Vector2d bias_rad_ = Eigen::Vector2d::Zero();
-  std::vector<float> loss_;  // per frame: 0 = good, 1 = fully lost (blink or dropout)
+  std::vector<float> loss_;             // per frame: 0 = good, 1 = fully lost (blink or dropout)
   std::vector<Eigen::Vector2f> drift_;  // per frame drift of the bias, radians
   int low_confidence_frames_ = 0;
 };

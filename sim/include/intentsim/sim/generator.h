@@ -25,13 +25,13 @@ struct RecordingSpec {
 
 /// Options of Generate.
 struct GenerateOptions {
-  std::string out_dir;          ///< output directory (created)
-  std::string scene_file;       ///< scene JSON; empty: the embedded MoGaze room
+  std::string out_dir;     ///< output directory (created)
+  std::string scene_file;  ///< scene JSON; empty: the embedded MoGaze room
   std::vector<int> participants = {1, 2, 3, 4, 5, 6, 7};
   std::uint64_t seed = 1;
   int threads = 1;
-  int shard_index = 1;          ///< this shard, 1-based (K of --shard K/N)
-  int shard_count = 1;          ///< number of shards (N)
+  int shard_index = 1;  ///< this shard, 1-based (K of --shard K/N)
+  int shard_count = 1;  ///< number of shards (N)
   /// Pick-and-place actions per recording. 0 = MoGaze-sized: about 1,600 actions in total over
   /// the default sessions (148 per recording).
   int actions_per_recording = 0;
@@ -44,12 +44,12 @@ struct GenerateOptions {
 
 /// What Generate did.
 struct GenerateSummary {
-  int recordings = 0;          ///< recordings of this shard
-  int written = 0;             ///< simulated and written now
-  int skipped = 0;             ///< already complete on disk
+  int recordings = 0;           ///< recordings of this shard
+  int written = 0;              ///< simulated and written now
+  int skipped = 0;              ///< already complete on disk
   int actions = 0, frames = 0;  ///< of the written recordings
-  double seconds = 0.0;        ///< simulated time of the written recordings
-  double wall_sec = 0.0;       ///< wall-clock time of the run
+  double seconds = 0.0;         ///< simulated time of the written recordings
+  double wall_sec = 0.0;        ///< wall-clock time of the run
   int unreachable_frames = 0;
   int low_confidence_frames = 0;
   /// Simulated seconds per wall-clock second.

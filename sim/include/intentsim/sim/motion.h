@@ -80,11 +80,11 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
 /// values.
 struct BodyCommand {
   Eigen::Vector2d p_W_base = Eigen::Vector2d::Zero();  ///< floor position of the base, world
-  double yaw = 0.0;          ///< heading: rotation of the base about world z, radians
-  double gait_phase = 0.0;   ///< stride phase, radians (one stride = 2 pi)
+  double yaw = 0.0;             ///< heading: rotation of the base about world z, radians
+  double gait_phase = 0.0;      ///< stride phase, radians (one stride = 2 pi)
   double gait_amplitude = 0.0;  ///< 0 standing, 1 full walking amplitude
-  double lean = 0.0;         ///< forward trunk pitch at the pelvis and torso, radians
-  double crouch = 0.0;       ///< knee-bend drop of the pelvis, metres (>= 0)
+  double lean = 0.0;            ///< forward trunk pitch at the pelvis and torso, radians
+  double crouch = 0.0;          ///< knee-bend drop of the pelvis, metres (>= 0)
   /// Desired head direction relative to the trunk: yaw (left positive) and pitch (down
   /// positive), radians. Split between the neck and head joints.
   double head_yaw = 0.0, head_pitch = 0.0;
@@ -94,12 +94,12 @@ struct BodyCommand {
 
 /// Kinematic parameters of the posture composer (per participant).
 struct PostureParams {
-  double hip_swing = 0.38;      ///< hip flexion amplitude at full gait, radians (~22 deg)
-  double knee_swing = 0.95;     ///< peak knee flexion in swing at full gait, radians (~55 deg)
-  double arm_swing = 0.30;      ///< left-arm swing amplitude at full gait, radians (~17 deg)
-  double pelvis_bob = 0.02;     ///< vertical pelvis oscillation at full gait, metres
-  double trunk_sway = 0.05;     ///< trunk yaw counter-rotation at full gait, radians
-  double head_share = 0.6;      ///< share of head rotation taken by the head joint (rest: neck)
+  double hip_swing = 0.38;   ///< hip flexion amplitude at full gait, radians (~22 deg)
+  double knee_swing = 0.95;  ///< peak knee flexion in swing at full gait, radians (~55 deg)
+  double arm_swing = 0.30;   ///< left-arm swing amplitude at full gait, radians (~17 deg)
+  double pelvis_bob = 0.02;  ///< vertical pelvis oscillation at full gait, metres
+  double trunk_sway = 0.05;  ///< trunk yaw counter-rotation at full gait, radians
+  double head_share = 0.6;   ///< share of head rotation taken by the head joint (rest: neck)
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
@@ -109,8 +109,7 @@ struct PostureParams {
 /// SolveRightArmIk. Holds its FK scratch; not thread-safe, one per thread.
 class PostureComposer {
  public:
-  PostureComposer(const HumanModel& model, const BoneOffsets& offsets,
-                  const PostureParams& params);
+  PostureComposer(const HumanModel& model, const BoneOffsets& offsets, const PostureParams& params);
   /// Writes the joint values (66) into `values` and the forward kinematics into `pose`.
   /// Returns the IK result of the right arm. No allocation.
   ArmIkSolution Compose(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,

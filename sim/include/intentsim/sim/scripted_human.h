@@ -30,22 +30,22 @@ inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
 
 /// Timing and speed of the body (defaults: GAZE.md section 6, docs/synthetic-humans.md).
 struct MotionParams {
-  double walk_speed = 1.25;          ///< cruise walking speed, m/s (Bohannon 1997)
-  double walk_ramp_sec = 0.9;        ///< speed ramp at the start and end of a walk
-  double carry_speed_factor = 0.92;  ///< walking speed factor while carrying
+  double walk_speed = 1.25;              ///< cruise walking speed, m/s (Bohannon 1997)
+  double walk_ramp_sec = 0.9;            ///< speed ramp at the start and end of a walk
+  double carry_speed_factor = 0.92;      ///< walking speed factor while carrying
   double turn_rate_deg_per_sec = 200.0;  ///< turning on the spot
-  double reach_duration_sec = 0.75;  ///< reach movement time, mean (Jeannerod 1984; X)
+  double reach_duration_sec = 0.75;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
   double place_duration_factor = 1.3;  ///< transport/place MT relative to reach (Valevicius 2018)
-  double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
-  double grasp_hold_sec = 0.25;      ///< hand on the object before lift-off
-  double release_hold_sec = 0.20;    ///< hand stays after release
-  double retract_sec = 0.65;         ///< hand back to carry/neutral
-  double idle_median_sec = 1.0;      ///< idle between actions (lognormal)
+  double pre_grasp_distance = 0.12;    ///< pre-grasp point this far back along the approach, metres
+  double grasp_hold_sec = 0.25;        ///< hand on the object before lift-off
+  double release_hold_sec = 0.20;      ///< hand stays after release
+  double retract_sec = 0.65;           ///< hand back to carry/neutral
+  double idle_median_sec = 1.0;        ///< idle between actions (lognormal)
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
-  double stride_length = 1.30;       ///< metres per stride (two steps) at cruise speed
-  double stand_off = 0.20;           ///< base centre this far from the furniture edge, metres
+  double stride_length = 1.30;  ///< metres per stride (two steps) at cruise speed
+  double stand_off = 0.28;      ///< base centre this far from the furniture edge, metres
   PostureParams posture;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
@@ -71,8 +71,8 @@ struct ParticipantParams {
 struct EpisodeSpec {
   int participant = 1;
   int session = 1;
-  int actions = 10;            ///< pick-and-place actions (the task program is cut to this)
-  std::uint64_t seed = 1;      ///< the data set seed; each component derives its own
+  int actions = 10;        ///< pick-and-place actions (the task program is cut to this)
+  std::uint64_t seed = 1;  ///< the data set seed; each component derives its own
   void Validate() const;
 };
 
@@ -81,11 +81,11 @@ struct EpisodeStats {
   int actions = 0;
   int frames = 0;
   double seconds = 0.0;
-  int unreachable_frames = 0;       ///< frames where the arm IK could not reach its target
-  double max_hand_error = 0.0;      ///< largest IK hand position error, metres
-  int low_confidence_frames = 0;    ///< gaze samples with confidence < 0.6
-  int gaze_on_goal_frames = 0;      ///< frames whose gaze ray first hits a goal object
-  int settle_steps = 0;             ///< Bullet steps spent settling released objects
+  int unreachable_frames = 0;     ///< frames where the arm IK could not reach its target
+  double max_hand_error = 0.0;    ///< largest IK hand position error, metres
+  int low_confidence_frames = 0;  ///< gaze samples with confidence < 0.6
+  int gaze_on_goal_frames = 0;    ///< frames whose gaze ray first hits a goal object
+  int settle_steps = 0;           ///< Bullet steps spent settling released objects
 };
 
 /// A seed for one component of one recording: SplitMix64 over (seed, participant, session,

@@ -27,9 +27,7 @@ class SimulationStream : public predictor::FrameSource {
   int num_frames() const override { return source_->num_frames(); }
   bool has_gaze() const override { return source_->has_gaze(); }
   const predictor::GoalSet& goals() const override { return source_->goals(); }
-  const std::vector<predictor::Segment>& segments() const override {
-    return source_->segments();
-  }
+  const std::vector<predictor::Segment>& segments() const override { return source_->segments(); }
   void ReadFrame(int index, predictor::Frame* frame) const override {
     source_->ReadFrame(index, frame);
   }

@@ -19,19 +19,20 @@ struct TaskProgram {
     kPutOnShelf,  ///< the listed objects go to the shelf `location`
   };
   Kind kind = Kind::kSetTable;
-  int persons = 1;                   ///< kSetTable: 1..4
-  std::vector<std::string> objects;  ///< kPutOnShelf: goal names, or types ("cup") for all of a type
-  std::string location;              ///< kPutOnShelf: the macro location (a shelf body name)
+  int persons = 1;  ///< kSetTable: 1..4
+  std::vector<std::string>
+      objects;           ///< kPutOnShelf: goal names, or types ("cup") for all of a type
+  std::string location;  ///< kPutOnShelf: the macro location (a shelf body name)
   /// Text of the instruction, as in MoGaze's instructions.csv ("Set the table for 2 persons").
   std::string Text() const;
 };
 
 /// One pick-and-place action: a goal moves from one placement to another.
 struct PickPlaceAction {
-  int body = 0;          ///< index into SceneModel::bodies() of the goal
-  int from = 0;          ///< index into SceneModel::placements() where it stands
-  int to = 0;            ///< index into SceneModel::placements() where it goes
-  int task = 0;          ///< index of the task in the program it came from
+  int body = 0;  ///< index into SceneModel::bodies() of the goal
+  int from = 0;  ///< index into SceneModel::placements() where it stands
+  int to = 0;    ///< index into SceneModel::placements() where it goes
+  int task = 0;  ///< index of the task in the program it came from
 };
 
 /// Where each goal stands: placement index per goal (SceneModel::goal_bodies() order).
