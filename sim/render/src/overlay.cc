@@ -117,7 +117,8 @@ void DrawLegend(cairo_t* cr, const Snapshot& s, double font_px) {
   for (const auto& it : items) width = std::max(width, 1.8 * font_px + TextWidth(cr, it.second));
   if (has_scores) width = std::max(width, 9.0 * font_px);
   const double rows = lines.size() + items.size() + (has_scores ? 1.6 : 0.0);
-  const double x0 = 6.0, y0 = 6.0;
+  // Top right: the overview and eye cameras put the room's furniture and goals low and left.
+  const double x0 = std::max(6.0, s.width_px - 6.0 - (width + 2 * pad)), y0 = 6.0;
   cairo_rectangle(cr, x0, y0, width + 2 * pad, rows * line_h + 2 * pad);
   SetColour(cr, kPaper, 0.82);
   cairo_fill_preserve(cr);
