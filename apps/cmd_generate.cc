@@ -1,0 +1,106 @@
+// `intentsim generate --out DIR [--scene FILE] [--participants 1-7] [--seed N] [--threads N]
+// [--shard K/N] [--actions N] [--one-session]`: synthetic MoGaze recordings of scripted humans.
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "command.h"
+#include "intentsim/sim/generator.h"
+
+namespace intentsim::apps {
+namespace {
+
+// "1,3" or "1-7" or "1-3,6" into participant numbers.
+std::vector<int> ParseParticipants(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto dash = item.find('-');
+    try {
+      if (dash == std::string::npos) {
+        out.push_back(std::stoi(item));
+      } else {
+        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
+        if (a > b) throw std::invalid_argument("range");
+        for (int p = a; p <= b; ++p) out.push_back(p);
+      }
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--participants '" + text + "': '" + item +
+                                  "' is not a number or a range a-b; hint: --participants 1,3 "
+                                  "or --participants 1-7");
+    }
+  }
+  return out;
+}
+
+std::pair<int, int> ParseShard(const std::string& text) {
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    return {std::stoi(text.substr(0, slash)), std::stoi(text.substr(slash + 1))};
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--shard '" + text + "' is not K/N; hint: --shard 2/8");
+  }
+}
+
+struct GenerateArgs {
+  sim::GenerateOptions options;
+  std::string participants = "1-7";
+  std::string shard = "1/1";
+  bool one_session = false;
+};
+
+int RunGenerate(GenerateArgs& args) {
+  sim::GenerateOptions& o = args.options;
+  o.participants = ParseParticipants(args.participants);
+  std::tie(o.shard_index, o.shard_count) = ParseShard(args.shard);
+  o.mogaze_sessions = !args.one_session;
+  const auto mine = sim::ShardRecordings(o);
+  std::cerr << "intentsim generate: " << mine.size() << " recordings (shard " << o.shard_index
+            << "/" << o.shard_count << ") into " << o.out_dir << " on " << o.threads
+            << " threads\n";
+  const sim::GenerateSummary s = sim::Generate(
+      o, [](int done, int total, const std::string& name, const sim::EpisodeStats& st) {
+        std::cerr << "  [" << done << "/" << total << "] " << name << ": " << st.actions
+                  << " actions, " << st.frames << " frames, " << std::fixed << std::setprecision(1)
+                  << st.seconds << " s\n";
+      });
+  std::cout << "generated " << s.written << " recordings (" << s.skipped << " already complete), "
+            << s.actions << " actions, " << s.frames << " frames, " << std::fixed
+            << std::setprecision(1) << s.seconds << " s simulated in " << s.wall_sec << " s wall ("
+            << std::setprecision(0) << s.real_time_factor() << "x real time)";
+  if (s.unreachable_frames > 0) std::cout << ", " << s.unreachable_frames << " unreachable frames";
+  std::cout << "\n";
+  return 0;
+}
+
+const CommandRegistration kGenerate(
+    10, "generate",
+    "Write synthetic MoGaze recordings of scripted humans (HDF5 layout, scene.xml, manifest.json)",
+    [](CLI::App* sub) {
+      auto a = std::make_shared<GenerateArgs>();
+      sub->add_option("--out", a->options.out_dir, "output directory")->required();
+      sub->add_option("--scene", a->options.scene_file,
+                      "scene JSON file (default: the embedded MoGaze room)");
+      sub->add_option("--participants", a->participants, "participants, e.g. 1,3 or 1-7")
+          ->capture_default_str();
+      sub->add_option("--seed", a->options.seed, "data set seed")->capture_default_str();
+      a->options.threads = std::max(1u, std::thread::hardware_concurrency());
+      sub->add_option("--threads", a->options.threads, "episodes simulated in parallel")
+          ->capture_default_str()
+          ->check(CLI::PositiveNumber);
+      sub->add_option("--shard", a->shard, "write part K of N of the data set")
+          ->capture_default_str();
+      sub->add_option("--actions", a->options.actions_per_recording,
+                      "pick-and-place actions per recording (0 = MoGaze-sized, 148)")
+          ->capture_default_str()
+          ->check(CLI::NonNegativeNumber);
+      sub->add_flag("--one-session", a->one_session,
+                    "one session per participant instead of MoGaze's 11 recordings");
+      return [a] { return RunGenerate(*a); };
+    });
+
+}  // namespace
+}  // namespace intentsim::apps

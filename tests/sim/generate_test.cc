@@ -1,0 +1,157 @@
+// Generator: determinism over threads and shards, atomic rerun, manifest, reader vs live stream.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "intentsim/sim/generator.h"
+#include "intentsim/sim/recording.h"
+#include "intentsim/sim/simulation_stream.h"
+
+namespace intentsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / ("generate_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+GenerateOptions Small(const fs::path& dir) {
+  GenerateOptions o;
+  o.out_dir = dir.string();
+  o.participants = {1, 3};
+  o.mogaze_sessions = false;
+  o.actions_per_recording = 2;
+  o.seed = 9;
+  return o;
+}
+
+void ExpectSameRecording(const std::string& a, const std::string& b) {
+  const Recording ra = ReadRecording(a), rb = ReadRecording(b);
+  ASSERT_EQ(ra.num_frames(), rb.num_frames()) << a;
+  EXPECT_TRUE(ra.joints == rb.joints) << a;
+  EXPECT_TRUE(ra.offsets == rb.offsets) << a;
+  ASSERT_EQ(ra.gaze.has_value(), rb.gaze.has_value()) << a;
+  if (ra.gaze) EXPECT_TRUE(ra.gaze->samples == rb.gaze->samples) << a;
+  ASSERT_EQ(ra.bodies.size(), rb.bodies.size());
+  for (size_t i = 0; i < ra.bodies.size(); ++i) {
+    EXPECT_EQ(ra.bodies[i].name, rb.bodies[i].name);
+    EXPECT_TRUE(ra.bodies[i].poses == rb.bodies[i].poses) << a << " " << ra.bodies[i].name;
+  }
+  ASSERT_EQ(ra.segments.size(), rb.segments.size());
+  for (size_t i = 0; i < ra.segments.size(); ++i) {
+    EXPECT_EQ(ra.segments[i].start, rb.segments[i].start);
+    EXPECT_EQ(ra.segments[i].end, rb.segments[i].end);
+    EXPECT_EQ(ra.segments[i].label, rb.segments[i].label);
+  }
+}
+
+TEST(GenerateTest, OneAndTwoThreadsWriteTheSameData) {
+  GenerateOptions one = Small(TempDir("t1"));
+  GenerateOptions two = Small(TempDir("t2"));
+  two.threads = 2;
+  const GenerateSummary s1 = Generate(one);
+  const GenerateSummary s2 = Generate(two);
+  EXPECT_EQ(s1.written, 2);
+  EXPECT_EQ(s2.written, 2);
+  EXPECT_EQ(s1.frames, s2.frames);
+  for (const char* name : {"p1_1", "p3_1"}) {
+    ExpectSameRecording((fs::path(one.out_dir) / name).string(),
+                        (fs::path(two.out_dir) / name).string());
+  }
+  // p3 has no gaze file, as in MoGaze.
+  EXPECT_FALSE(fs::exists(fs::path(one.out_dir) / "p3_1_gaze_data.hdf5"));
+  EXPECT_TRUE(fs::exists(fs::path(one.out_dir) / "p1_1_gaze_data.hdf5"));
+  EXPECT_TRUE(fs::exists(fs::path(one.out_dir) / "scene.xml"));
+}
+
+TEST(GenerateTest, ShardsTogetherEqualTheWhole) {
+  GenerateOptions whole = Small(TempDir("whole"));
+  GenerateOptions part = Small(TempDir("parts"));
+  Generate(whole);
+  part.shard_count = 2;
+  part.shard_index = 1;
+  const GenerateSummary a = Generate(part);
+  part.shard_index = 2;
+  const GenerateSummary b = Generate(part);
+  EXPECT_EQ(a.written, 1);
+  EXPECT_EQ(b.written, 1);
+  for (const char* name : {"p1_1", "p3_1"}) {
+    ExpectSameRecording((fs::path(whole.out_dir) / name).string(),
+                        (fs::path(part.out_dir) / name).string());
+  }
+  // Every shard writes the manifest of the whole set.
+  std::ifstream m1(fs::path(whole.out_dir) / "manifest.json"),
+      m2(fs::path(part.out_dir) / "manifest.json");
+  const std::string t1((std::istreambuf_iterator<char>(m1)), {}),
+      t2((std::istreambuf_iterator<char>(m2)), {});
+  EXPECT_EQ(t1, t2);
+  EXPECT_NE(t1.find("\"seed\": 9"), std::string::npos);
+  EXPECT_NE(t1.find("hash_fnv1a64"), std::string::npos);
+}
+
+TEST(GenerateTest, RerunSkipsCompleteRecordingsAndCompletesTheSet) {
+  GenerateOptions o = Small(TempDir("rerun"));
+  Generate(o);
+  // A killed run: one recording lost its human_data (written last) and has a stray temp file.
+  fs::remove(fs::path(o.out_dir) / "p3_1_human_data.hdf5");
+  const GenerateSummary s = Generate(o);
+  EXPECT_EQ(s.skipped, 1);
+  EXPECT_EQ(s.written, 1);
+  EXPECT_NO_THROW(ReadRecording((fs::path(o.out_dir) / "p3_1").string()));
+}
+
+TEST(GenerateTest, RejectsBadShards) {
+  GenerateOptions o = Small(TempDir("bad"));
+  o.shard_index = 3;
+  o.shard_count = 2;
+  try {
+    Generate(o);
+    FAIL() << "expected invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shard"), std::string::npos);
+  }
+}
+
+TEST(GenerateTest, PlanIsMoGazeSizedByDefault) {
+  GenerateOptions o;
+  o.out_dir = "unused";
+  const auto plan = PlanRecordings(o);
+  ASSERT_EQ(plan.size(), 11u);
+  EXPECT_EQ(plan[0].name(), "p1_1");
+  EXPECT_EQ(plan[1].name(), "p1_2");
+  EXPECT_EQ(plan.back().name(), "p7_3");
+  int actions = 0;
+  for (const auto& r : plan) actions += r.actions;
+  EXPECT_NEAR(actions, 1627, 20);
+}
+
+TEST(GenerateTest, ReadBackGivesTheFramesOfTheLiveStream) {
+  const fs::path dir = TempDir("stream");
+  EpisodeSpec spec{2, 1, 2, 5};
+  SimulationStream live(SceneModel::Default(), ParticipantParams::Default(2), spec);
+  fs::create_directories(dir);
+  WriteRecording((dir / "p2_1").string(), *live.recording());
+  auto read = OpenRecording((dir / "p2_1").string());
+  ASSERT_EQ(read->num_frames(), live.num_frames());
+  EXPECT_EQ(read->goals().names, live.goals().names);
+  EXPECT_EQ(read->segments().size(), live.segments().size());
+  predictor::Frame a = predictor::MakeFrame(live.goals()), b = predictor::MakeFrame(read->goals());
+  for (int f = 0; f < live.num_frames(); f += 97) {
+    live.ReadFrame(f, &a);
+    read->ReadFrame(f, &b);
+    for (int j = 0; j < predictor::kNumTrackedJoints; ++j) {
+      EXPECT_LT((a.X_WJ[j].matrix() - b.X_WJ[j].matrix()).norm(), 1e-12) << "frame " << f;
+    }
+    EXPECT_EQ(a.gaze.valid, b.gaze.valid);
+    if (a.gaze.valid) EXPECT_LT((a.gaze.direction_W - b.gaze.direction_W).norm(), 1e-12);
+    EXPECT_LT((a.p_WG - b.p_WG).norm(), 1e-12);
+    EXPECT_TRUE(a.goal_location == b.goal_location);
+  }
+}
+
+}  // namespace
+}  // namespace intentsim::sim
