@@ -164,43 +164,32 @@ void PortableStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>&
 // the blocking; they differ from PortableStep only by rounding (about 1e-16 relative).
 #define INTENTSIM_AVX2_FN __attribute__((target("avx2,fma"), always_inline)) inline
 
-// exp(x) for |x| <= 708 (clamped beyond): x = n ln2 + r with |r| <= ln2 / 2 (Cody-Waite split of
-// ln2, so n ln2_hi is exact), exp(r) by its Taylor series to degree 13 (truncation < 1e-17
-// relative), times 2^n built in the exponent bits. Error about 1 ulp.
-INTENTSIM_AVX2_FN __m256d Exp4(__m256d x) {
-  x = _mm256_min_pd(_mm256_max_pd(x, _mm256_set1_pd(-708.0)), _mm256_set1_pd(708.0));
-  const __m256d n = _mm256_round_pd(_mm256_mul_pd(x, _mm256_set1_pd(1.4426950408889634)),
+// sigmoid(x) = 1 / (1 + exp(-x)) with one division: t = -x (clamped to |t| <= 708) = n ln2 + r,
+// |r| <= ln2 / 2 (Cody-Waite split of ln2, n ln2_hi exact), exp(r) = N / D with Cephes' rational
+// form N, D = Q(r^2) +- r P(r^2) (the one Eigen's exp uses, about 1 ulp), so that
+// sigmoid = D / (D + 2^n N), 2^n built in the exponent bits.
+INTENTSIM_AVX2_FN __m256d Sigmoid4(__m256d x) {
+  __m256d t = _mm256_sub_pd(_mm256_setzero_pd(), x);
+  t = _mm256_min_pd(_mm256_max_pd(t, _mm256_set1_pd(-708.0)), _mm256_set1_pd(708.0));
+  const __m256d n = _mm256_round_pd(_mm256_mul_pd(t, _mm256_set1_pd(1.4426950408889634)),
                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m256d r = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93147180369123816490e-01), x);
+  __m256d r = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93147180369123816490e-01), t);
   r = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.90821492927058770002e-10), r);
-  // 1/k! for k = 13 down to 0
-  static constexpr double kInvFactorial[] = {1.0 / 6227020800.0,
-                                             1.0 / 479001600.0,
-                                             1.0 / 39916800.0,
-                                             1.0 / 3628800.0,
-                                             1.0 / 362880.0,
-                                             1.0 / 40320.0,
-                                             1.0 / 5040.0,
-                                             1.0 / 720.0,
-                                             1.0 / 120.0,
-                                             1.0 / 24.0,
-                                             1.0 / 6.0,
-                                             0.5,
-                                             1.0,
-                                             1.0};
-  __m256d p = _mm256_set1_pd(kInvFactorial[0]);
-  for (int k = 1; k < 14; ++k) p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(kInvFactorial[k]));
+  const __m256d r2 = _mm256_mul_pd(r, r);
+  __m256d p = _mm256_fmadd_pd(_mm256_set1_pd(1.26177193074810590878e-4), r2,
+                              _mm256_set1_pd(3.02994407707441961300e-2));
+  p = _mm256_mul_pd(_mm256_fmadd_pd(p, r2, _mm256_set1_pd(9.99999999999999999910e-1)), r);
+  __m256d q = _mm256_fmadd_pd(_mm256_set1_pd(3.00198505138664455042e-6), r2,
+                              _mm256_set1_pd(2.52448340349684104192e-3));
+  q = _mm256_fmadd_pd(q, r2, _mm256_set1_pd(2.27265548208155028766e-1));
+  q = _mm256_fmadd_pd(q, r2, _mm256_set1_pd(2.00000000000000000009e0));
+  const __m256d num = _mm256_add_pd(q, p);
+  const __m256d den = _mm256_sub_pd(q, p);
   // n + 1.5 * 2^52 + 1023 holds n + 1023 in its low mantissa bits; shifted into the exponent field
   // they give 2^n (n in [-1022, 1022] here).
   const __m256d biased = _mm256_add_pd(n, _mm256_set1_pd(0x1.8p52 + 1023.0));
   const __m256d scale = _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_castpd_si256(biased), 52));
-  return _mm256_mul_pd(p, scale);
-}
-
-// 1 / (1 + exp(-x))
-INTENTSIM_AVX2_FN __m256d Sigmoid4(__m256d x) {
-  const __m256d one = _mm256_set1_pd(1.0);
-  return _mm256_div_pd(one, _mm256_add_pd(one, Exp4(_mm256_sub_pd(_mm256_setzero_pd(), x))));
+  return _mm256_div_pd(den, _mm256_fmadd_pd(scale, num, den));
 }
 
 // tanh(x) = 2 sigmoid(2x) - 1, as in Activate.
@@ -249,6 +238,96 @@ INTENTSIM_AVX2_FN void GateBlock(const LstmWeights& w, const double* x, std::ptr
   }
 }
 
+// GateBlock with 512-bit vectors (two per 16 rows) and NB columns. The same FMA sequence per
+// element, so the gates are bit-identical to GateBlock's.
+template <int NB>
+__attribute__((target("avx512f"), always_inline)) inline void GateBlock512(
+    const LstmWeights& w, const double* x, std::ptrdiff_t x_stride, const double* h, double* a,
+    int r0, int b0) {
+  const int rows = static_cast<int>(w.weight_ih.rows());
+  const int inputs = static_cast<int>(w.weight_ih.cols());
+  const int hidden = static_cast<int>(w.weight_hh.cols());
+  __m512d acc[NB][2];
+  for (int v = 0; v < 2; ++v) {
+    const __m512d bias = _mm512_add_pd(_mm512_loadu_pd(w.bias_ih.data() + r0 + 8 * v),
+                                       _mm512_loadu_pd(w.bias_hh.data() + r0 + 8 * v));
+    for (int j = 0; j < NB; ++j) acc[j][v] = bias;
+  }
+  const double* w_ih = w.weight_ih.data() + r0;
+  for (int k = 0; k < inputs; ++k) {
+    const __m512d w0 = _mm512_loadu_pd(w_ih + static_cast<std::ptrdiff_t>(k) * rows);
+    const __m512d w1 = _mm512_loadu_pd(w_ih + static_cast<std::ptrdiff_t>(k) * rows + 8);
+    for (int j = 0; j < NB; ++j) {
+      const __m512d xb = _mm512_set1_pd(x[(b0 + j) * x_stride + k]);
+      acc[j][0] = _mm512_fmadd_pd(w0, xb, acc[j][0]);
+      acc[j][1] = _mm512_fmadd_pd(w1, xb, acc[j][1]);
+    }
+  }
+  const double* w_hh = w.weight_hh.data() + r0;
+  for (int k = 0; k < hidden; ++k) {
+    const __m512d w0 = _mm512_loadu_pd(w_hh + static_cast<std::ptrdiff_t>(k) * rows);
+    const __m512d w1 = _mm512_loadu_pd(w_hh + static_cast<std::ptrdiff_t>(k) * rows + 8);
+    for (int j = 0; j < NB; ++j) {
+      const __m512d hb = _mm512_set1_pd(h[(b0 + j) * hidden + k]);
+      acc[j][0] = _mm512_fmadd_pd(w0, hb, acc[j][0]);
+      acc[j][1] = _mm512_fmadd_pd(w1, hb, acc[j][1]);
+    }
+  }
+  for (int j = 0; j < NB; ++j) {
+    double* out = a + static_cast<std::ptrdiff_t>(b0 + j) * rows + r0;
+    _mm512_storeu_pd(out, acc[j][0]);
+    _mm512_storeu_pd(out + 8, acc[j][1]);
+  }
+}
+
+// Pre-activations of all gates, 512-bit wide (CPUs with AVX-512F).
+__attribute__((target("avx512f"))) void Gates512(const LstmWeights& w, const double* x,
+                                                 std::ptrdiff_t x_stride, const double* h,
+                                                 double* a, int batch) {
+  const int rows = static_cast<int>(w.weight_ih.rows());
+  for (int r0 = 0; r0 < rows; r0 += 16) {
+    int b0 = 0;
+    for (; b0 + 5 <= batch; b0 += 5) GateBlock512<5>(w, x, x_stride, h, a, r0, b0);
+    switch (batch - b0) {
+      case 4:
+        GateBlock512<4>(w, x, x_stride, h, a, r0, b0);
+        break;
+      case 3:
+        GateBlock512<3>(w, x, x_stride, h, a, r0, b0);
+        break;
+      case 2:
+        GateBlock512<2>(w, x, x_stride, h, a, r0, b0);
+        break;
+      case 1:
+        GateBlock512<1>(w, x, x_stride, h, a, r0, b0);
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+// Pre-activations of all gates, 256-bit wide.
+__attribute__((target("avx2,fma"))) void Gates256(const LstmWeights& w, const double* x,
+                                                  std::ptrdiff_t x_stride, const double* h,
+                                                  double* a, int batch) {
+  const int rows = static_cast<int>(w.weight_ih.rows());
+  for (int r0 = 0; r0 < rows; r0 += 16) {
+    int b0 = 0;
+    for (; b0 + 3 <= batch; b0 += 3) GateBlock<3>(w, x, x_stride, h, a, r0, b0);
+    if (batch - b0 == 2) GateBlock<2>(w, x, x_stride, h, a, r0, b0);
+    if (batch - b0 == 1) GateBlock<1>(w, x, x_stride, h, a, r0, b0);
+  }
+}
+
+bool CpuHasAvx512() {
+  static const bool kHas = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
+  return kHas;
+}
+
 // Needs hidden % 4 == 0 (so 4H is a multiple of 16 and every gate block starts on a vector).
 __attribute__((target("avx2,fma"))) void Avx2Step(const LstmWeights& w,
                                                   const Eigen::Ref<const Eigen::MatrixXd>& x,
@@ -258,12 +337,10 @@ __attribute__((target("avx2,fma"))) void Avx2Step(const LstmWeights& w,
   const int batch = state->batch();
   double* a = state->gates.data();
   const double* h_old = state->h.data();
-  const std::ptrdiff_t x_stride = x.outerStride();
-  for (int r0 = 0; r0 < rows; r0 += 16) {
-    int b0 = 0;
-    for (; b0 + 3 <= batch; b0 += 3) GateBlock<3>(w, x.data(), x_stride, h_old, a, r0, b0);
-    if (batch - b0 == 2) GateBlock<2>(w, x.data(), x_stride, h_old, a, r0, b0);
-    if (batch - b0 == 1) GateBlock<1>(w, x.data(), x_stride, h_old, a, r0, b0);
+  if (state->kernel == LstmKernel::kAuto && CpuHasAvx512()) {
+    Gates512(w, x.data(), x.outerStride(), h_old, a, batch);
+  } else {
+    Gates256(w, x.data(), x.outerStride(), h_old, a, batch);
   }
   // All gates are computed from the old h; now activate and update the state column by column.
   for (int b = 0; b < batch; ++b) {
@@ -308,7 +385,7 @@ bool LstmSimdStepAvailable(int hidden_size) {
 
 void LstmStep(const LstmWeights& w, const Eigen::Ref<const Eigen::MatrixXd>& x, LstmState* state) {
 #if INTENTSIM_LSTM_AVX2
-  if (state->kernel == LstmKernel::kAuto && LstmSimdStepAvailable(w.hidden_size())) {
+  if (state->kernel != LstmKernel::kPortable && LstmSimdStepAvailable(w.hidden_size())) {
     Avx2Step(w, x, state);
     return;
   }

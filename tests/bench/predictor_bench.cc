@@ -57,8 +57,9 @@ BENCHMARK(BM_EnsembleTick)
     ->Arg(static_cast<int>(Variant::kLstmNoGaze));
 
 // The network part of a tick alone, one LSTM step and the goal probabilities of 10 goals, with
-// either kernel: range(0) inputs, range(1) 0 = kAuto (AVX2 + FMA when the CPU has it), 1 =
-// kPortable (Eigen, the implementation before the AVX2 kernel). Same run, so the ratio is fair.
+// each kernel: range(0) inputs, range(1) 0 = kAuto (AVX2 + FMA when the CPU has it, products
+// 512 bits wide with AVX-512F), 1 = kPortable (Eigen, the implementation before the SIMD kernel),
+// 2 = kAvx2 (256-bit products). Same run, so the ratios are fair.
 void BM_LstmStep(benchmark::State& state) {
   const int inputs = static_cast<int>(state.range(0));
   const auto kernel = static_cast<LstmKernel>(state.range(1));
@@ -78,10 +79,13 @@ void BM_LstmStep(benchmark::State& state) {
     flip = !flip;
     benchmark::DoNotOptimize(p.data());
   }
-  const bool simd = kernel == LstmKernel::kAuto && LstmSimdStepAvailable(20);
-  state.SetLabel(simd ? "avx2+fma" : "portable");
+  const char* label = "portable";
+  if (kernel != LstmKernel::kPortable && LstmSimdStepAvailable(20)) {
+    label = kernel == LstmKernel::kAvx2 ? "avx2+fma" : "auto";
+  }
+  state.SetLabel(label);
 }
-BENCHMARK(BM_LstmStep)->ArgsProduct({{5, 16}, {0, 1}});
+BENCHMARK(BM_LstmStep)->ArgsProduct({{5, 16}, {0, 1, 2}});
 
 // Features of one 120 Hz frame for 10 goals.
 void BM_FeatureFrame(benchmark::State& state) {

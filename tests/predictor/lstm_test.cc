@@ -83,6 +83,47 @@ TEST(LstmTest, StepMatchesScalarReference) {
   }
 }
 
+// H = 20 (a multiple of 4) takes the AVX2 + FMA kernel where the CPU has it; it must agree with
+// the portable kernel and the scalar reference, for an odd batch (blocking tails), and repeat
+// bit for bit.
+TEST(LstmTest, SimdKernelMatchesPortableKernelAndReference) {
+  std::mt19937_64 rng(8);
+  LstmWeights w = InitLstmWeights(5, 20, 4);
+  Eigen::VectorXd flat = w.Flatten();
+  flat = Uniform(static_cast<int>(flat.size()), 1, rng, 0.6);  // saturate some gates
+  w.Unflatten(flat);
+  constexpr int kBatch = 7, kSteps = 25;
+  std::vector<Eigen::MatrixXd> x;
+  for (int t = 0; t < kSteps; ++t) x.push_back(Uniform(5, kBatch, rng, 3.0));
+  auto run = [&](LstmKernel kernel) {
+    LstmState state;
+    state.Resize(20, kBatch);
+    state.kernel = kernel;
+    Eigen::VectorXd p(kBatch);
+    for (int t = 0; t < kSteps; ++t) LstmStep(w, x[t], &state);
+    LstmGoalProbability(w, &state, p);
+    return std::make_pair(state, p);
+  };
+  const auto [simd, p_simd] = run(LstmKernel::kAuto);
+  const auto [portable, p_portable] = run(LstmKernel::kPortable);
+  EXPECT_LT((simd.h - portable.h).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((simd.c - portable.c).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((simd.gates - portable.gates).cwiseAbs().maxCoeff(), 1e-13);
+  for (int b = 0; b < kBatch; ++b) {
+    Eigen::MatrixXd xb(5, kSteps);
+    for (int t = 0; t < kSteps; ++t) xb.col(t) = x[t].col(b);
+    EXPECT_NEAR(p_simd(b), testing::NaiveGoalProbability(w, xb), 1e-13) << "column " << b;
+    EXPECT_NEAR(p_portable(b), p_simd(b), 1e-13) << "column " << b;
+  }
+  const auto [avx2, p_avx2] = run(LstmKernel::kAvx2);  // 256-bit products: the same bytes
+  EXPECT_EQ(avx2.h, simd.h);
+  EXPECT_EQ(avx2.c, simd.c);
+  EXPECT_EQ(p_avx2, p_simd);
+  const auto again = run(LstmKernel::kAuto);
+  EXPECT_EQ(again.first.h, simd.h);
+  EXPECT_EQ(again.second, p_simd);
+}
+
 TEST(LstmTest, InitIsDeterministicAndInPyTorchRange) {
   const LstmWeights a = InitLstmWeights(5, 20, 9);
   const LstmWeights b = InitLstmWeights(5, 20, 9);

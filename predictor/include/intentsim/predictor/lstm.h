@@ -49,10 +49,13 @@ LstmWeights InitLstmWeights(int input_size, int hidden_size, std::uint64_t seed)
 
 /// Implementation of LstmStep.
 enum class LstmKernel {
-  /// The AVX2 + FMA kernel when LstmSimdStepAvailable(H), else kPortable.
+  /// The AVX2 + FMA kernel when LstmSimdStepAvailable(H) (its products 512 bits wide on CPUs with
+  /// AVX-512F, bit-identical to the 256-bit ones), else kPortable.
   kAuto,
   /// Eigen products and activations at the build's SIMD width (any x86-64 or other CPU).
   kPortable,
+  /// As kAuto but never 512 bits wide (for tests and benchmarks of the 256-bit products).
+  kAvx2,
 };
 
 /// Whether this CPU runs the AVX2 + FMA step for `hidden_size` units (needs hidden_size % 4 == 0).
