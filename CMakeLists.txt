@@ -26,7 +26,11 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(predictor)
 add_subdirectory(sim)
-add_subdirectory(apps)
+if(INTENTSIM_BUILD_RENDER)
+  add_subdirectory(apps)
+else()
+  message(STATUS "intentsim: INTENTSIM_BUILD_RENDER is OFF, so the intentsim command is not built")
+endif()
 
 if(INTENTSIM_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -10,6 +10,7 @@
 
 #include "command.h"
 #include "intentsim/predictor/evaluation.h"
+#include "intentsim/render/evaluation_plots.h"
 #include "intentsim/sim/recording.h"
 
 namespace intentsim::apps {
@@ -22,6 +23,7 @@ struct EvaluateOptions {
   std::string participants = "6,7";
   std::vector<std::string> models;
   std::string json_out;
+  std::string plots_dir;
 };
 
 json Curve(const predictor::AccuracyCurve& c) {
@@ -85,6 +87,12 @@ int RunEvaluate(const EvaluateOptions& o) {
   if (!out) throw std::runtime_error("writing " + o.json_out + " failed");
   std::cout << predictor::FormatAucTable(result);
   std::cout << "wrote " << o.json_out << "\n";
+  if (!o.plots_dir.empty()) {
+    const auto written = render::WritePaperPlots(
+        render::EvaluationPlots(result, "participants " + o.participants), o.plots_dir);
+    std::cout << "wrote " << written.size() << " plot files (PNG + CSV) into " << o.plots_dir
+              << "\n";
+  }
   return 0;
 }
 
@@ -99,6 +107,8 @@ const CommandRegistration kEvaluate(
       sub->add_option("--models", o->models,
                       "model files from `intentsim train` (reported by file name)");
       sub->add_option("--json", o->json_out, "results file to write (JSON)")->required();
+      sub->add_option("--plots", o->plots_dir,
+                      "also write the paper's figures (PNG + CSV) into this directory");
       return [o] { return RunEvaluate(*o); };
     });
 

@@ -23,7 +23,7 @@ if(INTENTSIM_BUILD_RENDER)
 endif()
 
 file(GLOB app_tests CONFIGURE_DEPENDS apps/*_test.cc)
-if(app_tests)
+if(app_tests AND TARGET intentsim)
   find_package(nlohmann_json 3 REQUIRED)
   intentsim_add_test(NAME app_tests SOURCES ${app_tests} LIBS intentsim::sim nlohmann_json::nlohmann_json)
   add_dependencies(app_tests intentsim)
@@ -31,9 +31,4 @@ endif()
 
 if(INTENTSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
-endif()
-
-# The rendering benchmark needs the renderer (the bench folder links sim and predictor only).
-if(INTENTSIM_BUILD_RENDER AND TARGET render_bench)
-  target_link_libraries(render_bench PRIVATE intentsim::render)
 endif()
