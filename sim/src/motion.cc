@@ -198,7 +198,7 @@ PostureComposer::PostureComposer(const HumanModel& model, const BoneOffsets& off
   BodyCommand c;
   FillBody(c, values);
   SetAngles(values, HumanJoint::kRShoulder, 0.0, -1.40, 0.0);
-  SetAngles(values, HumanJoint::kRElbow, 0.0, 0.0, 0.35);
+  SetAngles(values, HumanJoint::kRElbow, 0.0, 0.0, 0.55);
   ForwardKinematics(model_, offsets_, values, &pose);
   neutral_hand_B_ = pose[HumanJoint::kRWrist];
   neutral_hand_B_.translation() = pose.p_WRHand;

@@ -173,7 +173,7 @@ class FloorGrid {
           if ((dx == 0 && dy == 0) || !Free(ix + dx, iy + dy)) continue;
           const int j = Index(ix + dx, iy + dy);
           const float c =
-              cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f) + (occ_[j] == 1 ? 6.0f : 0.0f);
+              cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f) + (occ_[j] == 1 ? 1.5f : 0.0f);
           if (c < cost[j]) {
             cost[j] = c;
             parent[j] = i;
@@ -437,7 +437,7 @@ class Scripter {
   // The relative hand pose while walking: neutral with swing, or the carrying pose.
   Eigen::Isometry3d WalkingHand(double amp) const {
     Eigen::Isometry3d X = hand_rel_;
-    if (held_ < 0) X.translation().y() += -0.10 * amp * std::sin(phase_);
+    if (held_ < 0) X.translation().y() += -0.07 * amp * std::sin(phase_);
     return BaseFrame(base_, yaw_) * X;
   }
 
@@ -1123,7 +1123,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
   p.has_gaze = participant != 3;
   p.motion.walk_speed = r.speed;
   p.motion.reach_duration_sec = r.reach;
-  p.motion.idle_median_sec = r.idle;
+  p.motion.idle_median_sec = 0.6 * r.idle;
   p.gaze.lead_median_sec = r.lead;
   p.gaze.head_dead_zone_deg = r.dead_zone;
   p.gaze.head_gain = r.head_gain;
