@@ -16,8 +16,8 @@
 #include "intentsim/predictor/ensemble.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/predictor/model.h"
+#include "intentsim/render/recording_snapshots.h"
 #include "intentsim/render/renderer.h"
-#include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
 
 namespace intentsim::apps {
@@ -45,48 +45,6 @@ std::pair<int, int> ParseSize(const std::string& text) {
     throw std::invalid_argument("--size '" + text + "' is not WxH; hint: e.g. --size 640x480");
   }
   return {std::stoi(m[1]), std::stoi(m[2])};
-}
-
-Eigen::Vector3d ParseTriple(const std::string& text, const std::string& whole) {
-  std::stringstream in(text);
-  std::string part;
-  Eigen::Vector3d v;
-  int i = 0;
-  while (std::getline(in, part, ',')) {
-    double value = 0.0;
-    const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), value);
-    if (i >= 3 || error != std::errc() || end != part.data() + part.size()) i = 4;
-    if (i < 3) v[i] = value;
-    ++i;
-  }
-  if (i != 3) {
-    throw std::invalid_argument("--camera '" + whole +
-                                "' is not overview, eye, top or x,y,z:tx,ty,tz (metres); hint: "
-                                "e.g. --camera 2.5,-2,2:0,0.5,0.8");
-  }
-  return v;
-}
-
-// The camera named by --camera at this frame.
-render::Camera MakeCamera(const std::string& spec, const sim::SceneModel& scene,
-                          const predictor::Frame& frame) {
-  if (spec == "overview") return render::OverviewCamera(scene);
-  if (spec == "top") return render::TopCamera(scene);
-  if (spec == "eye") {
-    // Along the gaze when it is valid, else along the head's forward axis (-y of its frame).
-    const Eigen::Isometry3d& X_WH = frame.pose(predictor::TrackedJoint::kHead);
-    const Eigen::Vector3d p_WE =
-        frame.gaze.valid ? frame.gaze.origin_W : Eigen::Vector3d(X_WH.translation());
-    const Eigen::Vector3d v_W =
-        frame.gaze.valid ? frame.gaze.direction_W : Eigen::Vector3d(-X_WH.linear().col(1));
-    return render::EyeCamera(p_WE, v_W);
-  }
-  const auto colon = spec.find(':');
-  if (colon == std::string::npos) ParseTriple("", spec);  // throws the format message
-  render::Camera camera = render::LookAtCamera(ParseTriple(spec.substr(0, colon), spec),
-                                               ParseTriple(spec.substr(colon + 1), spec));
-  camera.Validate();
-  return camera;
 }
 
 // The frames a request covers: F alone, or every K-th frame of the segment containing F (the
@@ -138,13 +96,8 @@ int RunRender(const RenderCommandOptions& o) {
   if (!o.model.empty()) {
     model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
   }
-  sim::PlaybackOptions playback_options;
-  playback_options.compute_visibility = model != nullptr;
-  sim::WorldPlayback playback(source, scene, playback_options);
+  render::RecordingSnapshots snapshots(source, scene, /*compute_visibility=*/model != nullptr);
   const predictor::GoalSet& goals = source->goals();
-  // Source goal -> scene goal (goals the scene does not have are not drawn).
-  std::vector<std::optional<int>> to_scene(goals.size());
-  for (int g = 0; g < goals.size(); ++g) to_scene[g] = scene.goal_set().Find(goals.names[g]);
 
   const FramePlan plan = PlanFrames(*source, o.frame, o.every);
   if (o.sheet && static_cast<int>(plan.frames.size()) > o.max_tiles) {
@@ -165,7 +118,6 @@ int RunRender(const RenderCommandOptions& o) {
             << " frame(s) of " << source->name() << "\n";
 
   if (o.every > 0 && !o.sheet) std::filesystem::create_directories(o.out);
-  predictor::Frame frame = predictor::MakeFrame(goals);
   std::vector<render::Image> tiles;
   std::vector<std::string> captions;
   std::set<int> wanted(plan.frames.begin(), plan.frames.end());
@@ -174,41 +126,18 @@ int RunRender(const RenderCommandOptions& o) {
   const int first = lstm ? plan.first : plan.frames.front();
   for (int f = first; f <= plan.frames.back(); ++f) {
     if (!lstm && !wanted.count(f)) continue;
-    playback.ReadFrame(f, &frame);
+    const predictor::Frame& frame = snapshots.Read(f);
     if (lstm) lstm->Update(frame);
     if (!wanted.count(f)) continue;
 
-    render::Snapshot s;
-    s.scene = &scene;
-    s.X_WB.resize(scene.num_bodies());
-    for (int b = 0; b < scene.num_bodies(); ++b) s.X_WB[b] = playback.world().BodyPose(b);
-    sim::HumanPose pose;
-    source->Pose(f, &pose);
-    s.human_pose = pose;
-    if (frame.gaze.valid) {
-      render::GazeOverlay gaze;
-      gaze.origin_W = frame.gaze.origin_W;
-      gaze.direction_W = frame.gaze.direction_W;
-      if (frame.gaze_hit) gaze.hit_W = frame.gaze_hit->point_W;
-      s.gaze = gaze;
+    render::FrameAnnotation annotation = snapshots.GazeBaseline(plan.pick);
+    if (lstm) {
+      annotation.scores = lstm->scores();
+      annotation.predicted_goal = lstm->PredictedGoal();
+      annotation.predictor_name = lstm->name();
     }
-    const Eigen::VectorXd scores =
-        lstm ? lstm->scores() : render::GazeBaselineScores(frame.gaze, frame.p_WG);
-    const int predicted = lstm ? lstm->PredictedGoal() : predictor::ArgMax(scores);
-    s.goal_scores = Eigen::VectorXd::Zero(scene.num_goals());
-    for (int g = 0; g < goals.size(); ++g) {
-      if (to_scene[g]) s.goal_scores[*to_scene[g]] = scores[g];
-    }
-    if (frame.gaze.valid || lstm) s.predicted_goal = to_scene[predicted];
-    if (plan.pick) {
-      s.true_goal = to_scene[plan.pick->goal];
-      s.time_to_grasp_sec = predictor::FramesToSeconds(f - plan.pick->grasp, source->fps());
-    }
-    s.predictor_name = lstm ? lstm->name() : "gaze (distance to the gaze ray)";
-    s.title = source->name() + " frame " + std::to_string(f);
-    s.camera = MakeCamera(o.camera, scene, frame);
-    s.width_px = width;
-    s.height_px = height;
+    const render::Snapshot s =
+        snapshots.Make(annotation, render::ParseCamera(o.camera, scene, frame), width, height);
     render::Image image = renderer.Render(s);
     if (o.sheet) {
       tiles.push_back(std::move(image));
