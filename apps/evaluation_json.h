@@ -1,0 +1,19 @@
+#pragma once
+// The JSON form of evaluation results, shared by `evaluate` and `demo`:
+// {"objects": {"<predictor>": {"auc": …, "accuracy": [360 values]}, …}, "macro": {…},
+//  "segments": {"total": N, "per_offset": [...]}, …}
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "intentsim/predictor/evaluation.h"
+
+namespace intentsim::apps {
+
+nlohmann::json EvaluationJson(const predictor::EvaluationResult& result);
+
+/// Writes `j` to `path` (pretty-printed) through a temporary file renamed into place.
+/// Throws std::runtime_error naming the path on failure.
+void WriteJsonFile(const nlohmann::json& j, const std::string& path);
+
+}  // namespace intentsim::apps

@@ -1,0 +1,55 @@
+// `intentsim demo` end to end on a small data set: the table, the results, plots and snapshots.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "app_test_util.h"
+
+namespace intentsim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::RunIntentsim;
+
+TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
+  const fs::path out = fs::path(INTENTSIM_TEST_TMPDIR) / "demo_test";
+  fs::remove_all(out);
+  const auto r = RunIntentsim("demo --out " + out.string() + " --actions 4 --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The paper-style table has every baseline and every variant.
+  for (const char* name : {"gaze", "cum_gaze", "rhand_euc", "head_ori", "lstm", "lstm-select",
+                           "lstm-buff", "enhanced", "lstm-nogaze"}) {
+    EXPECT_THAT(r.out, HasSubstr(std::string("\n") + name + " ")) << name;
+  }
+  EXPECT_THAT(r.out, HasSubstr("plots:"));
+  EXPECT_THAT(r.err, HasSubstr("[4/4] rendering snapshots"));
+  // 11 recordings in the MoGaze layout, p3 without gaze.
+  EXPECT_TRUE(fs::exists(out / "data" / "p6_2_human_data.hdf5"));
+  EXPECT_TRUE(fs::exists(out / "data" / "p3_1_human_data.hdf5"));
+  EXPECT_FALSE(fs::exists(out / "data" / "p3_1_gaze_data.hdf5"));
+  for (const char* m : {"lstm", "lstm-select", "lstm-buff", "enhanced", "lstm-nogaze"}) {
+    EXPECT_TRUE(fs::exists(out / "models" / (std::string(m) + ".h5"))) << m;
+  }
+  std::ifstream in(out / "results.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["objects"]["lstm-buff"]["accuracy"].size(), 360u);
+  EXPECT_GT(j["segments"]["total"].get<int>(), 0);
+  for (const char* p : {"objects.png", "objects.csv", "macro.png", "baselines.png",
+                        "nogaze.png", "feature_correlation.png"}) {
+    EXPECT_TRUE(fs::exists(out / "plots" / p)) << p;
+  }
+  EXPECT_TRUE(fs::exists(out / "snapshots" / "contact_sheet.png"));
+}
+
+TEST(DemoCommandTest, RejectsBadOptions) {
+  const auto r = RunIntentsim("demo --actions 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--actions"));
+}
+
+}  // namespace
+}  // namespace intentsim::apps
