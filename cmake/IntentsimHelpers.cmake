@@ -38,6 +38,7 @@ function(intentsim_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
+  target_include_directories(${T_NAME} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
   target_compile_definitions(${T_NAME} PRIVATE
     INTENTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     INTENTSIM_TEST_TMPDIR="${CMAKE_BINARY_DIR}/test-tmp"

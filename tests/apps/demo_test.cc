@@ -6,14 +6,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "app_test_util.h"
+#include "common/run_intentsim.h"
 
 namespace intentsim::apps {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-using testing::RunIntentsim;
+using test::RunIntentsim;
 
 TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
   const fs::path out = fs::path(INTENTSIM_TEST_TMPDIR) / "demo_test";

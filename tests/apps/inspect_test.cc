@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "app_test_util.h"
+#include "common/run_intentsim.h"
 #include "intentsim/sim/recording.h"
 
 namespace intentsim::apps {
@@ -13,7 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-using testing::RunIntentsim;
+using test::RunIntentsim;
 
 constexpr double kPi = 3.14159265358979323846;
 

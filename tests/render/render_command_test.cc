@@ -3,11 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
+#include "common/run_intentsim.h"
 #include "intentsim/render/image.h"
 #include "intentsim/render/snapshot.h"
 #include "intentsim/sim/recording.h"
@@ -23,28 +22,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kFrames = 240;
 constexpr int kGrasp = 180;
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-Result RunRender(const std::string& args) {
-  const fs::path err_file = fs::path(INTENTSIM_TEST_TMPDIR) / "render_command_stderr.txt";
-  const std::string cmd =
-      std::string(INTENTSIM_BINARY) + " render " + args + " 2>" + err_file.string();
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  if (FILE* e = fopen(err_file.c_str(), "r")) {
-    while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-    fclose(e);
-  }
-  return r;
+test::CommandResult RunRender(const std::string& args) {
+  return test::RunIntentsim("render " + args);
 }
 
 // The recording: scene bodies at their scene poses, the person 0.9 m in front of the shelf
@@ -111,7 +90,7 @@ fs::path* RenderCommandTest::data_ = nullptr;
 
 TEST_F(RenderCommandTest, EyeViewLooksAlongTheGazeAtItsHit) {
   const fs::path out = Out("eye.png");
-  const Result r = RunRender(
+  const auto r = RunRender(
       Data() + " --frame 120 --camera eye --no-labels --size 161x121 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("pipe"));  // the GL renderer is reported
@@ -126,7 +105,7 @@ TEST_F(RenderCommandTest, EyeViewLooksAlongTheGazeAtItsHit) {
 TEST_F(RenderCommandTest, SequenceAndContactSheet) {
   const fs::path dir = Out("sequence");
   fs::remove_all(dir);
-  Result r = RunRender(Data() + " --frame 100 --every 60 --size 96x72 --out " + dir.string());
+  auto r = RunRender(Data() + " --frame 100 --every 60 --size 96x72 --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The approach [0, 180): frames 0, 60, 120.
   for (const char* name : {"p2_1_000000.png", "p2_1_000060.png", "p2_1_000120.png"}) {
@@ -144,7 +123,7 @@ TEST_F(RenderCommandTest, SequenceAndContactSheet) {
 
 TEST_F(RenderCommandTest, BadRequestsFailWithClearMessages) {
   const std::string out = " --out " + Out("bad.png").string();
-  Result r = RunRender(Data() + " --frame 10 --size 640" + out);
+  auto r = RunRender(Data() + " --frame 10 --size 640" + out);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("intentsim render: --size '640' is not WxH"));
   r = RunRender(Data() + " --frame 10 --size 0x480" + out);

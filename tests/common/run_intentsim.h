@@ -1,12 +1,13 @@
 #pragma once
-// Helpers for tests that run the `intentsim` command as a user would.
+// Runs the `intentsim` command as a user would, for tests of the command line.
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <unistd.h>
 
-namespace intentsim::apps::testing {
+namespace intentsim::test {
 
 struct CommandResult {
   int exit_code = -1;
@@ -20,7 +21,7 @@ inline CommandResult RunIntentsim(const std::string& args) {
   const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "app_runs";
   fs::create_directories(dir);
   static int counter = 0;
-  const fs::path err_file = dir / ("stderr-" + std::to_string(++counter) + ".txt");
+  const fs::path err_file = dir / ("stderr-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".txt");
   const std::string cmd = std::string(INTENTSIM_BINARY) + " " + args + " 2>" + err_file.string();
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -38,4 +39,4 @@ inline CommandResult RunIntentsim(const std::string& args) {
   return r;
 }
 
-}  // namespace intentsim::apps::testing
+}  // namespace intentsim::test
