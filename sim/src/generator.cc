@@ -102,7 +102,12 @@ json ParticipantJson(const ParticipantParams& p) {
 }  // namespace
 
 std::string RecordingSpec::name() const {
-  return "p" + std::to_string(participant) + "_" + std::to_string(session);
+  // Appended piecewise: GCC 12 warns (-Wrestrict) on "p" + std::string&& at -O2.
+  std::string out = "p";
+  out += std::to_string(participant);
+  out += '_';
+  out += std::to_string(session);
+  return out;
 }
 
 void GenerateOptions::Validate() const {

@@ -151,7 +151,10 @@ class FloorGrid {
   std::vector<Eigen::Vector2d> Plan(const Eigen::Vector2d& start,
                                     const Eigen::Vector2d& goal) const {
     const auto [sx, sy] = Cell(start);
-    const auto [gx, gy] = Cell(goal);
+    // Plain ints, not a structured binding: the heuristic lambda captures them (clang < 16
+    // cannot capture structured bindings).
+    const std::pair<int, int> goal_cell = Cell(goal);
+    const int gx = goal_cell.first, gy = goal_cell.second;
     if (!Free(sx, sy) || !Free(gx, gy)) return {};
     const int n = nx_ * ny_;
     std::vector<float> cost(n, std::numeric_limits<float>::infinity());
@@ -324,7 +327,7 @@ Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_
 
 // Footprint centre of an object pose on its support: the body origin projected down to the
 // lowest point (PoseAtPlacement puts the lowest point on p_WP).
-Eigen::Vector3d FootprintCentre(const SceneModel& scene, int body, int placement) {
+Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement) {
   return scene.placements()[placement].p_WP;
 }
 
@@ -334,6 +337,23 @@ const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
 constexpr double kStepBack = 0.3;
 // After a grasp or a release the hand is first drawn back this far along the approach, metres.
 constexpr double kDrawBack = 0.28;
+// Reaches, retracts and turns are replanned when a link would go deeper than this into the
+// furniture (checked in the planning world), metres.
+constexpr double kClearance = 0.01;
+// Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
+// the preferred one, closer to the body, further out, lower and back, forward.
+// The last two raise the elbow out to the side, as people do for high shelves.
+const Eigen::Vector3d kElbowVariants_B[] = {kElbowHint_B,
+                                            Eigen::Vector3d(0.0, 0.3, -1.0),
+                                            Eigen::Vector3d(-0.7, 0.3, -1.0),
+                                            Eigen::Vector3d(-0.15, 0.8, -1.0),
+                                            Eigen::Vector3d(-0.3, -0.2, -1.0),
+                                            Eigen::Vector3d(-1.0, 0.3, -0.3),
+                                            Eigen::Vector3d(-1.0, 0.2, 0.2)};
+constexpr int kNumElbowVariants = 7;
+// Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
+// comes in higher over the front edge of a shelf board.
+constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
 
 // ----------------------------------------------------------------------------------------------
 // The script: per-frame body commands and the events of each action.
@@ -365,6 +385,7 @@ struct Site {
   double yaw = 0.0;
   double lean = 0.0, crouch = 0.0;
   Eigen::Isometry3d X_WHand = Eigen::Isometry3d::Identity();
+  int elbow = 0;  // index into kElbowVariants_B of the posture that keeps the arm clear
   bool reachable = true;
 };
 
@@ -415,7 +436,62 @@ class Scripter {
   int frame() const { return static_cast<int>(frames.size()); }
 
   Eigen::Isometry3d HandWorld() const { return BaseFrame(base_, yaw_) * hand_rel_; }
-  Eigen::Vector3d ElbowHint() const { return BaseFrame(base_, yaw_).linear() * kElbowHint_B; }
+  Eigen::Vector3d ElbowHint() const { return BaseFrame(base_, yaw_).linear() * elbow_B_; }
+
+  // The motion state a guarded phase restores between its attempts.
+  struct State {
+    Eigen::Vector2d base;
+    double yaw, phase, lean, crouch;
+    Eigen::Isometry3d hand_rel;
+    Eigen::Vector3d elbow_B;
+    size_t frames;
+  };
+  State Save() const {
+    return {base_, yaw_, phase_, lean_, crouch_, hand_rel_, elbow_B_, frames.size()};
+  }
+  void Restore(const State& s) {
+    base_ = s.base;
+    yaw_ = s.yaw;
+    phase_ = s.phase;
+    lean_ = s.lean;
+    crouch_ = s.crouch;
+    hand_rel_ = s.hand_rel;
+    elbow_B_ = s.elbow_B;
+    frames.resize(s.frames);
+  }
+
+  // Deepest penetration into furniture over the frames from `first` on (every second frame
+  // and the last), checked in the planning world.
+  double PhasePenetration(size_t first) {
+    double worst = 0.0;
+    for (size_t i = first; i < frames.size(); i += 2) {
+      worst = std::max(worst, Penetration(frames[i].cmd));
+    }
+    if (frames.size() > first) worst = std::max(worst, Penetration(frames.back().cmd));
+    return worst;
+  }
+
+  // Runs `phase(variant)` for variant 0, 1, ... until one keeps every link within kClearance
+  // of the furniture surfaces; when none does, the variant that penetrates least. The variants
+  // use no random numbers, so retrying does not shift the random stream.
+  template <typename PhaseFn>
+  void Guarded(int variants, PhaseFn phase) {
+    const State saved = Save();
+    double best = std::numeric_limits<double>::infinity();
+    int best_variant = 0;
+    for (int v = 0; v < variants; ++v) {
+      Restore(saved);
+      phase(v);
+      const double depth = PhasePenetration(saved.frames);
+      if (depth <= kClearance) return;
+      if (depth < best) {
+        best = depth;
+        best_variant = v;
+      }
+    }
+    Restore(saved);
+    phase(best_variant);
+  }
 
   void Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight, double motion) {
     ScriptFrame f;
@@ -446,19 +522,26 @@ class Scripter {
     for (int k = 0; k < n; ++k) Emit(HandWorld(), 0.0, false, 0.0);
   }
 
-  // Turns on the spot to `target_yaw` with small steps.
+  // Turns on the spot to `target_yaw` with small steps. Near chairs the steps get smaller
+  // (variants 1, 2: shorter steps; 3: the feet stay under the body) or the turn goes the
+  // other way round (variant 4), whichever keeps the feet out of the furniture.
   void Turn(double target_yaw) {
-    const double delta = WrapAngle(target_yaw - yaw_);
+    double delta = WrapAngle(target_yaw - yaw_);
     if (std::abs(delta) < 20.0 * kDegToRad) return;
-    const double duration = std::abs(delta) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
-    const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
-    const double yaw0 = yaw_;
-    for (int k = 1; k <= n; ++k) {
-      yaw_ = yaw0 + delta * MinimumJerk(static_cast<double>(k) / n).s;
-      phase_ += 2.0 * kPi * 0.8 * kDt;
-      Emit(WalkingHand(0.25), 0.25, false, 0.3);
-    }
-    yaw_ = WrapAngle(yaw_);
+    Guarded(5, [&](int variant) {
+      static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
+      const double amp = kStep[variant];
+      const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
+      const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
+      const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+      const double yaw0 = yaw_;
+      for (int k = 1; k <= n; ++k) {
+        yaw_ = yaw0 + d * MinimumJerk(static_cast<double>(k) / n).s;
+        phase_ += 2.0 * kPi * 0.8 * kDt;
+        Emit(WalkingHand(amp), amp, false, 0.3 * amp / 0.25);
+      }
+      yaw_ = WrapAngle(yaw_);
+    });
   }
 
   // Walks along `path` (from the current base to its end).
@@ -472,17 +555,24 @@ class Scripter {
     WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
     const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
     const double alpha = 1.0 - std::exp(-kDt / 0.18);
-    for (int k = 1; k <= n; ++k) {
-      const double t = k * kDt;
-      const double d = profile.Distance(t);
-      const double v = profile.Speed(t);
-      base_ = line.At(d);
-      const double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
-      yaw_ = WrapAngle(yaw_ + alpha * WrapAngle(heading - yaw_));
-      phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
-      const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0);
-      Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
-    }
+    // Close to the furniture and chairs at either end of the walk the steps get shorter when
+    // the full stride would put a foot into a chair (variants 1, 2).
+    Guarded(3, [&](int variant) {
+      static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2};
+      for (int k = 1; k <= n; ++k) {
+        const double t = k * kDt;
+        const double d = profile.Distance(t);
+        const double v = profile.Speed(t);
+        base_ = line.At(d);
+        const double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+        yaw_ = WrapAngle(yaw_ + alpha * WrapAngle(heading - yaw_));
+        phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
+        const bool near_end = d < 0.5 || d > line.length() - 0.8;
+        const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
+                           (near_end ? kNearEndStep[variant] : 1.0);
+        Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
+      }
+    });
     base_ = path.back();
   }
 
@@ -492,8 +582,10 @@ class Scripter {
   void MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
                 double lean, double crouch, bool flight,
                 const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
-                double trunk_start = 0.0) {
+                double trunk_start = 0.0, const Eigen::Vector3d& elbow_mid_B = kElbowHint_B,
+                const Eigen::Vector3d& elbow_end_B = kElbowHint_B) {
     const Eigen::Isometry3d start = HandWorld();
+    const Eigen::Vector3d elbow0_B = elbow_B_;
     const Eigen::Vector2d base0 = base_;
     const bool stepping = base_shift.norm() > 1e-9;
     const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
@@ -504,7 +596,6 @@ class Scripter {
       // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
       const double s1 = MinimumJerk(tau / (flight ? 0.62 : 0.5)).s;
       const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
-      const double so = MinimumJerk(tau / 0.8).s;
       // Trunk and feet move in [trunk_start, 1] (retracts: only once the hand is out).
       const double st = MinimumJerk((tau - trunk_start) / (1.0 - trunk_start)).s;
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -513,6 +604,9 @@ class Scripter {
       X.linear() = q0.slerp(flight ? s1 : s2, q1).toRotationMatrix();
       lean_ = lean0 + (lean - lean0) * st;
       crouch_ = crouch0 + (crouch - crouch0) * st;
+      // The elbow posture follows the hand: toward elbow_mid_B with the first sub-movement,
+      // then to elbow_end_B.
+      elbow_B_ = elbow0_B + (elbow_mid_B - elbow0_B) * s1 + (elbow_end_B - elbow_mid_B) * s2;
       if (stepping) {
         base_ = base0 + base_shift * st;
         phase_ += 2.0 * kPi * 0.8 * kDt;
@@ -611,13 +705,18 @@ class Scripter {
         Site site;
         site.outward = n;
         site.yaw = YawFacing(facing);
-        for (const double crouch_share : {1.0, 0.5, 0.0}) {
-          for (int closer = -2, found = 0; closer < 6 && !found; ++closer) {
+        // Low targets under a shelf board (MoGaze's lowest laiva level) need a squat: the last
+        // candidate crouches deep instead of bending the trunk into the board above.
+        for (const double crouch_share : {1.0, 0.5, 0.0, -1.0}) {
+          for (int closer = crouch_share < 0.0 ? -4 : -2, found = 0; closer < 6 && !found;
+               ++closer) {
             const double dist = edge + m_.stand_off - 0.04 * closer;
             site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
             site.X_WHand = hand_of(a);
             const double h = site.X_WHand.translation().z();
-            site.crouch = crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22);
+            site.crouch = crouch_share >= 0.0
+                              ? crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22)
+                              : std::clamp((1.05 - h) * 0.9, 0.0, 0.45);
             for (double lean_deg = 0.0; lean_deg <= 70.0 && !found; lean_deg += 5.0) {
               BodyCommand c;
               c.p_W_base = site.base;
@@ -642,18 +741,26 @@ class Scripter {
                 found = 1;
                 // The grasp posture and the hand drawn back along the approach (pre-grasp and lift
                 // points) must stay clear of the furniture.
-                double depth = Penetration(c);
+                // The elbow posture may change (kElbowVariants_B) when the preferred one
+                // touches the furniture.
                 const Eigen::Vector3d f3(facing.x(), facing.y(), 0.0);
-                for (const Eigen::Vector3d& d :
-                     {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
-                      Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
-                  BodyCommand back = c;
-                  back.right_hand.p_WHand += d;
-                  depth = std::max(depth, Penetration(back));
-                }
-                if (depth < best_depth) {
-                  best_depth = depth;
-                  best = site;
+                for (int elbow = 0; elbow < kNumElbowVariants; ++elbow) {
+                  c.right_hand.elbow_hint_W =
+                      BaseFrame(site.base, site.yaw).linear() * kElbowVariants_B[elbow];
+                  double depth = Penetration(c);
+                  for (const Eigen::Vector3d& d :
+                       {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
+                        Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
+                    BodyCommand back = c;
+                    back.right_hand.p_WHand += d;
+                    depth = std::max(depth, Penetration(back));
+                  }
+                  if (depth < best_depth) {
+                    best_depth = depth;
+                    best = site;
+                    best.elbow = elbow;
+                  }
+                  if (depth < 0.005) break;
                 }
               }
             }
@@ -741,8 +848,8 @@ class Scripter {
       for (int b = 0; b < scene_.num_bodies(); ++b) object_pose_.push_back(scene_.body(b).X_WB);
     }
     const Eigen::Isometry3d X_WObj_pick = object_pose_[action.body];
-    const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.body, action.from);
-    const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.body, action.to);
+    const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.from);
+    const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.to);
 
     // Idle.
     ev.idle_start = frame();
@@ -768,8 +875,14 @@ class Scripter {
     const double reach_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
     ev.reach_onset = frame();
-    MoveHand(pre, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true, Eigen::Vector2d::Zero(),
-             0.0);
+    // The site's elbow posture first, then the others, then higher pre-grasp points.
+    Guarded(3 * kNumElbowVariants, [&](int v) {
+      const Eigen::Vector3d& elbow = kElbowVariants_B[(pick.elbow + v) % kNumElbowVariants];
+      Eigen::Isometry3d p = pre;
+      p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+      MoveHand(p, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true, Eigen::Vector2d::Zero(),
+               0.0, elbow, elbow);
+    });
     ev.contact = frame();
     Stand(m_.grasp_hold_sec);
     ev.lift = frame();
@@ -785,7 +898,13 @@ class Scripter {
     const Eigen::Isometry3d carry_W =
         BaseFrame(base_ + step_back, yaw_) * composer_->carry_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * pick.X_WHand;
-    MoveHand(lift, carry_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back, 0.45);
+    // Drawn out with the grasp's elbow posture or another one, higher if need be.
+    Guarded(2 * kNumElbowVariants, [&](int v) {
+      Eigen::Isometry3d out = lift;
+      out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
+      MoveHand(out, carry_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back, 0.45,
+               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
+    });
 
     // Carry to the placement.
     const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
@@ -811,10 +930,16 @@ class Scripter {
     Eigen::Isometry3d pre_place = place.X_WHand;
     pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
     ev.place_onset = frame();
-    MoveHand(pre_place, place.X_WHand,
-             std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
-                 m_.place_duration_factor,
-             place.lean, place.crouch, true);
+    const double place_sec =
+        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
+        m_.place_duration_factor;
+    Guarded(3 * kNumElbowVariants, [&](int v) {
+      const Eigen::Vector3d& elbow = kElbowVariants_B[(place.elbow + v) % kNumElbowVariants];
+      Eigen::Isometry3d p = pre_place;
+      p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+      MoveHand(p, place.X_WHand, place_sec, place.lean, place.crouch, true, Eigen::Vector2d::Zero(),
+               0.0, elbow, elbow);
+    });
     ev.release = frame() - 1;
     held_ = -1;
     Stand(m_.release_hold_sec);
@@ -825,7 +950,12 @@ class Scripter {
     const Eigen::Isometry3d neutral_W =
         BaseFrame(base_ + step_back_place, yaw_) * composer_->neutral_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * place.X_WHand;
-    MoveHand(back, neutral_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back_place, 0.45);
+    Guarded(2 * kNumElbowVariants, [&](int v) {
+      Eigen::Isometry3d out = back;
+      out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
+      MoveHand(out, neutral_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back_place, 0.45,
+               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
+    });
     ev.done = frame();
 
     // Gaze targets of this action.
@@ -854,6 +984,7 @@ class Scripter {
   double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
   Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
   int held_ = -1;
+  Eigen::Vector3d elbow_B_ = kElbowHint_B;      // preferred elbow direction, base frame
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
 };
 

@@ -115,7 +115,7 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
       // Wanted per type: persons plates and cups, one of the jug and the bowl.
       const std::string centre_type =
           std::uniform_int_distribution<int>(0, 1)(rng) == 0 ? "jug" : "bowl";
-      for (const std::string type : {std::string("plate"), std::string("cup"), centre_type}) {
+      for (const std::string& type : {std::string("plate"), std::string("cup"), centre_type}) {
         const int wanted = type == centre_type ? 1 : task.persons;
         int have = 0;
         for (int g = 0; g < num_goals; ++g) {

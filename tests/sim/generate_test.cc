@@ -35,7 +35,9 @@ void ExpectSameRecording(const std::string& a, const std::string& b) {
   EXPECT_TRUE(ra.joints == rb.joints) << a;
   EXPECT_TRUE(ra.offsets == rb.offsets) << a;
   ASSERT_EQ(ra.gaze.has_value(), rb.gaze.has_value()) << a;
-  if (ra.gaze) EXPECT_TRUE(ra.gaze->samples == rb.gaze->samples) << a;
+  if (ra.gaze) {
+    EXPECT_TRUE(ra.gaze->samples == rb.gaze->samples) << a;
+  }
   ASSERT_EQ(ra.bodies.size(), rb.bodies.size());
   for (size_t i = 0; i < ra.bodies.size(); ++i) {
     EXPECT_EQ(ra.bodies[i].name, rb.bodies[i].name);
@@ -147,7 +149,9 @@ TEST(GenerateTest, ReadBackGivesTheFramesOfTheLiveStream) {
       EXPECT_LT((a.X_WJ[j].matrix() - b.X_WJ[j].matrix()).norm(), 1e-12) << "frame " << f;
     }
     EXPECT_EQ(a.gaze.valid, b.gaze.valid);
-    if (a.gaze.valid) EXPECT_LT((a.gaze.direction_W - b.gaze.direction_W).norm(), 1e-12);
+    if (a.gaze.valid) {
+      EXPECT_LT((a.gaze.direction_W - b.gaze.direction_W).norm(), 1e-12);
+    }
     EXPECT_LT((a.p_WG - b.p_WG).norm(), 1e-12);
     EXPECT_TRUE(a.goal_location == b.goal_location);
   }

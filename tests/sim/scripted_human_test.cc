@@ -181,7 +181,9 @@ TEST(ScriptedHumanTest, SegmentsAreContiguousAndLabelTheMovingObject) {
   EXPECT_EQ(rec.segments.back().end, rec.num_frames() - 1);
   int objects = 0;
   for (size_t i = 0; i < rec.segments.size(); ++i) {
-    if (i > 0) EXPECT_EQ(rec.segments[i].start, rec.segments[i - 1].end + 1);
+    if (i > 0) {
+      EXPECT_EQ(rec.segments[i].start, rec.segments[i - 1].end + 1);
+    }
     objects += rec.segments[i].is_null() ? 0 : 1;
   }
   EXPECT_EQ(objects, 6);
