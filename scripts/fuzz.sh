@@ -2,8 +2,10 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan) into build-fuzz and runs each one.
 #   scripts/fuzz.sh            short run: a fixed number of inputs per target, fixed seed
 #   scripts/fuzz.sh --seconds N [TARGET...]   a longer run of N seconds per target
-# Each target starts from its corpus tests/fuzz/corpus/<target>/ and replays every file in
+# Each target starts from its corpus tests/fuzz/corpus/<target>/ (with the dictionary
+# tests/fuzz/<target>.dict when there is one) and replays every file in
 # tests/fuzz/regressions/<target>/ (inputs that once crashed). New inputs go to a scratch copy.
+# docs/reliability.md lists the targets and what each varies.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=400
@@ -13,7 +15,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=$2; shift 2 ;;
     --runs) runs=$2; shift 2 ;;
-    -h|--help) sed -n 2,7p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
@@ -39,8 +41,13 @@ for t in "${targets[@]}"; do
   else
     limit=(-runs="$runs" -seed=1)
   fi
+  extra=()
+  [ -f "tests/fuzz/$t.dict" ] && extra+=(-dict="tests/fuzz/$t.dict")
+  # Scene files are larger than the structured inputs of the HDF5 targets.
+  case "$t" in scene_fuzz) extra+=(-max_len=16384) ;; *) extra+=(-max_len=4096) ;; esac
   echo "fuzz: $t (${limit[*]})"
-  if ! "build-fuzz/tests/fuzz/$t" "${limit[@]}" -max_len=4096 -timeout=10 -print_final_stats=0 \
+  if ! "build-fuzz/tests/fuzz/$t" "${limit[@]}" "${extra[@]}" -timeout=10 -rss_limit_mb=2048 \
+       -print_final_stats=0 \
        -artifact_prefix="build-fuzz/$t-" "$scratch" > "build-fuzz/$t.log" 2>&1; then
     echo "fuzz: $t found a failure; see build-fuzz/$t.log and build-fuzz/$t-*" >&2
     tail -40 "build-fuzz/$t.log" >&2

@@ -6,6 +6,11 @@ file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
 file(GLOB predictor_tests CONFIGURE_DEPENDS predictor/*_test.cc)
 if(predictor_tests)
   intentsim_add_test(NAME predictor_tests SOURCES ${predictor_tests} LIBS intentsim::predictor)
+  # Model file tests edit saved models with the HDF5 C++ API (malformed files the writer never
+  # produces).
+  find_package(HDF5 REQUIRED COMPONENTS C CXX)
+  target_include_directories(predictor_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(predictor_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 endif()
 
 file(GLOB sim_tests CONFIGURE_DEPENDS sim/*_test.cc sim/*_util.cc)

@@ -14,6 +14,10 @@ using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 
 constexpr const char* kFormat = "intentsim-lstm-ensemble";
 constexpr long long kFormatVersion = 1;
+// Largest window (samples) and sample step (frames) a model file may ask for: far beyond any
+// trained model (the paper uses 20 samples and 10 frames), small enough to allocate.
+constexpr long long kMaxWindow = 100000;
+constexpr long long kMaxSampleStep = 100000;
 
 void WriteMatrix(H5::H5File& file, const char* name, const Eigen::MatrixXd& m, bool vector) {
   const RowMajor rm = m;
@@ -57,9 +61,21 @@ Eigen::MatrixXd ReadMatrix(H5::H5File& file, const std::string& path, const char
     throw std::runtime_error("model " + path + ": dataset '" + name +
                              "' missing; hint: the file is not an intentsim model");
   }
+  if (file.childObjType(name) != H5O_TYPE_DATASET) {
+    throw std::runtime_error("model " + path + ": '" + name +
+                             "' is not a dataset; hint: the file is not an intentsim model");
+  }
   H5::DataSet ds = file.openDataSet(name);
+  if (ds.getTypeClass() != H5T_FLOAT && ds.getTypeClass() != H5T_INTEGER) {
+    throw std::runtime_error("model " + path + ": dataset '" + name +
+                             "' does not hold numbers; hint: the file is not an intentsim model");
+  }
   H5::DataSpace space = ds.getSpace();
   const int rank = space.getSimpleExtentNdims();
+  if (rank < 1 || rank > 2) {
+    throw std::runtime_error("model " + path + ": dataset '" + name + "' has rank " +
+                             std::to_string(rank) + ", expected " + (cols < 0 ? "1" : "2"));
+  }
   hsize_t dims[2] = {0, 0};
   space.getSimpleExtentDims(dims);
   const bool vector = cols < 0;
@@ -76,6 +92,10 @@ Eigen::MatrixXd ReadMatrix(H5::H5File& file, const std::string& path, const char
   }
   RowMajor rm(rows, vector ? 1 : cols);
   ds.read(rm.data(), H5::PredType::NATIVE_DOUBLE);
+  if (!rm.allFinite()) {
+    throw std::runtime_error("model " + path + ": dataset '" + name +
+                             "' holds NaN or infinite values; hint: the training diverged");
+  }
   return rm;
 }
 
@@ -87,8 +107,20 @@ H5::Attribute OpenAttribute(H5::H5Object& obj, const std::string& path, const ch
   return obj.openAttribute(name);
 }
 
-std::string ReadString(H5::H5Object& obj, const std::string& path, const char* name) {
+// Opens an attribute that must hold exactly one value (scalar, or an array of one): the HDF5
+// reads below write one value, so a longer array would overflow it.
+H5::Attribute OpenScalarAttribute(H5::H5Object& obj, const std::string& path, const char* name) {
   H5::Attribute attr = OpenAttribute(obj, path, name);
+  const hssize_t n = attr.getSpace().getSimpleExtentNpoints();
+  if (n != 1) {
+    throw std::runtime_error("model " + path + ": attribute '" + name + "' holds " +
+                             std::to_string(n) + " values, expected one");
+  }
+  return attr;
+}
+
+std::string ReadString(H5::H5Object& obj, const std::string& path, const char* name) {
+  H5::Attribute attr = OpenScalarAttribute(obj, path, name);
   if (attr.getTypeClass() != H5T_STRING) {
     throw std::runtime_error("model " + path + ": attribute '" + name + "' is not a string");
   }
@@ -99,7 +131,7 @@ std::string ReadString(H5::H5Object& obj, const std::string& path, const char* n
 }
 
 long long ReadInt(H5::H5Object& obj, const std::string& path, const char* name) {
-  H5::Attribute attr = OpenAttribute(obj, path, name);
+  H5::Attribute attr = OpenScalarAttribute(obj, path, name);
   if (attr.getTypeClass() != H5T_INTEGER) {
     throw std::runtime_error("model " + path + ": attribute '" + name + "' is not an integer");
   }
@@ -109,7 +141,7 @@ long long ReadInt(H5::H5Object& obj, const std::string& path, const char* name) 
 }
 
 double ReadDouble(H5::H5Object& obj, const std::string& path, const char* name) {
-  H5::Attribute attr = OpenAttribute(obj, path, name);
+  H5::Attribute attr = OpenScalarAttribute(obj, path, name);
   if (attr.getTypeClass() != H5T_FLOAT && attr.getTypeClass() != H5T_INTEGER) {
     throw std::runtime_error("model " + path + ": attribute '" + name + "' is not a number");
   }
@@ -209,8 +241,20 @@ LstmModel LoadModel(const std::string& path) {
     if (hidden < 1 || hidden > 100000) {
       throw std::runtime_error("model " + path + ": hidden_size = " + std::to_string(hidden));
     }
-    model.window_samples = static_cast<int>(ReadInt(root, path, "window"));
-    model.sample_step_frames = static_cast<int>(ReadInt(root, path, "sample_step"));
+    // Bounded before the narrowing to int (a huge window would also allocate a huge ring).
+    const long long window = ReadInt(root, path, "window");
+    if (window < 0 || window > kMaxWindow) {
+      throw std::runtime_error("model " + path + ": window = " + std::to_string(window) +
+                               ", expected 0 (whole history) to " + std::to_string(kMaxWindow) +
+                               " samples");
+    }
+    model.window_samples = static_cast<int>(window);
+    const long long step = ReadInt(root, path, "sample_step");
+    if (step < 1 || step > kMaxSampleStep) {
+      throw std::runtime_error("model " + path + ": sample_step = " + std::to_string(step) +
+                               ", expected 1 to " + std::to_string(kMaxSampleStep) + " frames");
+    }
+    model.sample_step_frames = static_cast<int>(step);
     if (root.attrExists("score_threshold") || root.attrExists("gaze_threshold")) {
       EnhancedThresholds t;
       t.score_threshold = ReadDouble(root, path, "score_threshold");

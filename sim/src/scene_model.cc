@@ -122,7 +122,8 @@ class SceneParser {
     json root;
     try {
       root = json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+      // parse_error, and out_of_range for numbers beyond double (e.g. 1e400).
       Fail("(file)", std::string("not valid JSON: ") + e.what());
     }
     if (!root.is_object()) Fail("(file)", "expected a JSON object at the top level");

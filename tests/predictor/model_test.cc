@@ -1,10 +1,12 @@
 #include "intentsim/predictor/model.h"
 
+#include <H5Cpp.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
+#include <functional>
 
 #include "intentsim/predictor/ensemble.h"
 
@@ -78,6 +80,75 @@ TEST(ModelIoTest, MissingOrForeignFileIsAClearError) {
   std::ofstream(text) << "hello";
   EXPECT_THAT([&] { LoadModel(text); },
               ThrowsMessage<std::runtime_error>(HasSubstr("is not an HDF5 file")));
+}
+
+// A saved lstm-buff model with one thing changed through the HDF5 API.
+std::string SavedThenEdited(const std::string& name, const std::function<void(H5::H5File&)>& edit) {
+  const std::string path = TmpPath(name);
+  SaveModel(MakeModel(Variant::kLstmBuff), path);
+  H5::H5File file(path, H5F_ACC_RDWR);
+  edit(file);
+  return path;
+}
+
+// Found by model_fuzz: an integer or string attribute stored as an array was read into a single
+// value (a stack overflow); ranks above 2, NaN weights and windows beyond int were accepted.
+TEST(ModelIoTest, MalformedAttributesAndDatasetsAreClearErrors) {
+  const auto replace_int_attr = [](const char* name, std::vector<long long> values) {
+    return [=](H5::H5File& f) {
+      H5::Group root = f.openGroup("/");
+      root.removeAttr(name);
+      hsize_t n = values.size();
+      root.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(1, &n))
+          .write(H5::PredType::NATIVE_LLONG, values.data());
+    };
+  };
+  EXPECT_THAT(
+      [&] {
+        LoadModel(SavedThenEdited("m_window_array.h5", replace_int_attr("window", {20, 1, 2})));
+      },
+      ThrowsMessage<std::runtime_error>(
+          HasSubstr("m_window_array.h5: attribute 'window' holds 3 values, expected one")));
+  EXPECT_THAT(
+      [&] {
+        LoadModel(SavedThenEdited("m_window_huge.h5", replace_int_attr("window", {4294967316LL})));
+      },
+      ThrowsMessage<std::runtime_error>(HasSubstr("window = 4294967316, expected 0")));
+  EXPECT_THAT(
+      [&] {
+        LoadModel(SavedThenEdited("m_variant_array.h5", [](H5::H5File& f) {
+          H5::Group root = f.openGroup("/");
+          root.removeAttr("variant");
+          H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+          const char* v[2] = {"lstm-buff", "lstm"};
+          hsize_t n = 2;
+          root.createAttribute("variant", t, H5::DataSpace(1, &n)).write(t, v);
+        }));
+      },
+      ThrowsMessage<std::runtime_error>(HasSubstr("attribute 'variant' holds 2 values")));
+  EXPECT_THAT(
+      [&] {
+        LoadModel(SavedThenEdited("m_rank3.h5", [](H5::H5File& f) {
+          f.unlink("fc_bias");
+          hsize_t d[3] = {2, 1, 1};
+          const double v[2] = {0, 0};
+          f.createDataSet("fc_bias", H5::PredType::IEEE_F64LE, H5::DataSpace(3, d))
+              .write(v, H5::PredType::NATIVE_DOUBLE);
+        }));
+      },
+      ThrowsMessage<std::runtime_error>(HasSubstr("dataset 'fc_bias' has rank 3, expected 1")));
+  EXPECT_THAT(
+      [&] {
+        LoadModel(SavedThenEdited("m_nan.h5", [](H5::H5File& f) {
+          f.unlink("fc_bias");
+          hsize_t d[1] = {2};
+          const double v[2] = {0, std::nan("")};
+          f.createDataSet("fc_bias", H5::PredType::IEEE_F64LE, H5::DataSpace(1, d))
+              .write(v, H5::PredType::NATIVE_DOUBLE);
+        }));
+      },
+      ThrowsMessage<std::runtime_error>(
+          HasSubstr("m_nan.h5: dataset 'fc_bias' holds NaN or infinite values")));
 }
 
 TEST(ModelTest, ValidateCatchesFeatureCountAndThresholdMismatch) {

@@ -214,5 +214,12 @@ TEST(SceneModelTest, RejectsMalformedValues) {
   ExpectRejected("{\"name\": ", "scene bad.json: (file): not valid JSON");
 }
 
+// Found by scene_fuzz: a number beyond double made the JSON library throw out_of_range, which
+// escaped as something other than std::invalid_argument.
+TEST(SceneModelTest, RejectsNumberBeyondDouble) {
+  ExpectRejected(Edit(kSmallScene, R"("radius": 0.04)", R"("radius": 0.1e30803)"),
+                 "scene bad.json: (file): not valid JSON");
+}
+
 }  // namespace
 }  // namespace intentsim::sim
