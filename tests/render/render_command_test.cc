@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -29,7 +31,9 @@ test::CommandResult RunRender(const std::string& args) {
 // The recording: scene bodies at their scene poses, the person 0.9 m in front of the shelf
 // facing it, the goggles turned towards the red cup.
 fs::path WriteShelfRecording() {
-  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "render_command" / "data";
+  // One folder per process: CTest runs the tests of this suite in parallel processes.
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) /
+                       ("render_command-" + std::to_string(::getpid())) / "data";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const sim::SceneModel& scene = sim::SceneModel::Default();
