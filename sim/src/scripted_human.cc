@@ -365,8 +365,21 @@ struct ScriptFrame {
   double motion = 0.0;       // walking intensity in [0, 1]
 };
 
+// Fixed choices of a scripted action (ScriptedAction with names resolved to indices).
+struct ActionChoices {
+  bool scripted = false;
+  int index = -1;  // position in EpisodeSpec::script
+  std::optional<double> idle_sec, gaze_lead_sec;
+  bool look_at_object = true;
+  std::vector<int> distractors;  // scene body indices
+};
+
 struct ActionEvents {
   int body = 0, goal = 0, from = 0, to = 0;
+  ActionChoices choices;
+  // A point at the pick furniture well away from the object, for approaches that must not
+  // look at the object before the lead (or at all).
+  Eigen::Vector3d look_away = Eigen::Vector3d::Zero();
   int idle_start = 0, walk_pick_start = 0, walk_pick_end = 0;
   int reach_onset = 0, contact = 0, lift = 0;
   int walk_place_start = 0, walk_place_end = 0, place_onset = 0, release = 0, done = 0;
@@ -411,7 +424,11 @@ class Scripter {
   std::vector<ScriptFrame> frames;
   std::vector<ActionEvents> events;
 
-  void Run(const std::vector<PickPlaceAction>& actions) {
+  // `choices` is empty or has one entry per action; `start_poses` is the pose of every scene
+  // body at the start.
+  void Run(const std::vector<PickPlaceAction>& actions, const std::vector<ActionChoices>& choices,
+           const std::vector<Eigen::Isometry3d>& start_poses) {
+    object_pose_ = start_poses;
     // Start: standing in the middle of the room, facing the first object's furniture.
     const Eigen::Vector2d start = grid_.NearestFree(room_centre_).value_or(room_centre_);
     base_ = start;
@@ -422,7 +439,9 @@ class Scripter {
       if (d.norm() > 1e-6) yaw_ = YawFacing(d.normalized());
     }
     hand_rel_ = composer_->neutral_hand_B();
-    for (const PickPlaceAction& a : actions) RunAction(a);
+    for (size_t i = 0; i < actions.size(); ++i) {
+      RunAction(actions[i], choices.empty() ? ActionChoices{} : choices[i]);
+    }
     Stand(0.5 + Uniform(0.0, 0.5));
   }
 
@@ -835,8 +854,9 @@ class Scripter {
     return smooth;
   }
 
-  void RunAction(const PickPlaceAction& action) {
+  void RunAction(const PickPlaceAction& action, const ActionChoices& choices) {
     ActionEvents ev;
+    ev.choices = choices;
     ev.body = action.body;
     ev.from = action.from;
     ev.to = action.to;
@@ -844,22 +864,30 @@ class Scripter {
         std::find(scene_.goal_bodies().begin(), scene_.goal_bodies().end(), action.body) -
         scene_.goal_bodies().begin());
     const ObjectGeometry geo = GeometryOf(scene_, action.body);
-    if (object_pose_.empty()) {
-      for (int b = 0; b < scene_.num_bodies(); ++b) object_pose_.push_back(scene_.body(b).X_WB);
-    }
     const Eigen::Isometry3d X_WObj_pick = object_pose_[action.body];
     const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.from);
     const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.to);
 
     // Idle.
     ev.idle_start = frame();
-    Stand(events.empty()
-              ? 0.4
-              : SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2, m_.idle_max_sec));
+    if (choices.idle_sec) {
+      if (*choices.idle_sec > 0.0) Stand(*choices.idle_sec);
+    } else {
+      Stand(events.empty() ? 0.4
+                           : SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2,
+                                             m_.idle_max_sec));
+    }
 
     // Walk to the object.
     const Site pick = MakeSite(
         action.from, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor_pick, a); });
+    if (choices.scripted && !pick.reachable) {
+      throw std::invalid_argument(
+          "EpisodeSpec::script[" + std::to_string(choices.index) + "]: object '" +
+          scene_.body(action.body).name + "' on placement '" +
+          scene_.placements()[action.from].name +
+          "' is not at a pickable position (no stand point reaches it); hint: move it first");
+    }
     ev.walk_pick_start = frame();
     Walk(PathTo(pick), m_.walk_speed * Uniform(0.92, 1.08));
     base_ = pick.base;
@@ -966,6 +994,16 @@ class Scripter {
     ev.place_destination = 0.5 * (place_furniture.X_WB.translation() + floor_place);
     ev.place_destination.z() = floor_place.z() + 0.05;
     ev.place_spot = floor_place + Eigen::Vector3d(0, 0, 0.01);
+    {
+      // Along the furniture's front, 0.4 m to the side of the object (the side nearer the
+      // furniture centre), at the object's height.
+      const Eigen::Vector2d side = LeftOf(pick.outward);
+      const Eigen::Vector2d rel =
+          pick_furniture.X_WB.translation().head<2>() - floor_pick.head<2>();
+      const double sign = rel.dot(side) >= 0.0 ? 1.0 : -1.0;
+      ev.look_away = floor_pick + Eigen::Vector3d(0, 0, 0.05);
+      ev.look_away.head<2>() += sign * 0.4 * side;
+    }
     events.push_back(ev);
   }
 
@@ -1002,6 +1040,9 @@ struct GazeTarget {
 struct Fixation {
   double t = 0.0;
   GazeTarget target;
+  // True: the eyes must arrive (the ray within 0.1 m of the target) at t, so the saccade starts
+  // early by its duration (scripted gaze leads).
+  bool arrive = false;
 };
 
 class TimelineBuilder {
@@ -1009,25 +1050,95 @@ class TimelineBuilder {
   TimelineBuilder(const SceneModel& scene, const GazeParams& g, std::mt19937_64* rng)
       : scene_(scene), g_(g), rng_(*rng) {}
 
-  std::vector<Fixation> Build(const std::vector<ActionEvents>& events, int num_frames) {
+  // `frames`: the body script (where the person stands and faces, for scripted glances).
+  std::vector<Fixation> Build(const std::vector<ActionEvents>& events, int num_frames,
+                              const std::vector<ScriptFrame>& frames) {
     out_.clear();
     for (size_t k = 0; k < events.size(); ++k) {
       const ActionEvents& e = events[k];
+      const ActionChoices& c = e.choices;
       const double t_idle = e.idle_start * kDt;
-      const double t_lead = Lead();
-      const double t_obj = std::max(t_idle, e.reach_onset * kDt - t_lead);
+      // Scripted leads and actions without a look at the object keep the eyes off the object
+      // until t_obj: no switch to it near arrival, the walk destination beside it.
+      const bool avoid = c.gaze_lead_sec.has_value() || !c.look_at_object;
+      const double t_lead = c.gaze_lead_sec ? *c.gaze_lead_sec : Lead();
+      const double t_prev_end = k > 0 ? events[k - 1].release * kDt + g_.release_hold_sec : 0.0;
+      if (c.gaze_lead_sec && e.reach_onset * kDt - t_lead < t_prev_end) {
+        throw std::invalid_argument(
+            "EpisodeSpec::script[" + std::to_string(c.index) +
+            "].gaze_lead_sec = " + std::to_string(t_lead) + " s does not fit: only " +
+            std::to_string(e.reach_onset * kDt - t_prev_end) +
+            " s between the previous action's release and the reach onset; hint: a shorter "
+            "lead or a longer idle_sec");
+      }
+      const double t_obj = !c.look_at_object ? e.contact * kDt
+                           : c.gaze_lead_sec ? e.reach_onset * kDt - t_lead
+                                             : std::max(t_idle, e.reach_onset * kDt - t_lead);
       // Idle and the walk to the object.
       const double t_walk = e.walk_pick_start * kDt;
-      Idle(t_idle, std::min(t_walk, t_obj), e.goal);
-      const double t_switch = e.walk_pick_end * kDt - g_.destination_switch_sec;
-      Walk(std::min(t_walk, t_obj), t_obj, e.pick_destination, e.goal, t_switch);
+      Idle(std::min(t_idle, t_obj), std::min(t_walk, t_obj), e.goal);
+      const double t_switch = avoid ? 1e18 : e.walk_pick_end * kDt - g_.destination_switch_sec;
+      Walk(std::min(t_walk, t_obj), t_obj, avoid ? e.look_away : e.pick_destination, e.goal,
+           t_switch);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
       const double t_exit = e.lift * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
                                                            g_.exit_delay_sigma_log, 0.03, 0.4);
       GazeTarget obj;
       obj.kind = GazeTarget::Kind::kGoal;
       obj.goal = e.goal;
-      Dwell(t_obj, t_exit, obj, 0.01);
+      if (c.look_at_object) {
+        const size_t first = out_.size();
+        Dwell(t_obj, t_exit, obj, 0.01);
+        if (c.gaze_lead_sec && first < out_.size()) {
+          out_[first].arrive = true;
+          out_[first].target.offset.setZero();
+        }
+      }
+      // Scripted distractors: evenly spread over the approach before t_obj, each up to 0.4 s.
+      if (!c.distractors.empty()) {
+        const double w0 = std::min(t_walk, t_obj), w1 = t_obj - 0.05;
+        const double slot = (w1 - w0) / static_cast<double>(c.distractors.size());
+        if (slot < 0.15) {
+          throw std::invalid_argument("EpisodeSpec::script[" + std::to_string(c.index) +
+                                      "].distractors: " + std::to_string(c.distractors.size()) +
+                                      " glances do not fit in the " +
+                                      std::to_string(std::max(0.0, w1 - w0)) +
+                                      " s approach; hint: fewer distractors");
+        }
+        for (size_t d = 0; d < c.distractors.size(); ++d) {
+          GazeTarget target;
+          const int body = c.distractors[d];
+          const auto it = std::find(scene_.goal_bodies().begin(), scene_.goal_bodies().end(), body);
+          if (it != scene_.goal_bodies().end()) {
+            target.kind = GazeTarget::Kind::kGoal;
+            target.goal = static_cast<int>(it - scene_.goal_bodies().begin());
+          } else {
+            target.point = scene_.body(body).X_WB.translation();
+          }
+          // Within its slot, the glance goes where the target is most in front of the body
+          // (the eyes and head cannot look behind).
+          const double dur = std::min(0.5, 0.8 * slot);
+          const Eigen::Vector3d p_target = scene_.body(body).X_WB.translation();
+          double best_t = w0 + static_cast<double>(d) * slot, best_angle = 1e9;
+          for (double t = w0 + static_cast<double>(d) * slot;
+               t <= w0 + static_cast<double>(d + 1) * slot - dur + 1e-9; t += 0.05) {
+            double worst = 0.0;
+            for (double u = t; u <= t + dur; u += 0.1) {
+              const int f =
+                  std::clamp(static_cast<int>(u * kFps), 0, static_cast<int>(frames.size()) - 1);
+              const Eigen::Vector2d to = p_target.head<2>() - frames[f].cmd.p_W_base;
+              const Eigen::Vector2d fwd = Forward(frames[f].cmd.yaw);
+              worst = std::max(
+                  worst, std::abs(std::atan2(fwd.x() * to.y() - fwd.y() * to.x(), fwd.dot(to))));
+            }
+            if (worst < best_angle - 1e-9) {
+              best_angle = worst;
+              best_t = t;
+            }
+          }
+          forced_.push_back({best_t, dur, target, true});
+        }
+      }
       // To the placement: destination/path while walking, the spot from t_spot to release.
       double t_spot = e.place_onset * kDt - Lead();
       t_spot = std::min(t_spot, e.release * kDt - g_.place_lead_min_sec);
@@ -1039,8 +1150,14 @@ class TimelineBuilder {
       Dwell(t_spot, t_end, spot, 0.015);
       // Look-ahead to the next object during this action's idle or walks (Mennie et al. 2007).
       if (k + 1 < events.size() && Uniform() < g_.look_ahead_probability) {
-        look_aheads_.push_back({events[k + 1].reach_onset * kDt - 2.0 - 2.0 * Uniform(),
-                                0.2 + 0.2 * Uniform(), events[k + 1].goal});
+        const ActionChoices& next = events[k + 1].choices;
+        GazeTarget target;
+        target.kind = GazeTarget::Kind::kGoal;
+        target.goal = events[k + 1].goal;
+        const double t = events[k + 1].reach_onset * kDt - 2.0 - 2.0 * Uniform();
+        const double dur = 0.2 + 0.2 * Uniform();
+        if (!next.gaze_lead_sec && next.look_at_object)
+          look_aheads_.push_back({t, dur, target, false});
       }
       busy_.push_back({t_obj, e.contact * kDt + 0.1});
       busy_.push_back({t_spot, t_end});
@@ -1048,14 +1165,16 @@ class TimelineBuilder {
     if (!events.empty()) {
       Idle(events.back().release * kDt + g_.release_hold_sec, num_frames * kDt + 1.0, -1);
     }
-    for (const LookAhead& la : look_aheads_) InsertGlance(la);
+    for (const Glance& la : look_aheads_) InsertGlance(la, true);
+    for (const Glance& la : forced_) InsertGlance(la, false);
     return out_;
   }
 
  private:
-  struct LookAhead {
+  struct Glance {
     double t, duration;
-    int goal;
+    GazeTarget target;
+    bool arrive;  // scripted: the eyes land on the target at t (Fixation::arrive)
   };
 
   double Uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
@@ -1076,7 +1195,7 @@ class TimelineBuilder {
   }
   void Push(double t, const GazeTarget& target) {
     if (!out_.empty() && t < out_.back().t) t = out_.back().t;
-    out_.push_back({t, target});
+    out_.push_back({t, target, false});
   }
   GazeTarget Distractor(int current_goal) {
     GazeTarget t;
@@ -1131,10 +1250,11 @@ class TimelineBuilder {
       t += d;
     }
   }
-  void InsertGlance(const LookAhead& la) {
+  // Inserts a glance; `respect_busy`: not while the hand is in flight (look-aheads).
+  void InsertGlance(const Glance& la, bool respect_busy) {
     const double t0 = la.t, t1 = la.t + la.duration;
     for (const auto& [b0, b1] : busy_) {
-      if (t1 > b0 && t0 < b1) return;
+      if (respect_busy && t1 > b0 && t0 < b1) return;
     }
     if (t0 <= 0.0) return;
     // The fixation active at t1 resumes after the glance.
@@ -1144,24 +1264,23 @@ class TimelineBuilder {
       return i;
     };
     if (out_.empty()) return;
-    const Fixation resume{t1, out_[active(t1)].target};
+    const Fixation resume{t1, out_[active(t1)].target, false};
     out_.erase(std::remove_if(out_.begin(), out_.end(),
                               [&](const Fixation& f) { return f.t >= t0 && f.t <= t1; }),
                out_.end());
-    GazeTarget g;
-    g.kind = GazeTarget::Kind::kGoal;
-    g.goal = la.goal;
+    const GazeTarget& g = la.target;
     const size_t at = std::upper_bound(out_.begin(), out_.end(), t0,
                                        [](double t, const Fixation& f) { return t < f.t; }) -
                       out_.begin();
-    out_.insert(out_.begin() + at, {Fixation{t0, g}, resume});
+    out_.insert(out_.begin() + at, {Fixation{t0, g, la.arrive}, resume});
   }
 
   const SceneModel& scene_;
   const GazeParams& g_;
   std::mt19937_64& rng_;
   std::vector<Fixation> out_;
-  std::vector<LookAhead> look_aheads_;
+  std::vector<Glance> look_aheads_;
+  std::vector<Glance> forced_;  // scripted distractor glances
   std::vector<std::pair<double, double>> busy_;
 };
 
@@ -1286,8 +1405,9 @@ void EpisodeSpec::Validate() const {
                                 ". Violated constraint: participant >= 1");
   Require(session >= 1, "EpisodeSpec::session = " + std::to_string(session) +
                             ". Violated constraint: session >= 1");
-  Require(actions >= 1, "EpisodeSpec::actions = " + std::to_string(actions) +
-                            ". Violated constraint: actions >= 1");
+  Require(!script.empty() || actions >= 1,
+          "EpisodeSpec::actions = " + std::to_string(actions) +
+              ". Violated constraint: actions >= 1 (or a non-empty script)");
 }
 
 std::uint64_t DeriveSeed(std::uint64_t seed, int participant, int session, int component) {
@@ -1304,6 +1424,92 @@ std::uint64_t DeriveSeed(std::uint64_t seed, int participant, int session, int c
   return h;
 }
 
+namespace {
+
+// The scene's start state with the spec's start placement overrides.
+SceneState StartState(const SceneModel& scene, const EpisodeSpec& spec) {
+  SceneState state = SceneState::Start(scene);
+  for (size_t i = 0; i < spec.start_placements.size(); ++i) {
+    const auto& [object, placement] = spec.start_placements[i];
+    const std::string where = "EpisodeSpec::start_placements[" + std::to_string(i) + "]: ";
+    const auto goal = scene.goal_set().Find(object);
+    Require(goal.has_value(), where + "unknown object '" + object + "' in scene '" + scene.name() +
+                                  "'; hint: a goal body name such as 'cup_red'");
+    const auto p = scene.FindPlacement(placement);
+    Require(p.has_value(),
+            where + "unknown placement '" + placement + "' in scene '" + scene.name() + "'");
+    const std::string& type = scene.body(scene.goal_bodies()[*goal]).type;
+    Require(
+        scene.placements()[*p].Accepts(type),
+        where + "placement '" + placement + "' does not accept '" + object + "' (a " + type + ")");
+    state.placement_of_goal[*goal] = *p;
+  }
+  for (int a = 0; a < scene.num_goals(); ++a) {
+    for (int b = a + 1; b < scene.num_goals(); ++b) {
+      Require(state.placement_of_goal[a] != state.placement_of_goal[b],
+              "EpisodeSpec::start_placements: '" + scene.goal_set().names[a] + "' and '" +
+                  scene.goal_set().names[b] + "' both start on placement '" +
+                  scene.placements()[state.placement_of_goal[a]].name +
+                  "'; hint: give one of them another start placement");
+    }
+  }
+  return state;
+}
+
+// The actions of a script, checked against the scene state as it evolves.
+void ResolveScript(const SceneModel& scene, const EpisodeSpec& spec, SceneState state,
+                   std::vector<PickPlaceAction>* actions, std::vector<ActionChoices>* choices) {
+  for (size_t i = 0; i < spec.script.size(); ++i) {
+    const ScriptedAction& sa = spec.script[i];
+    const std::string where = "EpisodeSpec::script[" + std::to_string(i) + "]: ";
+    const auto goal = scene.goal_set().Find(sa.object);
+    Require(goal.has_value(), where + "unknown object '" + sa.object + "' in scene '" +
+                                  scene.name() + "'; hint: a goal body name such as 'cup_red'");
+    const auto to = scene.FindPlacement(sa.placement);
+    Require(to.has_value(),
+            where + "unknown placement '" + sa.placement + "' in scene '" + scene.name() + "'");
+    const int body = scene.goal_bodies()[*goal];
+    const std::string& type = scene.body(body).type;
+    Require(scene.placements()[*to].Accepts(type), where + "placement '" + sa.placement +
+                                                       "' does not accept '" + sa.object + "' (a " +
+                                                       type + ")");
+    for (int g = 0; g < scene.num_goals(); ++g) {
+      Require(state.placement_of_goal[g] != *to,
+              where + "placement '" + sa.placement + "' is occupied by '" +
+                  scene.goal_set().names[g] + "' when the action comes");
+    }
+    ActionChoices c;
+    c.scripted = true;
+    c.index = static_cast<int>(i);
+    c.look_at_object = sa.look_at_object;
+    if (sa.gaze_lead_sec) {
+      Require(std::isfinite(*sa.gaze_lead_sec) && *sa.gaze_lead_sec >= 0.0,
+              where + "gaze_lead_sec = " + std::to_string(*sa.gaze_lead_sec) +
+                  ". Violated constraint: gaze_lead_sec >= 0");
+      Require(sa.look_at_object,
+              where + "gaze_lead_sec is set but look_at_object is false; hint: one or the other");
+      c.gaze_lead_sec = sa.gaze_lead_sec;
+    }
+    if (sa.idle_sec) {
+      Require(std::isfinite(*sa.idle_sec) && *sa.idle_sec >= 0.0,
+              where + "idle_sec = " + std::to_string(*sa.idle_sec) +
+                  ". Violated constraint: idle_sec >= 0");
+      c.idle_sec = sa.idle_sec;
+    }
+    for (const std::string& d : sa.distractors) {
+      const auto b = scene.FindBody(d);
+      Require(b.has_value(),
+              where + "unknown distractor body '" + d + "' in scene '" + scene.name() + "'");
+      c.distractors.push_back(*b);
+    }
+    actions->push_back({body, state.placement_of_goal[*goal], *to, static_cast<int>(i)});
+    choices->push_back(c);
+    state.placement_of_goal[*goal] = *to;
+  }
+}
+
+}  // namespace
+
 Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& participant,
                           const EpisodeSpec& spec, EpisodeStats* stats_out,
                           const HumanModel& model) {
@@ -1313,21 +1519,33 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   const BoneOffsets offsets = participant.Offsets(model);
   PostureComposer composer(model, offsets, participant.motion.posture);
 
-  // Task program and actions.
-  std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
+  // Start state, task program and actions.
+  const SceneState start = StartState(scene, spec);
+  std::vector<Eigen::Isometry3d> start_poses;
+  for (int b = 0; b < scene.num_bodies(); ++b) start_poses.push_back(scene.body(b).X_WB);
+  for (int g = 0; g < scene.num_goals(); ++g) {
+    const int b = scene.goal_bodies()[g];
+    start_poses[b] = scene.PoseAtPlacement(b, start.placement_of_goal[g]);
+  }
   std::vector<PickPlaceAction> actions;
-  RandomSessionProgram(scene, spec.actions, task_rng, &actions);
+  std::vector<ActionChoices> choices;
+  if (spec.script.empty()) {
+    std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
+    RandomSessionProgram(scene, spec.actions, task_rng, &actions, &start);
+  } else {
+    ResolveScript(scene, spec, start, &actions, &choices);
+  }
 
   // Pass 1: the body script.
   std::mt19937_64 motion_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kMotionStream));
   Scripter script(scene, model, participant, &composer, &motion_rng);
-  script.Run(actions);
+  script.Run(actions, choices, start_poses);
   const int n = static_cast<int>(script.frames.size());
 
   // Pass 2: the gaze timeline.
   std::mt19937_64 gaze_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kGazeStream));
   TimelineBuilder timeline_builder(scene, participant.gaze, &gaze_rng);
-  const std::vector<Fixation> fixations = timeline_builder.Build(script.events, n);
+  const std::vector<Fixation> fixations = timeline_builder.Build(script.events, n, script.frames);
 
   // Recording skeleton.
   Recording rec;
@@ -1384,6 +1602,9 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
 
   // Pass 3: frames in the world.
   World world(scene, model);
+  for (int b : scene.goal_bodies()) {
+    if (!start_poses[b].isApprox(scene.body(b).X_WB, 0.0)) world.SetBodyPose(b, start_poses[b]);
+  }
   HumanPose pose;
   Eigen::VectorXd row(kNumJointColumns);
   std::vector<int> goal_of_body(scene.num_bodies(), -1);
@@ -1439,20 +1660,45 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
         next_event < script.events.size() ? &script.events[next_event] : nullptr;
 
     // Gaze: advance the fixation, start a saccade on a switch.
-    bool switched = false;
+    bool switched = false, early = false;
     while (fix + 1 < fixations.size() && fixations[fix + 1].t <= t) {
       ++fix;
       switched = true;
+    }
+    if (!switched && fix + 1 < fixations.size() && fixations[fix + 1].arrive) {
+      // A fixation that must arrive at its time: start the saccade when the remaining time is
+      // what the saccade needs to bring the ray within 0.1 m of the target.
+      const Eigen::Vector3d target = target_point(fixations[fix + 1].target, f);
+      const double dist = (target - p_eye).norm();
+      const double amp = std::acos(std::clamp(last_dir.dot((target - p_eye) / dist), -1.0, 1.0));
+      const double within = std::atan2(0.1, dist);
+      const double dur = SaccadeDurationSec(gp, amp / kDegToRad);
+      double tau = 0.0;
+      if (amp > within) {
+        // MinimumJerk(tau).s = 1 - within / amp, by bisection (s is monotonic).
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (MinimumJerk(mid).s < 1.0 - within / amp ? lo : hi) = mid;
+        }
+        tau = 0.5 * (lo + hi);
+      }
+      if (t + tau * dur >= fixations[fix + 1].t - 0.5 * kDt) {
+        ++fix;
+        switched = early = true;
+      }
     }
     if (switched) {
       prev_fix = fix > 0 ? fix - 1 : 0;
       const Eigen::Vector3d to_new = (target_point(fixations[fix].target, f) - p_eye).normalized();
       const double amp_deg = std::acos(std::clamp(last_dir.dot(to_new), -1.0, 1.0)) / kDegToRad;
-      sacc_t0 = fixations[fix].t;
+      sacc_t0 = early ? t : fixations[fix].t;
       sacc_dur = SaccadeDurationSec(gp, amp_deg);
-      sacc_gain = amp_deg > 10.0 ? gp.hypometric_gain : 1.0;
+      // Arriving saccades land on the target (no hypometric primary, no blink).
+      sacc_gain = amp_deg > 10.0 && !fixations[fix].arrive ? gp.hypometric_gain : 1.0;
       corr_dur = SaccadeDurationSec(gp, amp_deg * (1.0 - sacc_gain));
-      if (amp_deg > 40.0 && uni(blink_rng) < gp.blink_on_large_shift_probability) {
+      if (!fixations[fix].arrive && amp_deg > 40.0 &&
+          uni(blink_rng) < gp.blink_on_large_shift_probability) {
         tracker.AddBlink(f, SampleLogNormal(blink_rng, gp.blink_duration_median_sec,
                                             gp.blink_duration_sigma_log, 0.08, 0.5));
       }
@@ -1601,6 +1847,10 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   rec.attributes["gaze_columns"] = "time_sec, frame, gx, gy, gz, confidence";
 
   stats.actions = static_cast<int>(script.events.size());
+  for (const ActionEvents& e : script.events) {
+    stats.action_frames.push_back({e.idle_start, e.walk_pick_start, e.reach_onset, e.contact,
+                                   e.lift, e.place_onset, e.release, e.done});
+  }
   stats.frames = n;
   stats.seconds = n * kDt;
   stats.low_confidence_frames = tracker.low_confidence_frames();

@@ -173,7 +173,8 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
 
 std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_actions,
                                               std::mt19937_64& rng,
-                                              std::vector<PickPlaceAction>* actions) {
+                                              std::vector<PickPlaceAction>* actions,
+                                              const SceneState* start) {
   if (min_actions < 1) {
     throw std::invalid_argument("RandomSessionProgram: min_actions = " +
                                 std::to_string(min_actions) + ". Violated constraint: >= 1");
@@ -189,7 +190,7 @@ std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_a
   }
   std::vector<TaskProgram> tasks;
   actions->clear();
-  SceneState state = SceneState::Start(scene);
+  SceneState state = start ? *start : SceneState::Start(scene);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int empty_in_a_row = 0;
   while (static_cast<int>(actions->size()) < min_actions) {

@@ -13,7 +13,9 @@
 // event timeline of docs/synthetic-humans.md.
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "intentsim/sim/gaze_model.h"
@@ -67,13 +69,46 @@ struct ParticipantParams {
   void Validate() const;
 };
 
+/// One scripted pick-and-place with fixed choices (anything unset is drawn from the seed).
+struct ScriptedAction {
+  std::string object;                    ///< goal body to pick (required)
+  std::string placement;                 ///< placement to put it on (required)
+  std::optional<double> gaze_lead_sec;   ///< eyes land on the object this long before reach onset
+  std::vector<std::string> distractors;  ///< bodies glanced at during the approach, in order
+  bool look_at_object = true;      ///< false: the eyes never fixate the object before the grasp
+  std::optional<double> idle_sec;  ///< idle before the action
+};
+
 /// One recording to simulate.
 struct EpisodeSpec {
   int participant = 1;
   int session = 1;
   int actions = 10;        ///< pick-and-place actions (the task program is cut to this)
   std::uint64_t seed = 1;  ///< the data set seed; each component derives its own
+  /// Non-empty: these actions instead of a task program; `actions` is ignored. SimulateEpisode
+  /// throws std::invalid_argument naming the action index when an object or placement is
+  /// unknown, the placement is occupied or does not accept the object, the object cannot be
+  /// reached where it stands, a distractor is not a scene body, or a gaze lead does not fit
+  /// between the previous release and the reach onset.
+  std::vector<ScriptedAction> script = {};
+  /// Object -> placement overrides of the scene's start placements (names). Throws as above
+  /// on unknown names, a placement that does not accept the object, or two objects on one
+  /// placement.
+  std::vector<std::pair<std::string, std::string>> start_placements = {};
+  /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
+};
+
+/// Frames of the events of one action (indices into the recording, 120 Hz).
+struct ActionFrames {
+  int idle_start = 0;   ///< the idle before the action begins
+  int walk_start = 0;   ///< the walk to the object begins
+  int reach_onset = 0;  ///< the hand starts toward the object
+  int contact = 0;      ///< the hand closes on the object
+  int lift = 0;         ///< the object moves with the hand (its segment starts)
+  int place_onset = 0;  ///< the hand starts toward the placement
+  int release = 0;      ///< the object is let go (its segment ends)
+  int done = 0;         ///< the hand is back at the side
 };
 
 /// What a simulated episode did.
@@ -81,11 +116,12 @@ struct EpisodeStats {
   int actions = 0;
   int frames = 0;
   double seconds = 0.0;
-  int unreachable_frames = 0;     ///< frames where the arm IK could not reach its target
-  double max_hand_error = 0.0;    ///< largest IK hand position error, metres
-  int low_confidence_frames = 0;  ///< gaze samples with confidence < 0.6
-  int gaze_on_goal_frames = 0;    ///< frames whose gaze ray first hits a goal object
-  int settle_steps = 0;           ///< Bullet steps spent settling released objects
+  int unreachable_frames = 0;               ///< frames where the arm IK could not reach its target
+  double max_hand_error = 0.0;              ///< largest IK hand position error, metres
+  int low_confidence_frames = 0;            ///< gaze samples with confidence < 0.6
+  int gaze_on_goal_frames = 0;              ///< frames whose gaze ray first hits a goal object
+  int settle_steps = 0;                     ///< Bullet steps spent settling released objects
+  std::vector<ActionFrames> action_frames;  ///< per action, in order
 };
 
 /// A seed for one component of one recording: SplitMix64 over (seed, participant, session,

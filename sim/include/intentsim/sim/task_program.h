@@ -54,8 +54,10 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
 /// A session's instructions in MoGaze style: tasks drawn at random (set the table for 1-4, clear
 /// the table, put objects on a shelf) until at least `min_actions` actions result. Returns the
 /// tasks; `actions` receives the expanded actions (truncated to exactly `min_actions`).
+/// `start`: where the objects stand at the beginning (nullptr: SceneState::Start).
 std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_actions,
                                               std::mt19937_64& rng,
-                                              std::vector<PickPlaceAction>* actions);
+                                              std::vector<PickPlaceAction>* actions,
+                                              const SceneState* start = nullptr);
 
 }  // namespace intentsim::sim
