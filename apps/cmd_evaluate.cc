@@ -13,6 +13,7 @@
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/render/evaluation_plots.h"
 #include "intentsim/sim/recording.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -25,9 +26,14 @@ struct EvaluateOptions {
   std::vector<std::string> models;
   std::string json_out;
   std::string plots_dir;
+  bool force = false;
 };
 
 int RunEvaluate(const EvaluateOptions& o) {
+  // Before the work: existing outputs or unwritable folders would otherwise fail at the end.
+  CheckOutputFile("--json", o.json_out, o.force);
+  if (!o.plots_dir.empty()) CheckOutputFolder("--plots", o.plots_dir, o.force);
+  AcceptInterrupts();
   std::vector<predictor::NamedModel> models;
   for (const std::string& path : o.models) {
     auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(path));
@@ -39,6 +45,7 @@ int RunEvaluate(const EvaluateOptions& o) {
 
   int last_percent = -1;
   auto progress = [&](int done, int total) {
+    ThrowIfInterrupted();
     const int percent = 100 * done / total;
     if (percent == last_percent) return;
     last_percent = percent;
@@ -47,21 +54,23 @@ int RunEvaluate(const EvaluateOptions& o) {
   };
   const predictor::EvaluationResult result = predictor::Evaluate(split, models, {}, progress);
 
-  std::ofstream out(o.json_out);
-  if (!out) {
-    throw std::runtime_error("cannot write " + o.json_out +
-                             "; hint: check that the directory exists and is writable");
-  }
-  out << EvaluationJson(result).dump(2) << "\n";
-  if (!out) throw std::runtime_error("writing " + o.json_out + " failed");
-  std::cout << predictor::FormatAucTable(result);
-  std::cout << "wrote " << o.json_out << "\n";
-  if (!o.plots_dir.empty()) {
-    const auto written = render::WritePaperPlots(
-        render::EvaluationPlots(result, "participants " + o.participants), o.plots_dir);
+  ThrowIfInterrupted();
+  const std::string text = EvaluationJson(result).dump(2) + "\n";
+  if (o.plots_dir.empty()) {
+    WriteTextFile(o.json_out, text);
+  } else {
+    // The plots go to a temporary folder, then the results file, then the plots move into
+    // place: a failure in either leaves neither.
+    const auto plots = render::EvaluationPlots(result, "participants " + o.participants);
+    const auto written = WriteFolderAtomically(o.plots_dir, [&](const std::string& tmp) {
+      render::WritePaperPlots(plots, tmp);
+      WriteTextFile(o.json_out, text);
+    });
     std::cout << "wrote " << written.size() << " plot files (PNG + CSV) into " << o.plots_dir
               << "\n";
   }
+  std::cout << predictor::FormatAucTable(result);
+  std::cout << "wrote " << o.json_out << "\n";
   return 0;
 }
 
@@ -78,6 +87,8 @@ const CommandRegistration kEvaluate(
       sub->add_option("--json", o->json_out, "results file to write (JSON)")->required();
       sub->add_option("--plots", o->plots_dir,
                       "also write the paper's figures (PNG + CSV) into this directory");
+      sub->add_flag("--force", o->force,
+                    "overwrite --json, and the plot files in --plots, when they exist");
       return [o] { return RunEvaluate(*o); };
     });
 

@@ -9,6 +9,7 @@
 #include "command.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/sim/recording.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -20,9 +21,11 @@ struct PredictOptions {
   std::string data;
   std::string recording;
   std::string json_out;
+  bool force = false;
 };
 
 int RunPredict(const PredictOptions& o) {
+  CheckOutputFile("--json", o.json_out, o.force);
   auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
   const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
   auto source = sim::OpenRecording(prefix);
@@ -58,13 +61,7 @@ int RunPredict(const PredictOptions& o) {
     }
     j["segments"].push_back(s);
   }
-  std::ofstream out(o.json_out);
-  if (!out) {
-    throw std::runtime_error("cannot write " + o.json_out +
-                             "; hint: check that the directory exists and is writable");
-  }
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("writing " + o.json_out + " failed");
+  WriteTextFile(o.json_out, j.dump(2) + "\n");
   std::cout << source->name() << ": " << segments.size() << " pick segments, wrote " << o.json_out
             << "\n";
   return 0;
@@ -78,6 +75,7 @@ const CommandRegistration kPredict(
       sub->add_option("--data", o->data, "directory of recordings")->required();
       sub->add_option("--recording", o->recording, "recording name, e.g. p6_1")->required();
       sub->add_option("--json", o->json_out, "output file (JSON)")->required();
+      sub->add_flag("--force", o->force, "overwrite --json when it exists");
       return [o] { return RunPredict(*o); };
     });
 

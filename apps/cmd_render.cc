@@ -19,6 +19,7 @@
 #include "intentsim/render/recording_snapshots.h"
 #include "intentsim/render/renderer.h"
 #include "intentsim/sim/recording.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -37,6 +38,7 @@ struct RenderCommandOptions {
   int columns = 4;
   int max_tiles = 64;
   bool no_labels = false;
+  bool force = false;
 };
 
 std::pair<int, int> ParseSize(const std::string& text) {
@@ -84,6 +86,13 @@ int RunRender(const RenderCommandOptions& o) {
     throw std::invalid_argument(
         "--sheet needs --every K; hint: --every 60 --sheet --out sheet.png");
   }
+  const bool to_folder = o.every > 0 && !o.sheet;
+  if (to_folder) {
+    CheckOutputFolder("--out", o.out, o.force);
+  } else {
+    CheckOutputFile("--out", o.out, o.force);
+  }
+  AcceptInterrupts();
   const sim::SceneModel scene =
       o.scene.empty() ? sim::SceneModel::Default() : sim::SceneModel::Load(o.scene);
   const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
@@ -117,50 +126,63 @@ int RunRender(const RenderCommandOptions& o) {
   std::cerr << "intentsim render: " << renderer.gl_renderer() << ", " << plan.frames.size()
             << " frame(s) of " << source->name() << "\n";
 
-  if (o.every > 0 && !o.sheet) std::filesystem::create_directories(o.out);
   std::vector<render::Image> tiles;
   std::vector<std::string> captions;
+  std::optional<render::Image> single;
   std::set<int> wanted(plan.frames.begin(), plan.frames.end());
   // With a model, the predictor runs over every frame from the segment start; without, only the
-  // frames drawn are read.
+  // frames drawn are read. Snapshots for a folder go into `folder` (a temporary one, moved into
+  // place at the end); a single snapshot or a sheet is kept and written at the end.
   const int first = lstm ? plan.first : plan.frames.front();
-  for (int f = first; f <= plan.frames.back(); ++f) {
-    if (!lstm && !wanted.count(f)) continue;
-    const predictor::Frame& frame = snapshots.Read(f);
-    if (lstm) lstm->Update(frame);
-    if (!wanted.count(f)) continue;
+  auto draw = [&](const std::string& folder) {
+    for (int f = first; f <= plan.frames.back(); ++f) {
+      ThrowIfInterrupted();
+      if (!lstm && !wanted.count(f)) continue;
+      const predictor::Frame& frame = snapshots.Read(f);
+      if (lstm) lstm->Update(frame);
+      if (!wanted.count(f)) continue;
 
-    render::FrameAnnotation annotation = snapshots.GazeBaseline(plan.pick);
-    if (lstm) {
-      annotation.scores = lstm->scores();
-      annotation.predicted_goal = lstm->PredictedGoal();
-      annotation.predictor_name = lstm->name();
-    }
-    const render::Snapshot s =
-        snapshots.Make(annotation, render::ParseCamera(o.camera, scene, frame), width, height);
-    render::Image image = renderer.Render(s);
-    if (o.sheet) {
-      tiles.push_back(std::move(image));
-      std::string caption = "frame " + std::to_string(f);
-      if (s.time_to_grasp_sec) {
-        std::ostringstream t;
-        t.precision(2);
-        t << std::fixed << *s.time_to_grasp_sec;
-        caption += ", " + t.str() + " s";
+      render::FrameAnnotation annotation = snapshots.GazeBaseline(plan.pick);
+      if (lstm) {
+        annotation.scores = lstm->scores();
+        annotation.predicted_goal = lstm->PredictedGoal();
+        annotation.predictor_name = lstm->name();
       }
-      captions.push_back(caption);
-    } else if (o.every > 0) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "%s_%06d.png", source->name().c_str(), f);
-      render::WritePng(image, (std::filesystem::path(o.out) / name).string());
-    } else {
-      render::WritePng(image, o.out);
+      const render::Snapshot s =
+          snapshots.Make(annotation, render::ParseCamera(o.camera, scene, frame), width, height);
+      render::Image image = renderer.Render(s);
+      if (o.sheet) {
+        tiles.push_back(std::move(image));
+        std::string caption = "frame " + std::to_string(f);
+        if (s.time_to_grasp_sec) {
+          std::ostringstream t;
+          t.precision(2);
+          t << std::fixed << *s.time_to_grasp_sec;
+          caption += ", " + t.str() + " s";
+        }
+        captions.push_back(caption);
+      } else if (o.every > 0) {
+        char name[64];
+        std::snprintf(name, sizeof(name), "%s_%06d.png", source->name().c_str(), f);
+        render::WritePng(image, (std::filesystem::path(folder) / name).string());
+      } else {
+        single = std::move(image);
+      }
     }
-  }
-  if (o.sheet) {
-    render::ContactSheetOptions sheet;
-    sheet.columns = o.columns;
-    render::WritePng(render::ContactSheet(tiles, captions, sheet), o.out);
+  };
+  if (to_folder) {
+    WriteFolderAtomically(o.out, draw);
+  } else {
+    draw("");
+    ThrowIfInterrupted();
+    if (o.sheet) {
+      render::ContactSheetOptions sheet;
+      sheet.columns = o.columns;
+      const render::Image image = render::ContactSheet(tiles, captions, sheet);
+      WriteFileAtomically(o.out, [&](const std::string& tmp) { render::WritePng(image, tmp); });
+    } else {
+      WriteFileAtomically(o.out, [&](const std::string& tmp) { render::WritePng(*single, tmp); });
+    }
   }
   std::cout << "wrote "
             << (o.every > 0 && !o.sheet
@@ -200,6 +222,8 @@ const CommandRegistration kRender(
           ->capture_default_str()
           ->check(CLI::Range(1, 1024));
       sub->add_flag("--no-labels", o->no_labels, "no goal labels, title or legend");
+      sub->add_flag("--force", o->force,
+                    "overwrite --out when it exists (with --every: the snapshots in the folder)");
       return [o] { return RunRender(*o); };
     });
 

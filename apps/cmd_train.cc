@@ -9,6 +9,7 @@
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/predictor/training.h"
 #include "intentsim/sim/recording.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -18,6 +19,7 @@ struct TrainCommandOptions {
   std::string participants = "1,2,4,5";
   std::string variant = "lstm-buff";
   std::string out;
+  bool force = false;
   std::string features;  // comma-separated; empty = the variant's
   int hidden = 0;
   int epochs = 5;
@@ -46,6 +48,9 @@ int RunTrain(const TrainCommandOptions& o) {
   options.lstm.adam.learning_rate = o.learning_rate;
   options.lstm.seed = o.seed;
   options.Validate();
+  // Before the work: an existing model or an unwritable folder would otherwise fail at the end.
+  CheckOutputFile("--out", o.out, o.force);
+  AcceptInterrupts();
 
   const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
   std::vector<const predictor::FrameSource*> split;
@@ -55,6 +60,7 @@ int RunTrain(const TrainCommandOptions& o) {
 
   int last_percent = -1;
   auto progress = [&](const predictor::TrainProgress& p) {
+    ThrowIfInterrupted();
     const int percent =
         static_cast<int>(100.0 * ((p.epoch - 1) * static_cast<double>(p.batches) + p.batch) /
                          (static_cast<double>(p.epochs) * p.batches));
@@ -67,7 +73,8 @@ int RunTrain(const TrainCommandOptions& o) {
   };
   predictor::TrainSummary summary;
   const predictor::LstmModel model = predictor::TrainModel(split, options, &summary, progress);
-  predictor::SaveModel(model, o.out);
+  ThrowIfInterrupted();
+  WriteFileAtomically(o.out, [&](const std::string& tmp) { predictor::SaveModel(model, tmp); });
 
   std::cout << "trained " << predictor::VariantName(model.variant) << " (" << model.input_size()
             << " features, " << model.weights.hidden_size() << " hidden units, window "
@@ -99,6 +106,7 @@ const CommandRegistration kTrain(
                       "lstm, lstm-select, lstm-buff, lstm-nogaze or enhanced")
           ->capture_default_str();
       sub->add_option("--out", o->out, "model file to write (HDF5)")->required();
+      sub->add_flag("--force", o->force, "overwrite --out when it exists");
       sub->add_option("--features", o->features,
                       "comma-separated input features (default: the variant's)");
       sub->add_option("--hidden", o->hidden, "hidden units (0 = the variant's)")

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "intentsim 0.1.0");
 
+  InstallInterruptHandler();
   auto entries = Registry();
   std::sort(entries.begin(), entries.end(),
             [](const Entry& a, const Entry& b) { return a.order < b.order; });
@@ -67,6 +69,9 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return run();
+    } catch (const Interrupted&) {
+      std::cerr << "\nintentsim " << sub->get_name() << ": interrupted\n";
+      return kExitInterrupted;
     } catch (const std::exception& e) {
       std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
       return kExitUserError;

@@ -1,7 +1,9 @@
 // HDF5 reading and writing of LstmModel. HDF5 stays in this file (PRIVATE dependency).
 #include <H5Cpp.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -185,10 +187,15 @@ std::vector<std::string> ReadStrings(H5::H5Object& obj, const std::string& path,
 
 void SaveModel(const LstmModel& model, const std::string& path) {
   model.Validate();
-  const std::string tmp = path + ".tmp";
+  // The file is built in memory (HDF5's core driver) and then written with checked writes: when
+  // HDF5 itself meets a full disk, its close fails inside destructors that swallow the error,
+  // and the half-closed file crashes the library at exit.
+  std::vector<char> image;
   try {
     H5::Exception::dontPrint();
-    H5::H5File file(tmp, H5F_ACC_TRUNC);
+    H5::FileAccPropList in_memory;
+    in_memory.setCore(1 << 16, /*backing_store=*/false);
+    H5::H5File file(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, in_memory);
     const LstmWeights& w = model.weights;
     WriteMatrix(file, "weight_ih_l0", w.weight_ih, false);
     WriteMatrix(file, "weight_hh_l0", w.weight_hh, false);
@@ -209,11 +216,28 @@ void SaveModel(const LstmModel& model, const std::string& path) {
       WriteDouble(root, "score_threshold", model.thresholds->score_threshold);
       WriteDouble(root, "gaze_threshold", model.thresholds->gaze_threshold_m);
     }
-    file.close();
+    file.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (size <= 0) throw std::runtime_error("cannot write model " + path + ": no file image");
+    image.resize(static_cast<size_t>(size));
+    H5Fget_file_image(file.getId(), image.data(), image.size());
   } catch (const H5::Exception& e) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write model " + path + ": " + e.getDetailMsg() +
+    throw std::runtime_error("cannot write model " + path + ": " + e.getDetailMsg());
+  }
+  const std::string tmp = path + ".tmp";
+  std::FILE* out = std::fopen(tmp.c_str(), "wb");
+  if (!out) {
+    throw std::runtime_error("cannot write model " + path + ": " + std::strerror(errno) +
                              "; hint: check that the directory exists and is writable");
+  }
+  const bool wrote =
+      std::fwrite(image.data(), 1, image.size(), out) == image.size() && std::fflush(out) == 0;
+  const int write_errno = errno;
+  if (std::fclose(out) != 0 || !wrote) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write model " + path + ": " +
+                             std::strerror(wrote ? errno : write_errno) +
+                             " (disk full or over the file size limit?)");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

@@ -1,0 +1,380 @@
+// The commands under faults: outputs that exist (refused without --force), folders that cannot
+// take files, a full disk (a file size limit on the child: `ulimit -f` with SIGXFSZ ignored, so
+// writes fail with EFBIG as on a full disk; this works for root too, unlike chmod), missing or
+// unreadable inputs, and SIGINT during long work. Every rejection exits 1 or 2 with a message
+// naming the file, and leaves no partial or temporary file behind.
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "common/run_intentsim.h"
+#include "intentsim/predictor/model.h"
+#include "intentsim/sim/recording.h"
+
+namespace intentsim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunIntentsim;
+using ::testing::AnyOf;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+// Per process: ctest runs the tests of this file in parallel processes.
+fs::path Root() {
+  return fs::path(INTENTSIM_TEST_TMPDIR) / "faults_test" / std::to_string(::getpid());
+}
+
+// A person walking between a table and a shelf and looking ahead, alternately picking a cup and
+// a plate: `frames` frames with a pick segment every 360 frames.
+sim::Recording PickingRecording(const std::string& name, int frames) {
+  sim::Recording rec;
+  rec.name = name;
+  rec.joints = sim::JointTrajectory::Zero(frames, sim::kNumJointColumns);
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / 120.0;
+    rec.joints(i, 0) = 0.3 * std::sin(0.5 * t);
+    rec.joints(i, 1) = 0.8 + 0.3 * std::cos(0.4 * t);
+    rec.joints(i, 2) = 0.9;
+    rec.joints(i, 5) = 1.2 + 0.8 * std::sin(0.3 * t);
+  }
+  rec.offsets = sim::HumanModel::MoGaze().default_offsets();
+  auto body = [&](const std::string& body_name, Eigen::Vector3d p) {
+    sim::RecordedBody b;
+    b.name = body_name;
+    b.kind = sim::InferBodyKind(body_name);
+    b.poses.resize(frames, 7);
+    for (int i = 0; i < frames; ++i) {
+      const Eigen::Vector3d q =
+          body_name == "goggles" ? Eigen::Vector3d(rec.joints(i, 0), rec.joints(i, 1), 1.6) : p;
+      b.poses.row(i) << q.x(), q.y(), q.z(), 0, 0, 0, 1;
+    }
+    rec.bodies.push_back(b);
+  };
+  body("goggles", {});
+  body("cup_red", {1.6, 0.8, 0.75});
+  body("plate_blue", {0.6, 2.2, 0.72});
+  body("table", {0.6, 2.2, 0.69});
+  body("laiva_shelf", {-1.1, 0.0, 0.8});
+  sim::AssignBodyIds(&rec.bodies);
+  rec.gaze.emplace();
+  rec.gaze->samples = sim::GazeSamples::Zero(frames, 6);
+  rec.gaze->samples.col(4).setConstant(1000.0);
+  rec.gaze->samples.col(5).setConstant(0.9);
+  for (int start = 0, k = 0; start + 359 < frames; start += 360, ++k) {
+    rec.segments.push_back({start, start + 299, "null"});
+    rec.segments.push_back({start + 300, start + 359, k % 2 ? "plate_blue" : "cup_red"});
+  }
+  return rec;
+}
+
+// A folder with recording p1_1 and `copies` more of it (hard links p1_2, ...); returns it.
+fs::path WriteDataSet(const std::string& name, int frames, int copies = 0) {
+  const fs::path dir = Root() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  sim::WriteRecording((dir / "p1_1").string(), PickingRecording("p1_1", frames));
+  for (int c = 0; c < copies; ++c) {
+    for (const char* part : {"human_data", "gaze_data", "object_data", "segmentations"}) {
+      fs::create_hard_link(dir / (std::string("p1_1_") + part + ".hdf5"),
+                           dir / ("p1_" + std::to_string(c + 2) + "_" + part + ".hdf5"));
+    }
+  }
+  return dir;
+}
+
+// A small untrained model file (`variant` lstm-buff unless given; `hidden` units).
+fs::path WriteModel(const fs::path& path, int hidden = 8,
+                    predictor::Variant variant = predictor::Variant::kLstmBuff) {
+  const predictor::VariantSpec spec = predictor::DefaultVariantSpec(variant);
+  predictor::LstmModel m;
+  m.variant = variant;
+  m.feature_names = spec.features;
+  m.feature_mean = Eigen::VectorXd::Constant(m.input_size(), 0.5);
+  m.weights = predictor::InitLstmWeights(m.input_size(), hidden, 3);
+  m.window_samples = spec.window_samples;
+  m.sample_step_frames = spec.sample_step_frames;
+  predictor::SaveModel(m, path.string());
+  return path;
+}
+
+// A fresh, empty output folder.
+fs::path OutDir(const std::string& name) {
+  const fs::path dir = Root() / ("out_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::set<std::string> Listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    names.insert(fs::relative(e.path(), dir).string());
+  }
+  return names;
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Runs the command with a file size limit of `blocks` 512-byte blocks and SIGXFSZ ignored, so a
+// write past the limit fails with EFBIG the way a write to a full disk fails with ENOSPC. Both
+// streams come back through the pipe (a file would be under the limit too), in `err`.
+test::CommandResult RunWithFileSizeLimit(int blocks, const std::string& args) {
+  const std::string cmd = "ulimit -f " + std::to_string(blocks) + "; trap '' XFSZ; " +
+                          INTENTSIM_BINARY + " " + args + " 2>&1";
+  test::CommandResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) r.err.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+// Every rejection: exit 1 or 2 (never a signal), the message names the file.
+void ExpectRejected(const test::CommandResult& r, const std::string& names) {
+  EXPECT_THAT(r.exit_code, AnyOf(1, 2)) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(names));
+}
+
+class FaultsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    data_ = new fs::path(WriteDataSet("small", 2200));
+    model_ = new fs::path(WriteModel(data_->parent_path() / "small_model.h5"));
+  }
+  static void TearDownTestSuite() {
+    delete data_;
+    delete model_;
+    fs::remove_all(Root());
+  }
+  std::string Data() const { return data_->string(); }
+  std::string Model() const { return model_->string(); }
+  static fs::path* data_;
+  static fs::path* model_;
+};
+fs::path* FaultsTest::data_ = nullptr;
+fs::path* FaultsTest::model_ = nullptr;
+
+// The commands and their output option, writing into `out` (a file name in a fresh folder).
+std::vector<std::pair<std::string, std::string>> WritingCommands(const std::string& data,
+                                                                 const std::string& model) {
+  return {
+      {"train", "train --data " + data + " --participants 1 --epochs 1 --out "},
+      {"evaluate", "evaluate --data " + data + " --participants 1 --models " + model + " --json "},
+      {"predict", "predict --model " + model + " --data " + data + " --recording p1_1 --json "},
+      {"render", "render --data " + data + " --recording p1_1 --frame 10 --size 64x48 --out "},
+  };
+}
+
+TEST_F(FaultsTest, ExistingOutputIsRefusedUnlessForce) {
+  for (const auto& [name, command] : WritingCommands(Data(), Model())) {
+    const fs::path dir = OutDir("exists_" + name);
+    const fs::path out = dir / "result.out";
+    std::ofstream(out) << "keep me";
+    const auto r = RunIntentsim(command + out.string());
+    ExpectRejected(r, "intentsim " + name + ": ");
+    EXPECT_THAT(r.err, HasSubstr(out.string() + ": the file already exists; hint: add --force"));
+    EXPECT_EQ(ReadText(out), "keep me") << name;
+    const auto forced = RunIntentsim(command + out.string() + " --force");
+    EXPECT_EQ(forced.exit_code, 0) << name << ": " << forced.err;
+    EXPECT_NE(ReadText(out), "keep me") << name;
+    EXPECT_EQ(Listing(dir), std::set<std::string>{"result.out"}) << name;
+  }
+}
+
+TEST_F(FaultsTest, NonEmptyOutputFolderIsRefusedUnlessForce) {
+  const fs::path plots = OutDir("plots");
+  std::ofstream(plots / "notes.txt") << "mine";
+  const std::string json = (OutDir("plots_json") / "e.json").string();
+  const std::string args = "evaluate --data " + Data() + " --participants 1 --json " + json +
+                           " --plots " + plots.string();
+  const auto r = RunIntentsim(args);
+  ExpectRejected(r, plots.string() + ": the folder already exists and is not empty");
+  EXPECT_THAT(r.err, HasSubstr("--force"));
+  EXPECT_FALSE(fs::exists(json));
+  const auto forced = RunIntentsim(args + " --force");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  // The plots join the file already there, which stays.
+  const auto names = Listing(plots);
+  EXPECT_TRUE(names.count("notes.txt"));
+  EXPECT_GT(names.size(), 4u);
+  EXPECT_EQ(ReadText(plots / "notes.txt"), "mine");
+}
+
+TEST_F(FaultsTest, OutputFolderThatCannotTakeFilesIsAClearError) {
+  // A path under a regular file: no folder can be created there, root or not.
+  const fs::path dir = OutDir("under_file");
+  const fs::path file = dir / "plain_file";
+  std::ofstream(file) << "x";
+  for (const auto& [name, command] : WritingCommands(Data(), Model())) {
+    const std::string out = (file / "sub" / "result.out").string();
+    const auto r = RunIntentsim(command + out);
+    ExpectRejected(r, "--");
+    EXPECT_THAT(r.err, HasSubstr(out + ": " + file.string() + " is a file, not a folder")) << name;
+  }
+  // A folder that does not exist.
+  const auto r = RunIntentsim("predict --model " + Model() + " --data " + Data() +
+                              " --recording p1_1 --json " + (dir / "no_such" / "p.json").string());
+  ExpectRejected(r, "folder " + (dir / "no_such").string() + " does not exist");
+  EXPECT_EQ(Listing(dir), std::set<std::string>{"plain_file"});
+}
+
+TEST_F(FaultsTest, FullDiskLeavesNoPartialOutput) {
+  for (const auto& [name, command] : WritingCommands(Data(), Model())) {
+    const fs::path dir = OutDir("full_" + name);
+    const auto r = RunWithFileSizeLimit(1, command + (dir / "result.out").string());
+    ExpectRejected(r, "intentsim " + name + ": cannot write " + (dir / "result.out").string());
+    EXPECT_THAT(r.err, HasSubstr("nothing written")) << name;
+    EXPECT_TRUE(fs::is_empty(dir)) << name << ": " << *Listing(dir).begin();
+  }
+  // A folder of snapshots, and the plots of evaluate.
+  const fs::path snaps = OutDir("full_snaps") / "snaps";
+  auto r = RunWithFileSizeLimit(4, "render --data " + Data() +
+                                       " --recording p1_1 --frame 10 --every 100 --size 64x48 "
+                                       "--out " +
+                                       snaps.string());
+  ExpectRejected(r, "cannot write into " + snaps.string());
+  EXPECT_TRUE(fs::is_empty(snaps.parent_path()));
+  const fs::path plots = OutDir("full_plots") / "plots";
+  r = RunWithFileSizeLimit(4, "evaluate --data " + Data() + " --participants 1 --json " +
+                                  (plots.parent_path() / "e.json").string() + " --plots " +
+                                  plots.string());
+  ExpectRejected(r, "cannot write into " + plots.string());
+  EXPECT_FALSE(fs::exists(plots));
+  for (const auto& f : Listing(plots.parent_path())) EXPECT_THAT(f, Not(HasSubstr("tmp")));
+}
+
+TEST_F(FaultsTest, MissingOrUnreadableInputIsAClearError) {
+  const fs::path dir = OutDir("inputs");
+  const std::string out = (dir / "p.json").string();
+  // A folder where the model file should be.
+  auto r = RunIntentsim("predict --model " + dir.string() + " --data " + Data() +
+                        " --recording p1_1 --json " + out);
+  ExpectRejected(r, "model " + dir.string());
+  // A truncated model file.
+  const fs::path truncated = dir / "truncated.h5";
+  {
+    const std::string bytes = ReadText(Model());
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  r = RunIntentsim("predict --model " + truncated.string() + " --data " + Data() +
+                   " --recording p1_1 --json " + out);
+  ExpectRejected(r, truncated.string());
+  // A file where the data folder should be.
+  r = RunIntentsim("evaluate --data " + Model() + " --participants 1 --json " + out);
+  ExpectRejected(r, Model() + ": not a folder");
+  // A truncated recording.
+  const fs::path broken = WriteDataSet("truncated", 400);
+  {
+    const fs::path human = broken / "p1_1_human_data.hdf5";
+    const std::string bytes = ReadText(human);
+    std::ofstream(human, std::ios::binary | std::ios::trunc) << bytes.substr(0, 3000);
+  }
+  r = RunIntentsim("render --data " + broken.string() + " --recording p1_1 --frame 1 --out " +
+                   (dir / "r.png").string());
+  ExpectRejected(r, (broken / "p1_1_human_data.hdf5").string());
+  r = RunIntentsim("train --data " + broken.string() + " --participants 1 --out " +
+                   (dir / "m.h5").string());
+  ExpectRejected(r, (broken / "p1_1_human_data.hdf5").string());
+  EXPECT_TRUE(fs::is_empty(dir) || Listing(dir) == std::set<std::string>{"truncated.h5"});
+}
+
+// Starts `intentsim <args>` with stdout and stderr into files; returns the child's pid.
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(e, 2);
+    ::dup2(null, 1);
+    std::vector<char*> argv = {const_cast<char*>(INTENTSIM_BINARY)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(INTENTSIM_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+struct Stopped {
+  bool exited_in_time = false;
+  int exit_code = -1;  // 128 + signal when killed by one
+  double seconds = 0;  // from SIGINT to exit
+  std::string err;
+};
+
+// Sends SIGINT `after` the start, waits up to `limit` for the exit.
+Stopped InterruptAfter(const std::vector<std::string>& args, std::chrono::milliseconds after,
+                       std::chrono::milliseconds limit) {
+  const fs::path err = Root() / "sigint-stderr.txt";
+  Stopped s;
+  const pid_t pid = Spawn(args, err);
+  std::this_thread::sleep_for(after);
+  const auto sent = std::chrono::steady_clock::now();
+  ::kill(pid, SIGINT);
+  int status = 0;
+  while (true) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      s.exited_in_time = true;
+      break;
+    }
+    if (std::chrono::steady_clock::now() - sent > limit) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  s.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  s.err = ReadText(err);
+  return s;
+}
+
+TEST_F(FaultsTest, SigintStopsTrainingPromptlyAndLeavesNoModel) {
+  const fs::path dir = OutDir("sigint_train");
+  // Far more epochs than could finish: the run only ends through the interrupt.
+  const Stopped s = InterruptAfter({"train", "--data", Data(), "--participants", "1", "--epochs",
+                                    "1000000", "--out", (dir / "m.h5").string()},
+                                   std::chrono::milliseconds(500), std::chrono::seconds(2));
+  ASSERT_TRUE(s.exited_in_time) << s.err;
+  EXPECT_EQ(s.exit_code, 130) << s.err;
+  EXPECT_THAT(s.err, HasSubstr("intentsim train: interrupted"));
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(InterruptTest, SigintStopsEvaluationPromptlyAndLeavesNoResults) {
+  // About ten seconds of evaluation here: 40 copies of a 6000-frame recording and a wide model.
+  const fs::path data = WriteDataSet("large", 6000, 39);
+  const fs::path model =
+      WriteModel(data.parent_path() / "wide_model.h5", 300, predictor::Variant::kLstmSelect);
+  const fs::path dir = OutDir("sigint_evaluate");
+  const Stopped s = InterruptAfter(
+      {"evaluate", "--data", data.string(), "--participants", "1", "--models", model.string(),
+       "--json", (dir / "e.json").string(), "--plots", (dir / "plots").string()},
+      std::chrono::milliseconds(500), std::chrono::seconds(2));
+  ASSERT_TRUE(s.exited_in_time) << s.err;
+  EXPECT_EQ(s.exit_code, 130) << s.err;
+  EXPECT_THAT(s.err, HasSubstr("intentsim evaluate: interrupted"));
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(Root());
+}
+
+}  // namespace
+}  // namespace intentsim::apps
