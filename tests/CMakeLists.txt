@@ -34,6 +34,12 @@ if(app_tests AND TARGET intentsim)
   add_dependencies(app_tests intentsim)
 endif()
 
+# The shipped regression episodes, run as a user runs them.
+if(TARGET intentsim)
+  file(GLOB episode_files CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/scenes/episodes/*.json")
+  add_test(NAME episode_suite COMMAND intentsim check --quiet ${episode_files})
+endif()
+
 if(INTENTSIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
