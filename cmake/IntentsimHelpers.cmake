@@ -3,6 +3,11 @@
 # Warnings and sanitizer flags for one target. Targets opt in; nothing is set globally.
 function(intentsim_set_flags target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # GCC 12's -Wrestrict misfires on std::string concatenation inlined at -O3 (GCC bug 105329,
+  # libstdc++ char_traits.h); nothing in the project triggers it for real.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(INTENTSIM_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)

@@ -332,9 +332,17 @@ TestRecording MakeRecording(int frames) {
   rec->joints = JointTrajectory::Zero(frames, kNumJointColumns);
   RecordedGaze gaze;
   gaze.samples = GazeSamples::Zero(frames, 6);
-  RecordedBody table{"table", 1, BodyKind::kLocation, BodyTrajectory(frames, 7)};
-  RecordedBody cup{"cup_red", 10, BodyKind::kGoal, BodyTrajectory(frames, 7)};
-  RecordedBody goggles{"goggles", 15, BodyKind::kTracker, BodyTrajectory(frames, 7)};
+  auto body = [frames](const char* name, int id, BodyKind kind) {
+    RecordedBody b;
+    b.name = name;
+    b.id = id;
+    b.kind = kind;
+    b.poses = BodyTrajectory(frames, 7);
+    return b;
+  };
+  RecordedBody table = body("table", 1, BodyKind::kLocation);
+  RecordedBody cup = body("cup_red", 10, BodyKind::kGoal);
+  RecordedBody goggles = body("goggles", 15, BodyKind::kTracker);
   TestRecording out;
   for (int i = 0; i < frames; ++i) {
     const double s = std::sin(0.1 * i);
