@@ -21,6 +21,7 @@
 #include "intentsim/render/renderer.h"
 #include "intentsim/sim/generator.h"
 #include "intentsim/sim/recording.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -32,6 +33,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   int threads = 2;
   int actions = 24;  // pick-and-place actions per recording
+  bool force = false;
 };
 
 const std::vector<int> kTrainParticipants = {1, 2, 4, 5};
@@ -182,6 +184,9 @@ std::vector<std::string> RenderShowcases(const std::vector<Showcase>& showcases,
 int RunDemo(const DemoOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out(o.out);
+  // A rerun reuses the generated recordings (complete ones are skipped) and replaces the rest.
+  CheckOutputFolder("--out", o.out, o.force);
+  AcceptInterrupts();
   const fs::path data = out / "data", models_dir = out / "models", plots = out / "plots",
                  snaps = out / "snapshots";
   for (const auto& d : {data, models_dir, plots, snaps}) fs::create_directories(d);
@@ -195,6 +200,7 @@ int RunDemo(const DemoOptions& o) {
   std::cerr << "intentsim demo: [1/4] generating a synthetic MoGaze into " << data.string() << "\n";
   const sim::GenerateSummary gs = sim::Generate(
       g, [](int done, int total, const std::string& name, const sim::EpisodeStats& stats) {
+        ThrowIfInterrupted();
         std::cerr << "intentsim demo:   " << done << "/" << total << " " << name << ": "
                   << stats.actions << " actions, " << stats.seconds << " s\n";
       });
@@ -213,8 +219,9 @@ int RunDemo(const DemoOptions& o) {
   // 3. Evaluate on participants 6, 7.
   std::cerr << "intentsim demo: [3/4] evaluating on " << test.size()
             << " recordings of participants 6, 7\n";
-  const predictor::EvaluationResult result = predictor::Evaluate(Views(test), models);
-  WriteJsonFile(EvaluationJson(result), (out / "results.json").string());
+  const predictor::EvaluationResult result =
+      predictor::Evaluate(Views(test), models, {}, [](int, int) { ThrowIfInterrupted(); });
+  WriteTextFile((out / "results.json").string(), EvaluationJson(result).dump(2) + "\n");
   render::PaperPlots figures = render::EvaluationPlots(result, "participants 6, 7");
   const auto buff = std::find_if(models.begin(), models.end(),
                                  [](const auto& m) { return m.name == "lstm-buff"; });
@@ -263,6 +270,8 @@ const CommandRegistration kDemo(
       sub->add_option("--actions", o->actions, "pick-and-place actions per recording")
           ->capture_default_str()
           ->check(CLI::PositiveNumber);
+      sub->add_flag("--force", o->force,
+                    "reuse a non-empty --out folder (its recordings are kept, the rest replaced)");
       return [o] { return RunDemo(*o); };
     });
 

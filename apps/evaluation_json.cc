@@ -1,12 +1,5 @@
 #include "evaluation_json.h"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <stdexcept>
-
 #include "intentsim/predictor/features.h"
 
 namespace intentsim::apps {
@@ -46,29 +39,6 @@ json EvaluationJson(const predictor::EvaluationResult& r) {
   }
   j["feature_correlation"] = {{"features", predictor::AllFeatureNames()}, {"matrix", corr}};
   return j;
-}
-
-void WriteJsonFile(const json& j, const std::string& path) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) {
-      throw std::runtime_error("cannot write " + path +
-                               "; hint: check that the folder exists and is writable");
-    }
-    out << j.dump(2) << "\n";
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("writing " + path + " failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot move " + tmp + " to " + path + ": " + ec.message());
-  }
 }
 
 }  // namespace intentsim::apps

@@ -12,8 +12,4 @@ namespace intentsim::apps {
 
 nlohmann::json EvaluationJson(const predictor::EvaluationResult& result);
 
-/// Writes `j` to `path` (pretty-printed) through a temporary file renamed into place.
-/// Throws std::runtime_error naming the path on failure.
-void WriteJsonFile(const nlohmann::json& j, const std::string& path);
-
 }  // namespace intentsim::apps

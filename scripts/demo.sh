@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
-build/apps/intentsim demo --out "${1:-out/demo}"
+build/apps/intentsim demo --out "${1:-out/demo}" --force
