@@ -38,6 +38,15 @@ void GazeParams::Validate() const {
   Check(short_lead_min_sec, 0.0, 5.0, "short_lead_min_sec");
   Check(short_lead_max_sec, 0.0, 5.0, "short_lead_max_sec");
   CheckOrder(short_lead_min_sec, short_lead_max_sec, "short_lead_min_sec", "short_lead_max_sec");
+  Check(late_lead_probability, 0.0, 1.0, "late_lead_probability");
+  Check(late_lead_min_sec, -2.0, 5.0, "late_lead_min_sec");
+  Check(late_lead_max_sec, -2.0, 5.0, "late_lead_max_sec");
+  CheckOrder(late_lead_min_sec, late_lead_max_sec, "late_lead_min_sec", "late_lead_max_sec");
+  if (short_lead_probability + late_lead_probability > 1.0) {
+    throw std::invalid_argument("GazeParams::short_lead_probability + late_lead_probability = " +
+                                std::to_string(short_lead_probability + late_lead_probability) +
+                                ". Violated constraint: <= 1");
+  }
   Check(exit_delay_median_sec, 0.0, 2.0, "exit_delay_median_sec");
   Check(exit_delay_sigma_log, 0.0, 2.0, "exit_delay_sigma_log");
   Check(place_lead_min_sec, 0.0, 5.0, "place_lead_min_sec");
@@ -58,6 +67,10 @@ void GazeParams::Validate() const {
   Check(path_fixation_share, 0.0, 1.0, "path_fixation_share");
   Check(path_lookahead_m, 0.0, 10.0, "path_lookahead_m");
   Check(destination_switch_sec, 0.0, 10.0, "destination_switch_sec");
+  Check(neighbour_share, 0.0, 1.0, "neighbour_share");
+  Check(neighbour_radius_m, 0.0, 10.0, "neighbour_radius_m");
+  Check(switch_object_share, 0.0, 1.0, "switch_object_share");
+  Check(previous_spot_probability, 0.0, 1.0, "previous_spot_probability");
   Check(head_dead_zone_deg, 0.0, 90.0, "head_dead_zone_deg");
   Check(head_gain, 0.0, 1.0, "head_gain");
   Check(head_time_constant_sec, 0.001, 2.0, "head_time_constant_sec");

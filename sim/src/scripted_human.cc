@@ -389,6 +389,8 @@ struct ActionEvents {
   Eigen::Vector3d place_destination = Eigen::Vector3d::Zero();
   Eigen::Vector3d place_spot = Eigen::Vector3d::Zero();
   Eigen::Vector3d hand_pick = Eigen::Vector3d::Zero(), hand_place = Eigen::Vector3d::Zero();
+  // Other goals near the object when it is picked: (goal index, distance in metres).
+  std::vector<std::pair<int, double>> neighbours;
 };
 
 // Where the person stands to handle an object at a placement.
@@ -893,6 +895,17 @@ class Scripter {
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
+    // Deciding in front of the object, hand at the side (unscripted actions only).
+    if (!choices.scripted && m_.decide_max_sec > 0.0) {
+      Stand(
+          SampleLogNormal(rng_, m_.decide_median_sec, m_.decide_sigma_log, 0.0, m_.decide_max_sec));
+    }
+    for (size_t gi = 0; gi < scene_.goal_bodies().size(); ++gi) {
+      const int b = scene_.goal_bodies()[gi];
+      if (b == action.body) continue;
+      const double dist = (object_pose_[b].translation() - X_WObj_pick.translation()).norm();
+      if (dist < 1.5) ev.neighbours.emplace_back(static_cast<int>(gi), dist);
+    }
 
     // Reach, grasp, lift.
     const Eigen::Vector3d a3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
@@ -1077,9 +1090,23 @@ class TimelineBuilder {
       // Idle and the walk to the object.
       const double t_walk = e.walk_pick_start * kDt;
       Idle(std::min(t_idle, t_obj), std::min(t_walk, t_obj), e.goal);
+      if (k > 0 && !avoid && Uniform() < g_.previous_spot_probability) {
+        // One re-fixation of the previous placement while turning away from it.
+        GazeTarget prev;
+        prev.point = events[k - 1].place_spot + Jitter(0.02);
+        const double t_prev = std::min(t_walk, t_obj);
+        if (t_prev > t_prev_end) {
+          Push(std::max(t_prev_end, t_prev - Fix()), prev);
+        }
+      }
       const double t_switch = avoid ? 1e18 : e.walk_pick_end * kDt - g_.destination_switch_sec;
+      std::vector<int> near;
+      for (const auto& [goal, dist] : e.neighbours) {
+        if (dist <= g_.neighbour_radius_m) near.push_back(goal);
+      }
+      if (avoid) near.clear();
       Walk(std::min(t_walk, t_obj), t_obj, avoid ? e.look_away : e.pick_destination, e.goal,
-           t_switch);
+           t_switch, near);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
       const double t_exit = e.lift * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
                                                            g_.exit_delay_sigma_log, 0.03, 0.4);
@@ -1143,7 +1170,7 @@ class TimelineBuilder {
       double t_spot = e.place_onset * kDt - Lead();
       t_spot = std::min(t_spot, e.release * kDt - g_.place_lead_min_sec);
       t_spot = std::max(t_spot, t_exit);
-      Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18);
+      Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18, {});
       GazeTarget spot;
       spot.point = e.place_spot;
       const double t_end = e.release * kDt + g_.release_hold_sec;
@@ -1183,8 +1210,12 @@ class TimelineBuilder {
                            g_.fixation_max_sec);
   }
   double Lead() {
-    if (Uniform() < g_.short_lead_probability) {
+    const double u = Uniform();
+    if (u < g_.short_lead_probability) {
       return g_.short_lead_min_sec + (g_.short_lead_max_sec - g_.short_lead_min_sec) * Uniform();
+    }
+    if (u < g_.short_lead_probability + g_.late_lead_probability) {
+      return g_.late_lead_min_sec + (g_.late_lead_max_sec - g_.late_lead_min_sec) * Uniform();
     }
     return SampleLogNormal(rng_, g_.lead_median_sec, g_.lead_sigma_log, g_.lead_min_sec,
                            g_.lead_max_sec);
@@ -1230,19 +1261,33 @@ class TimelineBuilder {
   }
   // Walking: the destination, the path ahead (travel fixations) and distractor glances; after
   // t_switch the object itself.
-  void Walk(double t0, double t1, const Eigen::Vector3d& destination, int goal, double t_switch) {
+  // `near`: neighbours of the object, fixated instead of the destination (neighbour_share) and
+  // instead of the object after t_switch (1 - switch_object_share).
+  void Walk(double t0, double t1, const Eigen::Vector3d& destination, int goal, double t_switch,
+            const std::vector<int>& near) {
     for (double t = t0; t < t1;) {
       const double d = Fix() * 1.6;
       GazeTarget target;
       const double u = Uniform();
+      auto neighbour = [&] {
+        target.kind = GazeTarget::Kind::kGoal;
+        target.goal = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng_)];
+        target.offset = Jitter(0.02);
+      };
       if (u < g_.path_fixation_share) {
         target.kind = GazeTarget::Kind::kPath;
       } else if (u < g_.path_fixation_share + g_.distractor_rate_hz * d) {
         target = Distractor(goal);
       } else if (t >= t_switch && goal >= 0) {
-        target.kind = GazeTarget::Kind::kGoal;
-        target.goal = goal;
-        target.offset = Jitter(0.02);
+        if (near.empty() || Uniform() < g_.switch_object_share) {
+          target.kind = GazeTarget::Kind::kGoal;
+          target.goal = goal;
+          target.offset = Jitter(0.02);
+        } else {
+          neighbour();
+        }
+      } else if (!near.empty() && Uniform() < g_.neighbour_share) {
+        neighbour();
       } else {
         target.point = destination + Jitter(0.05);
       }
@@ -1335,6 +1380,9 @@ void MotionParams::Validate() const {
   CheckRange(t, "idle_median_sec", idle_median_sec, 0.0, 60.0);
   CheckRange(t, "idle_sigma_log", idle_sigma_log, 0.0, 3.0);
   CheckRange(t, "idle_max_sec", idle_max_sec, 0.2, 600.0);
+  CheckRange(t, "decide_median_sec", decide_median_sec, 0.0, 60.0);
+  CheckRange(t, "decide_sigma_log", decide_sigma_log, 0.0, 3.0);
+  CheckRange(t, "decide_max_sec", decide_max_sec, 0.0, 600.0);
   CheckRange(t, "stride_length", stride_length, 0.3, 3.0);
   CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
   posture.Validate();

@@ -25,6 +25,11 @@ struct GazeParams {
   double lead_max_sec = 0.90;
   double short_lead_probability = 0.25;  ///< share of grasps with a short lead (Wolf 2021)
   double short_lead_min_sec = 0.10, short_lead_max_sec = 0.30;
+  /// Share of grasps whose gaze lands on the object only around reach onset (late component).
+  double late_lead_probability = 0.30;
+  /// Late leads: the eyes arrive between this long after and before reach onset (min < 0 =
+  /// after the hand has started).
+  double late_lead_min_sec = -0.25, late_lead_max_sec = 0.10;
   double exit_delay_median_sec = 0.10;  ///< gaze leaves the object after lift-off, median
   double exit_delay_sigma_log = 0.50;
   double place_lead_min_sec = 0.50;  ///< placement fixated at least this long before release
@@ -42,7 +47,15 @@ struct GazeParams {
   double look_ahead_probability = 0.20;   ///< look-ahead to the next object 2-4 s early
   double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
   double path_lookahead_m = 1.5;          ///< path fixations this far ahead of the feet
-  double destination_switch_sec = 1.5;    ///< gaze moves from the destination to the object
+  double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
+  /// Share of destination fixations (walking and deciding) on a neighbour of the object
+  /// (another object within neighbour_radius_m) instead of the object or its furniture.
+  double neighbour_share = 0.6;
+  double neighbour_radius_m = 0.7;
+  /// After the switch, share of fixations on the object itself (the rest: its neighbours).
+  double switch_object_share = 0.45;
+  /// Share of actions that re-fixate the previous placement once during the approach.
+  double previous_spot_probability = 0.30;
   // Head-eye coordination (Freedman & Sparks 1997; Fuller 1992; Stahl).
   double head_dead_zone_deg = 14.0;      ///< gaze shifts within this are made by the eyes alone
   double head_gain = 0.80;               ///< head share of the gaze angle beyond the dead zone

@@ -46,6 +46,11 @@ struct MotionParams {
   double idle_median_sec = 0.6;        ///< idle between actions (lognormal)
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
+  /// Standing in front of the object before the reach (deciding, looking over the shelf or
+  /// table; lognormal, median, sigma of log, max).
+  double decide_median_sec = 0.3;
+  double decide_sigma_log = 0.8;
+  double decide_max_sec = 6.0;
   double stride_length = 1.30;  ///< metres per stride (two steps) at cruise speed
   double stand_off = 0.28;      ///< base centre this far from the furniture edge, metres
   PostureParams posture;
