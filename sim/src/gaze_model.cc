@@ -47,6 +47,7 @@ void GazeParams::Validate() const {
                                 std::to_string(short_lead_probability + late_lead_probability) +
                                 ". Violated constraint: <= 1");
   }
+  Check(exit_at_contact_probability, 0.0, 1.0, "exit_at_contact_probability");
   Check(exit_delay_median_sec, 0.0, 2.0, "exit_delay_median_sec");
   Check(exit_delay_sigma_log, 0.0, 2.0, "exit_delay_sigma_log");
   Check(place_lead_min_sec, 0.0, 5.0, "place_lead_min_sec");

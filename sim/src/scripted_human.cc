@@ -719,7 +719,14 @@ class Scripter {
     HumanPose pose;
     Site best;
     double best_depth = std::numeric_limits<double>::infinity();
-    for (const double lateral_share : {1.0, 0.5, 0.0, 1.5})
+    // The preferred stand point: the right shoulder in line with the object, shifted by a
+    // random lateral offset (stand_lateral_sd_m); then the fixed candidates.
+    const double drawn =
+        m_.stand_lateral_sd_m > 0.0
+            ? std::clamp(Normal(0.17 * p_.height_scale, m_.stand_lateral_sd_m), -0.25, 0.45) /
+                  (0.17 * p_.height_scale)
+            : 1.0;
+    for (const double lateral_share : {drawn, 1.0, 0.5, 0.0, 1.5})
       for (const double grasp_yaw : {0.0, 0.7, -0.7, 1.4, -1.4}) {
         const double lateral = 0.17 * lateral_share * p_.height_scale;
         const Eigen::Vector2d a = Eigen::Rotation2Dd(grasp_yaw) * facing;
@@ -1108,8 +1115,11 @@ class TimelineBuilder {
       Walk(std::min(t_walk, t_obj), t_obj, avoid ? e.look_away : e.pick_destination, e.goal,
            t_switch, near);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
-      const double t_exit = e.lift * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
-                                                           g_.exit_delay_sigma_log, 0.03, 0.4);
+      // The gaze leaves the object shortly after grasp completion (contact) or after lift-off.
+      const int exit_ref =
+          !avoid && Uniform() < g_.exit_at_contact_probability ? e.contact : e.lift;
+      const double t_exit = exit_ref * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
+                                                             g_.exit_delay_sigma_log, 0.03, 0.4);
       GazeTarget obj;
       obj.kind = GazeTarget::Kind::kGoal;
       obj.goal = e.goal;
@@ -1383,6 +1393,7 @@ void MotionParams::Validate() const {
   CheckRange(t, "decide_median_sec", decide_median_sec, 0.0, 60.0);
   CheckRange(t, "decide_sigma_log", decide_sigma_log, 0.0, 3.0);
   CheckRange(t, "decide_max_sec", decide_max_sec, 0.0, 600.0);
+  CheckRange(t, "stand_lateral_sd_m", stand_lateral_sd_m, 0.0, 1.0);
   CheckRange(t, "stride_length", stride_length, 0.3, 3.0);
   CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
   posture.Validate();

@@ -29,9 +29,11 @@ struct GazeParams {
   double late_lead_probability = 0.30;
   /// Late leads: the eyes arrive between this long after and before reach onset (min < 0 =
   /// after the hand has started).
-  double late_lead_min_sec = -0.25, late_lead_max_sec = 0.10;
+  double late_lead_min_sec = -0.55, late_lead_max_sec = 0.10;
   double exit_delay_median_sec = 0.10;  ///< gaze leaves the object after lift-off, median
   double exit_delay_sigma_log = 0.50;
+  /// Share of grasps whose gaze exit is timed from contact (grasp completion), not lift-off.
+  double exit_at_contact_probability = 0.5;
   double place_lead_min_sec = 0.50;  ///< placement fixated at least this long before release
   double release_hold_sec = 0.10;    ///< gaze stays on the placement after release
   // Fixations and saccades (Carpenter 1988; Cohen & Fischer; Helsen et al. 1998).

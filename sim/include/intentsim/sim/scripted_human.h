@@ -53,6 +53,9 @@ struct MotionParams {
   double decide_max_sec = 6.0;
   double stride_length = 1.30;  ///< metres per stride (two steps) at cruise speed
   double stand_off = 0.28;      ///< base centre this far from the furniture edge, metres
+  /// Random lateral offset (SD, metres) of the preferred stand point from the shoulder-aligned
+  /// one: people stand roughly in front of the shelf section, not of each object.
+  double stand_lateral_sd_m = 0.15;
   PostureParams posture;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
