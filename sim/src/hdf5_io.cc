@@ -1,6 +1,9 @@
 #include "hdf5_io.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -56,9 +59,38 @@ H5::H5File OpenRead(const std::string& path) {
 
 H5::H5File Create(const std::string& path) {
   try {
-    return H5::H5File(path, H5F_ACC_TRUNC);
-  } catch (const H5::Exception&) {
-    Fail(path, "cannot create the file (is the folder writable?)");
+    H5::FileAccPropList in_memory;
+    in_memory.setCore(1 << 20, /*backing_store=*/false);
+    return H5::H5File(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, in_memory);
+  } catch (const H5::Exception& e) {
+    Fail(path, "cannot create the file in memory (" + e.getDetailMsg() + ")");
+  }
+}
+
+void WriteToDisk(const H5::H5File& file, const std::string& path) {
+  std::vector<char> image;
+  try {
+    file.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (size <= 0) Fail(path, "HDF5 gave no file image");
+    image.resize(static_cast<size_t>(size));
+    H5Fget_file_image(file.getId(), image.data(), image.size());
+  } catch (const H5::Exception& e) {
+    Fail(path, "HDF5 could not finish the file (" + e.getDetailMsg() + ")");
+  }
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  if (!out) {
+    Fail(path, std::string("cannot create the file: ") + std::strerror(errno) +
+                   " (is the folder writable?)");
+  }
+  const bool wrote =
+      std::fwrite(image.data(), 1, image.size(), out) == image.size() && std::fflush(out) == 0;
+  const int write_errno = errno;
+  if (std::fclose(out) != 0 || !wrote) {
+    const int err = wrote ? errno : write_errno;
+    std::remove(path.c_str());
+    Fail(path, std::string("write failed: ") + std::strerror(err) +
+                   " (disk full or over the file size limit?)");
   }
 }
 

@@ -14,8 +14,14 @@ using MatrixRM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 
 /// Opens `path` read-only; throws when missing or not HDF5.
 H5::H5File OpenRead(const std::string& path);
-/// Creates (truncates) `path` for writing.
+/// Creates `path` for writing as a file in memory (HDF5's core driver): nothing is on disk until
+/// WriteToDisk. HDF5 reports a full disk only from destructors that swallow the error, and a
+/// file it failed to close crashes the library at exit, so the disk writes are done by us.
 H5::H5File Create(const std::string& path);
+/// Writes the in-memory file `file` (from Create) to `path` with checked writes. Throws
+/// std::runtime_error naming `path` and the reason (e.g. "No space left on device"); a partial
+/// file is removed.
+void WriteToDisk(const H5::H5File& file, const std::string& path);
 
 /// Reads a 2-D floating-point dataset as doubles. `cols` = required column count, or -1 for any;
 /// `min_cols` the minimum when cols is -1.

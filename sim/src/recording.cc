@@ -220,6 +220,7 @@ void WriteHuman(const std::string& file, const Recording& rec, const HumanModel&
   h5::WriteStringsAttr(ds, "keys_fixed", model.fixed_key_names());
   h5::WriteDoublesAttr(ds, "values_fixed", model.FixedFromOffsets(rec.offsets));
   for (const auto& [k, v] : rec.attributes) h5::WriteStringAttr(ds, k, v);
+  h5::WriteToDisk(f, file);
 }
 
 // --- gaze_data -------------------------------------------------------------------------------
@@ -266,6 +267,7 @@ void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
   ds.write(gaze.samples.data(), H5::PredType::NATIVE_DOUBLE);
   const Eigen::Quaterniond& q = gaze.calibration;
   h5::WriteDoublesAttr(ds, "calibration", {q.x(), q.y(), q.z(), q.w()});
+  h5::WriteToDisk(f, file);
 }
 
 // --- object_data -----------------------------------------------------------------------------
@@ -331,6 +333,7 @@ void WriteObjects(const std::string& file, const Recording& rec) {
   for (const auto& b : rec.bodies) {
     h5::WriteMatrix(g, "body " + std::to_string(b.id), b.poses.data(), b.poses.rows(), 7);
   }
+  h5::WriteToDisk(f, file);
 }
 
 // --- segmentations ---------------------------------------------------------------------------
@@ -434,6 +437,7 @@ void WriteSegments(const std::string& file, const std::vector<Segment>& segments
   H5::DataSet ds = f.createDataSet("segments", type, space, props);
   if (!recs.empty()) ds.write(recs.data(), mem);
   h5::WriteVarStringsAttr(ds, "labels", labels);
+  h5::WriteToDisk(f, file);
 }
 
 // Makes the segmentation consistent: sorted, consecutive nulls merged, ends that overlap the next

@@ -5,8 +5,14 @@
 #include <H5Cpp.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -47,7 +53,8 @@ void FixedStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std
 }
 
 H5::DataSet Matrix(H5::H5Location& where, const std::string& name, const std::vector<double>& v,
-                   hsize_t rows, hsize_t cols, const H5::PredType& type = H5::PredType::IEEE_F64LE) {
+                   hsize_t rows, hsize_t cols,
+                   const H5::PredType& type = H5::PredType::IEEE_F64LE) {
   hsize_t d[2] = {rows, cols};
   H5::DataSet ds = where.createDataSet(name, type, H5::DataSpace(2, d));
   ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
@@ -65,8 +72,11 @@ struct RawRecording {
   bool fixed_length_description = true;
   bool write_gaze = true;
   std::vector<std::string> columns = HumanModel::MoGaze().column_names();
-  std::vector<RawSegment> segments = {{0, 10, "null"}, {10, 20, "cup_red"}, {21, 25, "null"},
-                                      {25, 30, "null"}, {31, 40, "cup_red"}};
+  std::vector<RawSegment> segments = {{0, 10, "null"},
+                                      {10, 20, "cup_red"},
+                                      {21, 25, "null"},
+                                      {25, 30, "null"},
+                                      {31, 40, "cup_red"}};
   double yaw = kPi / 2;  // base yaw: the person faces world +X
   int nan_joint_row = -1;
   int low_confidence_row = -1;
@@ -129,10 +139,10 @@ struct RawRecording {
       };
       // Goggles rotated so their +z axis is world +X (rotation of +90° about world Y).
       const Eigen::Quaterniond q_goggles(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()));
-      body("obj 1", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());      // table
-      body("obj 10", {2.0, 0.5, 1.6}, Eigen::Quaterniond::Identity());      // cup_red
-      body("obj 11", {-1.1, 0.0, 0.8}, Eigen::Quaterniond::Identity());     // laiva_shelf
-      body("obj 15", {0.25, 0.5, 1.6}, q_goggles);                          // goggles
+      body("obj 1", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());   // table
+      body("obj 10", {2.0, 0.5, 1.6}, Eigen::Quaterniond::Identity());   // cup_red
+      body("obj 11", {-1.1, 0.0, 0.8}, Eigen::Quaterniond::Identity());  // laiva_shelf
+      body("obj 15", {0.25, 0.5, 1.6}, q_goggles);                       // goggles
     }
     {
       H5::H5File f(prefix + "_segmentations.hdf5", H5F_ACC_TRUNC);
@@ -230,8 +240,8 @@ TEST(RecordingTest, SegmentQuirksAreNormalised) {
   EXPECT_EQ(rec.report.null_segments_merged, 1);
   EXPECT_EQ(rec.report.segment_ends_adjusted, 1);
   EXPECT_EQ(rec.report.segment_ends_clamped, 1);
-  const auto picks = predictor::FindPickSegments(
-      rec.segments, predictor::GoalSet{{"cup_red"}, {}}, [](int, int) { return 0; });
+  const auto picks = predictor::FindPickSegments(rec.segments, predictor::GoalSet{{"cup_red"}, {}},
+                                                 [](int, int) { return 0; });
   ASSERT_EQ(picks.size(), 2u);
   EXPECT_EQ(picks[1].start, 21);
   EXPECT_EQ(picks[1].grasp, 31);
@@ -315,8 +325,8 @@ TEST(RecordingTest, ErrorsNameFileDatasetAndExpectation) {
   out_of_range.segments = {{0, 10, "null"}, {11, 90, "cup_red"}};
   out_of_range.Write(dir, "p1_1");
   EXPECT_THAT([&] { ReadRecording(prefix); },
-              ThrowsMessage<std::runtime_error>(HasSubstr(
-                  "segment [11, 90] 'cup_red' lies beyond the recording's 40 frames")));
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("segment [11, 90] 'cup_red' lies beyond the recording's 40 frames")));
 
   RawRecording reversed;
   reversed.segments = {{0, 10, "null"}, {20, 12, "cup_red"}};
@@ -373,6 +383,46 @@ TEST(RecordingTest, WriterRoundTripIsExact) {
   }
 }
 
+// A full disk, simulated by a file size limit in a child process (SIGXFSZ ignored, so writes
+// past the limit fail with EFBIG as they fail with ENOSPC on a full disk). HDF5 reported such
+// failures only from destructors and then crashed at exit; the writer must throw, name the file
+// and leave no recording and no temporary file.
+TEST(RecordingTest, WriterOnAFullDiskThrowsAndLeavesNoRecording) {
+  const fs::path dir = FreshDir("full_disk");
+  RawRecording raw;
+  raw.Write(dir, "p5_1");
+  const Recording rec = ReadRecording((dir / "p5_1").string());
+  const fs::path out = FreshDir("full_disk_out");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{2048, 2048};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    int code = 3;
+    try {
+      WriteRecording((out / "p5_1").string(), rec);
+      code = 4;  // nothing failed
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      code = what.find("File too large") != std::string::npos &&
+                     what.find((out / "p5_1_").string()) != std::string::npos
+                 ? 0
+                 : 5;
+      if (code != 0) std::fprintf(stderr, "message: %s\n", e.what());
+    }
+    std::fflush(stderr);
+    std::exit(code);  // runs the HDF5 library shutdown, which crashed after a failed close
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: other exception, 4: no failure, 5: message";
+  EXPECT_TRUE(FindRecordings(out.string()).empty());
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
 TEST(RecordingTest, PlainH5pyReadsWhatTheWriterWrites) {
   const fs::path dir = FreshDir("h5py_in");
   RawRecording raw;
@@ -397,15 +447,18 @@ TEST(RecordingTest, OpenParticipantsSelectsBySplitAndNamesMissingOnes) {
   ASSERT_EQ(sources.size(), 2u);
   EXPECT_EQ(sources[0]->name(), "p1_1");
   EXPECT_EQ(sources[1]->name(), "p1_2");
-  EXPECT_THAT([&] { OpenParticipants(dir.string(), {2, 3}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("participant 3 has no recording in")));
+  EXPECT_THAT(
+      [&] {
+        OpenParticipants(dir.string(), {2, 3});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("participant 3 has no recording in")));
 }
 
 TEST(RecordingTest, MoGazeBodyIdsReproduceTheRealKeyOrder) {
   const std::vector<std::string> real_order = {
-      "table",     "cup_red",    "laiva_shelf", "vesken_shelf", "plate_blue", "jug",
-      "goggles",   "plate_green", "plate_red",  "cup_green",    "cup_blue",   "red_chair",
-      "cup_pink",  "plate_pink", "bowl",        "blue_chair"};
+      "table",    "cup_red",     "laiva_shelf", "vesken_shelf", "plate_blue", "jug",
+      "goggles",  "plate_green", "plate_red",   "cup_green",    "cup_blue",   "red_chair",
+      "cup_pink", "plate_pink",  "bowl",        "blue_chair"};
   std::vector<std::string> keys;
   for (const auto& n : real_order) keys.push_back("body " + std::to_string(*MoGazeBodyId(n)));
   std::vector<std::string> sorted = keys;
