@@ -1432,7 +1432,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
   p.has_gaze = participant != 3;
   p.motion.walk_speed = r.speed;
   p.motion.reach_duration_sec = r.reach;
-  p.motion.idle_median_sec = 0.6 * r.idle;
+  p.motion.idle_median_sec *= r.idle;
   p.gaze.lead_median_sec = r.lead;
   p.gaze.head_dead_zone_deg = r.dead_zone;
   p.gaze.head_gain = r.head_gain;

@@ -43,19 +43,21 @@ struct MotionParams {
   double grasp_hold_sec = 0.25;        ///< hand on the object before lift-off
   double release_hold_sec = 0.20;      ///< hand stays after release
   double retract_sec = 0.50;           ///< hand back to carry/neutral
-  double idle_median_sec = 0.6;        ///< idle between actions (lognormal)
+  /// Idle at the previous placement, including the decision time (lognormal; median ×
+  /// participant factor in ParticipantParams::Default).
+  double idle_median_sec = 1.6;
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
   /// Standing in front of the object before the reach (deciding, looking over the shelf or
   /// table; lognormal, median, sigma of log, max).
   double decide_median_sec = 0.3;
   double decide_sigma_log = 0.8;
-  double decide_max_sec = 6.0;
+  double decide_max_sec = 0.0;  ///< 0: off (decision time is spent at the previous placement)
   double stride_length = 1.30;  ///< metres per stride (two steps) at cruise speed
   double stand_off = 0.28;      ///< base centre this far from the furniture edge, metres
   /// Random lateral offset (SD, metres) of the preferred stand point from the shoulder-aligned
   /// one: people stand roughly in front of the shelf section, not of each object.
-  double stand_lateral_sd_m = 0.15;
+  double stand_lateral_sd_m = 0.25;
   PostureParams posture;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
