@@ -25,7 +25,10 @@ void WriteMatrix(H5::H5File& file, const char* name, const Eigen::MatrixXd& m, b
   const RowMajor rm = m;
   hsize_t dims[2] = {static_cast<hsize_t>(m.rows()), static_cast<hsize_t>(m.cols())};
   H5::DataSpace space(vector ? 1 : 2, dims);
-  H5::DataSet ds = file.createDataSet(name, H5::PredType::IEEE_F64LE, space);
+  // No modification times: the same model gives the same bytes.
+  H5::DSetCreatPropList props;
+  H5Pset_obj_track_times(props.getId(), false);
+  H5::DataSet ds = file.createDataSet(name, H5::PredType::IEEE_F64LE, space, props);
   ds.write(rm.data(), H5::PredType::NATIVE_DOUBLE);
 }
 

@@ -126,11 +126,28 @@ MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const 
   return m;
 }
 
+H5::DSetCreatPropList UntimedDataset() {
+  H5::DSetCreatPropList props;
+  H5Pset_obj_track_times(props.getId(), false);
+  return props;
+}
+
+H5::Group CreateUntimedGroup(H5::H5Location& where, const std::string& name) {
+  const hid_t props = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(props, false);
+  const hid_t id = H5Gcreate2(where.getId(), name.c_str(), H5P_DEFAULT, props, H5P_DEFAULT);
+  H5Pclose(props);
+  if (id < 0) Fail(name, "cannot create the group");
+  H5::Group group(id);
+  H5Gclose(id);  // the Group holds its own reference
+  return group;
+}
+
 void WriteMatrix(H5::H5Location& where, const std::string& name, const double* data, hsize_t rows,
                  hsize_t cols) {
   hsize_t dims[2] = {rows, cols};
   H5::DataSpace space(2, dims);
-  H5::DataSet ds = where.createDataSet(name, H5::PredType::IEEE_F64LE, space);
+  H5::DataSet ds = where.createDataSet(name, H5::PredType::IEEE_F64LE, space, UntimedDataset());
   ds.write(data, H5::PredType::NATIVE_DOUBLE);
 }
 

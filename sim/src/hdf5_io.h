@@ -27,6 +27,11 @@ void WriteToDisk(const H5::H5File& file, const std::string& path);
 /// `min_cols` the minimum when cols is -1.
 MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const std::string& name,
                     int cols, int min_cols = 1);
+/// Dataset creation properties without object modification times, so the same content gives the
+/// same bytes (HDF5 stamps datasets and groups with the time by default).
+H5::DSetCreatPropList UntimedDataset();
+/// Creates group `name` without modification times.
+H5::Group CreateUntimedGroup(H5::H5Location& where, const std::string& name);
 /// Writes a 2-D float64 dataset (rows x cols).
 void WriteMatrix(H5::H5Location& where, const std::string& name, const double* data, hsize_t rows,
                  hsize_t cols);

@@ -213,7 +213,7 @@ void WriteHuman(const std::string& file, const Recording& rec, const HumanModel&
   H5::H5File f = h5::Create(file);
   hsize_t dims[2] = {static_cast<hsize_t>(rec.joints.rows()), kNumJointColumns};
   H5::DataSpace space(2, dims);
-  H5::DataSet ds = f.createDataSet("data", H5::PredType::IEEE_F64LE, space);
+  H5::DataSet ds = f.createDataSet("data", H5::PredType::IEEE_F64LE, space, h5::UntimedDataset());
   ds.write(rec.joints.data(), H5::PredType::NATIVE_DOUBLE);
   h5::WriteStringsAttr(ds, "description", model.column_names());
   h5::WriteInt64Attr(ds, "startframe", 0);
@@ -263,7 +263,7 @@ void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
   hsize_t dims[2] = {static_cast<hsize_t>(gaze.samples.rows()),
                      static_cast<hsize_t>(gaze.samples.cols())};
   H5::DataSpace space(2, dims);
-  H5::DataSet ds = f.createDataSet("gaze", H5::PredType::IEEE_F64LE, space);
+  H5::DataSet ds = f.createDataSet("gaze", H5::PredType::IEEE_F64LE, space, h5::UntimedDataset());
   ds.write(gaze.samples.data(), H5::PredType::NATIVE_DOUBLE);
   const Eigen::Quaterniond& q = gaze.calibration;
   h5::WriteDoublesAttr(ds, "calibration", {q.x(), q.y(), q.z(), q.w()});
@@ -329,7 +329,7 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
 
 void WriteObjects(const std::string& file, const Recording& rec) {
   H5::H5File f = h5::Create(file);
-  H5::Group g = f.createGroup("bodies");
+  H5::Group g = h5::CreateUntimedGroup(f, "bodies");
   for (const auto& b : rec.bodies) {
     h5::WriteMatrix(g, "body " + std::to_string(b.id), b.poses.data(), b.poses.rows(), 7);
   }
@@ -431,7 +431,7 @@ void WriteSegments(const std::string& file, const std::vector<Segment>& segments
   hsize_t dims[1] = {segments.size()};
   hsize_t maxdims[1] = {H5S_UNLIMITED};
   H5::DataSpace space(1, dims, maxdims);
-  H5::DSetCreatPropList props;
+  H5::DSetCreatPropList props = h5::UntimedDataset();
   hsize_t chunk[1] = {std::max<hsize_t>(1, std::min<hsize_t>(segments.size(), 1024))};
   props.setChunk(1, chunk);
   H5::DataSet ds = f.createDataSet("segments", type, space, props);

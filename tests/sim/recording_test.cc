@@ -15,7 +15,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 namespace intentsim::sim {
 namespace {
@@ -420,6 +422,26 @@ TEST(RecordingTest, WriterOnAFullDiskThrowsAndLeavesNoRecording) {
   EXPECT_TRUE(FindRecordings(out.string()).empty());
   for (const auto& e : fs::directory_iterator(out)) {
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
+TEST(RecordingTest, SameRecordingGivesTheSameBytesAtAnotherTime) {
+  const fs::path in = FreshDir("bytes_in");
+  RawRecording raw;
+  raw.Write(in, "p2_1");
+  const Recording rec = ReadRecording((in / "p2_1").string());
+  const fs::path a = FreshDir("bytes_a"), b = FreshDir("bytes_b");
+  WriteRecording((a / "p2_1").string(), rec);
+  // HDF5 stamps objects with the time in seconds unless told not to.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  WriteRecording((b / "p2_1").string(), rec);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  for (const char* stream : {"human_data", "gaze_data", "object_data", "segmentations"}) {
+    const std::string file = std::string("p2_1_") + stream + ".hdf5";
+    EXPECT_EQ(bytes(a / file), bytes(b / file)) << file;
   }
 }
 
