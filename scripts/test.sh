@@ -26,7 +26,9 @@ scripts/fuzz.sh
 if [ "$sanitize" = 1 ]; then
   BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo scripts/build.sh -DINTENTSIM_SANITIZE=ON \
     -DINTENTSIM_BUILD_BENCHMARKS=OFF
+  # The suppressions cover memory OSMesa and fontconfig keep until exit (tests/lsan.supp).
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
     ctest --test-dir build-asan --output-on-failure -j "$(nproc)"
 fi
 if [ "$tsan" = 1 ]; then
