@@ -12,10 +12,6 @@
 
 #include "intentsim/sim/recording.h"
 
-namespace intentsim::embedded {
-std::string_view MoGazeSceneJson();
-}  // namespace intentsim::embedded
-
 namespace intentsim::sim {
 namespace {
 
@@ -177,7 +173,7 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   options.Validate();
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string scene_text = options.scene_file.empty()
-                                     ? std::string(embedded::MoGazeSceneJson())
+                                     ? std::string(SceneModel::EmbeddedText("mogaze"))
                                      : ReadText(options.scene_file);
   const SceneModel scene = options.scene_file.empty()
                                ? SceneModel::Default()

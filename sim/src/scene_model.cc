@@ -467,19 +467,24 @@ SceneModel SceneModel::Load(const std::string& path) {
 
 const SceneModel& SceneModel::Default() { return Embedded("mogaze"); }
 
+std::string_view SceneModel::EmbeddedText(std::string_view name) {
+  if (name == "mogaze") return embedded::MoGazeSceneJson();
+  if (name == "two_tables") return embedded::TwoTablesSceneJson();
+  throw std::invalid_argument("scene '" + std::string(name) +
+                              "' is not embedded; embedded scenes: mogaze, two_tables");
+}
+
 const SceneModel& SceneModel::Embedded(std::string_view name) {
   if (name == "mogaze") {
-    static const SceneModel scene =
-        Parse(embedded::MoGazeSceneJson(), "(embedded scenes/mogaze.json)");
+    static const SceneModel scene = Parse(EmbeddedText(name), "(embedded scenes/mogaze.json)");
     return scene;
   }
   if (name == "two_tables") {
-    static const SceneModel scene =
-        Parse(embedded::TwoTablesSceneJson(), "(embedded scenes/two_tables.json)");
+    static const SceneModel scene = Parse(EmbeddedText(name), "(embedded scenes/two_tables.json)");
     return scene;
   }
-  throw std::invalid_argument("scene '" + std::string(name) +
-                              "' is not embedded; embedded scenes: mogaze, two_tables");
+  EmbeddedText(name);  // throws the message naming the embedded scenes
+  throw std::logic_error("unreachable");
 }
 
 std::vector<std::string> SceneModel::EmbeddedNames() { return {"mogaze", "two_tables"}; }

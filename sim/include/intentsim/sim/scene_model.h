@@ -106,6 +106,9 @@ class SceneModel {
   static const SceneModel& Embedded(std::string_view name);
   /// Names of the embedded scenes.
   static std::vector<std::string> EmbeddedNames();
+  /// The file text of an embedded scene (for hashing it into manifests). Throws
+  /// std::invalid_argument as Embedded does.
+  static std::string_view EmbeddedText(std::string_view name);
 
   /// Scene name (the file's "name" field).
   const std::string& name() const { return name_; }
