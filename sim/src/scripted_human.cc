@@ -45,11 +45,19 @@ void CheckRange(const char* type, const char* name, double v, double lo, double 
 // Floor grid and path planning.
 
 // Occupancy of the floor: cells whose centre is within `inflate` of a furniture or obstacle
-// shape's footprint (shapes between ankle and head height).
+// shape's footprint (shapes between ankle and head height). The hard margin, which the base
+// centre never enters, is narrower around low furniture (a table top under the hanging hands)
+// than around shelves, whose sides the swinging arm would hit, and chairs, whose backrests reach
+// the hands (the MoGaze chairs stand 0.56 m apart: people walk around them).
 class FloorGrid {
  public:
-  FloorGrid(const SceneModel& scene, double hard, double inflate, double cell) : cell_(cell) {
+  // Furniture whose footprint shapes stay below this height (metres) counts as low.
+  static constexpr double kLowBodyTop = 0.8;
+
+  FloorGrid(const SceneModel& scene, double hard, double hard_low, double inflate, double cell)
+      : cell_(cell) {
     Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+    std::vector<double> top;  // highest point of each body's footprint shapes
     for (int bi = 0; bi < scene.num_bodies(); ++bi) {
       const SceneBody& b = scene.body(bi);
       if (b.kind == SceneBodyKind::kGoal) continue;
@@ -62,6 +70,8 @@ class FloorGrid {
         const Eigen::Vector3d c = X.translation();
         if (c.z() + ext.z() < 0.05 || c.z() - ext.z() > 1.9) continue;
         boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>(), bi});
+        top.resize(scene.num_bodies(), 0.0);
+        top[bi] = std::max(top[bi], c.z() + ext.z());
         lo = lo.cwiseMin(boxes_.back().lo);
         hi = hi.cwiseMax(boxes_.back().hi);
       }
@@ -80,16 +90,17 @@ class FloorGrid {
       for (int ix = 0; ix < nx_; ++ix) {
         const Eigen::Vector2d p = Centre(ix, iy);
         double nearest = 1e9;
-        int body = -1;
+        int hard_body = -1;
         for (const Box& b : boxes_) {
-          const Eigen::Vector2d q = p.cwiseMax(b.lo).cwiseMin(b.hi);
-          if ((p - q).norm() < nearest) {
-            nearest = (p - q).norm();
-            body = b.body;
-          }
+          const double d = (p - p.cwiseMax(b.lo).cwiseMin(b.hi)).norm();
+          nearest = std::min(nearest, d);
+          const bool low =
+              top[b.body] <= kLowBodyTop && scene.body(b.body).kind != SceneBodyKind::kObstacle;
+          const double margin = low ? hard_low : hard;
+          if (d < margin && hard_body < 0) hard_body = b.body;
         }
-        occ_[Index(ix, iy)] = nearest < hard ? 2 : (nearest < inflate ? 1 : 0);
-        hard_body_[Index(ix, iy)] = nearest < hard ? body : -1;
+        occ_[Index(ix, iy)] = hard_body >= 0 ? 2 : (nearest < inflate ? 1 : 0);
+        hard_body_[Index(ix, iy)] = hard_body;
       }
     }
   }
@@ -333,6 +344,8 @@ Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement) {
 
 // Preferred elbow direction in the base frame: down, a little back and out to the right.
 const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
+// A walk begins once the turn toward the path is within this angle (degrees).
+constexpr double kWalkTurnDeg = 50.0;
 // After a grasp or a release the person steps back this far from the stand point, metres.
 constexpr double kStepBack = 0.3;
 // After a grasp or a release the hand is first drawn back this far along the approach, metres.
@@ -413,7 +426,7 @@ class Scripter {
         m_(participant.motion),
         composer_(composer),
         rng_(*rng),
-        grid_(scene, 0.32, 0.42, 0.05),
+        grid_(scene, 0.32, 0.26, 0.42, 0.05),
         plan_world_(scene, model) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (int b : scene.location_bodies()) c += scene.body(b).X_WB.translation().head<2>();
@@ -495,23 +508,30 @@ class Scripter {
   // Runs `phase(variant)` for variant 0, 1, ... until one keeps every link within kClearance
   // of the furniture surfaces; when none does, the variant that penetrates least. The variants
   // use no random numbers, so retrying does not shift the random stream.
+  // A phase that rewrites the last `rewrites` frames before it (an overlapping movement) gets
+  // them back before each attempt, and they are checked too.
   template <typename PhaseFn>
-  void Guarded(int variants, PhaseFn phase) {
+  void Guarded(int variants, PhaseFn phase, size_t rewrites = 0) {
     const State saved = Save();
+    const size_t first = saved.frames - std::min(rewrites, saved.frames);
+    const std::vector<ScriptFrame> before(frames.begin() + first, frames.end());
     double best = std::numeric_limits<double>::infinity();
     int best_variant = 0;
-    for (int v = 0; v < variants; ++v) {
+    auto attempt = [&](int v) {
       Restore(saved);
+      std::copy(before.begin(), before.end(), frames.begin() + first);
       phase(v);
-      const double depth = PhasePenetration(saved.frames);
+    };
+    for (int v = 0; v < variants; ++v) {
+      attempt(v);
+      const double depth = PhasePenetration(first);
       if (depth <= kClearance) return;
       if (depth < best) {
         best = depth;
         best_variant = v;
       }
     }
-    Restore(saved);
-    phase(best_variant);
+    attempt(best_variant);
   }
 
   void Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight, double motion) {
@@ -546,9 +566,12 @@ class Scripter {
   // Turns on the spot to `target_yaw` with small steps. Near chairs the steps get smaller
   // (variants 1, 2: shorter steps; 3: the feet stay under the body) or the turn goes the
   // other way round (variant 4), whichever keeps the feet out of the furniture.
-  void Turn(double target_yaw) {
+  // With `leave_deg` > 0 the turn stops that far short of the target (the walk that follows
+  // turns the rest while it speeds up).
+  void Turn(double target_yaw, double leave_deg = 0.0) {
     double delta = WrapAngle(target_yaw - yaw_);
-    if (std::abs(delta) < 20.0 * kDegToRad) return;
+    if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return;
+    delta -= std::copysign(leave_deg * kDegToRad, delta);
     Guarded(5, [&](int variant) {
       static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
       const double amp = kStep[variant];
@@ -572,7 +595,9 @@ class Scripter {
       base_ = path.back();
       return;
     }
-    Turn(YawFacing(line.Tangent(0.0)));
+    // People set off while still turning: the turn on the spot leaves the last
+    // kWalkTurnDeg to the heading filter of the first steps.
+    Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg);
     WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
     const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
     const double alpha = 1.0 - std::exp(-kDt / 0.18);
@@ -600,20 +625,42 @@ class Scripter {
   // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds while
   // the trunk goes to (lean, crouch). Two overlapping minimum-jerk sub-movements.
   // With a non-zero `base_shift` the person steps by that much (world, metres) meanwhile.
+  // With `overlap` > 0 the movement begins that many frames back, while the person is still
+  // arriving (those frames keep their base and gait and get the hand and trunk); the start
+  // pose moves with the body, so the hand leaves the swing without a jump in velocity.
   void MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
                 double lean, double crouch, bool flight,
                 const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
                 double trunk_start = 0.0, const Eigen::Vector3d& elbow_mid_B = kElbowHint_B,
-                const Eigen::Vector3d& elbow_end_B = kElbowHint_B) {
-    const Eigen::Isometry3d start = HandWorld();
+                const Eigen::Vector3d& elbow_end_B = kElbowHint_B, int overlap = 0) {
+    const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+    overlap = std::clamp(overlap, 0, std::min(n - 1, frame()));
+    const size_t onset = frames.size() - overlap;
+    // The start pose relative to the body at the onset.
+    Eigen::Isometry3d start_rel = hand_rel_;
+    double lean0 = lean_, crouch0 = crouch_;
+    if (overlap > 0) {
+      const BodyCommand& c = frames[onset].cmd;
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = c.right_hand.R_WHand;
+      X.translation() = c.right_hand.p_WHand;
+      start_rel = BaseFrame(c.p_W_base, c.yaw).inverse() * X;
+      lean0 = c.lean;
+      crouch0 = c.crouch;
+    }
     const Eigen::Vector3d elbow0_B = elbow_B_;
     const Eigen::Vector2d base0 = base_;
     const bool stepping = base_shift.norm() > 1e-9;
-    const Eigen::Quaterniond q0(start.linear()), q1(target.linear());
-    const double lean0 = lean_, crouch0 = crouch_;
-    const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+    const Eigen::Quaterniond q0(start_rel.linear()), q1(target.linear());
+    // Once the person stands, the start pose stays where it is in the world (also while
+    // stepping: the hand is drawn out of the shelf first).
+    const Eigen::Isometry3d X_WB0 = BaseFrame(base0, yaw_);
     for (int k = 1; k <= n; ++k) {
       const double tau = static_cast<double>(k) / n;
+      ScriptFrame* rewrite = k <= overlap ? &frames[onset + k - 1] : nullptr;
+      const Eigen::Isometry3d X_WB =
+          rewrite != nullptr ? BaseFrame(rewrite->cmd.p_W_base, rewrite->cmd.yaw) : X_WB0;
+      const Eigen::Isometry3d start = X_WB * start_rel;
       // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
       const double s1 = MinimumJerk(tau / (flight ? 0.62 : 0.5)).s;
       const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
@@ -622,12 +669,24 @@ class Scripter {
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.translation() = start.translation() + (pre.translation() - start.translation()) * s1 +
                         (target.translation() - pre.translation()) * s2;
-      X.linear() = q0.slerp(flight ? s1 : s2, q1).toRotationMatrix();
+      X.linear() = Eigen::Quaterniond(X_WB.linear() * Eigen::Matrix3d(q0))
+                       .slerp(flight ? s1 : s2, q1)
+                       .toRotationMatrix();
       lean_ = lean0 + (lean - lean0) * st;
       crouch_ = crouch0 + (crouch - crouch0) * st;
       // The elbow posture follows the hand: toward elbow_mid_B with the first sub-movement,
       // then to elbow_end_B.
       elbow_B_ = elbow0_B + (elbow_mid_B - elbow0_B) * s1 + (elbow_end_B - elbow_mid_B) * s2;
+      if (rewrite != nullptr) {
+        BodyCommand& c = rewrite->cmd;
+        c.right_hand.R_WHand = X.linear();
+        c.right_hand.p_WHand = X.translation();
+        c.right_hand.elbow_hint_W = X_WB.linear() * elbow_B_;
+        c.lean = lean_;
+        c.crouch = crouch_;
+        rewrite->hand_flight = flight;
+        continue;
+      }
       if (stepping) {
         base_ = base0 + base_shift * st;
         phase_ += 2.0 * kPi * 0.8 * kDt;
@@ -636,6 +695,13 @@ class Scripter {
     }
     // The hand now rests at `target`; keep it relative to the (still) base.
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
+  }
+
+  // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
+  // movement overlaps.
+  int ArrivalOverlap(int walk_start) const {
+    return std::min(static_cast<int>(std::lround(m_.reach_overlap_sec * kFps)),
+                    frame() - walk_start);
   }
 
   // The side of furniture `body` to stand at for placement `placement` (outward unit normal)
@@ -902,8 +968,11 @@ class Scripter {
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
+    // The reach begins while the person is still arriving, unless they stand and decide first.
+    int reach_overlap = ArrivalOverlap(ev.walk_pick_start);
     // Deciding in front of the object, hand at the side (unscripted actions only).
     if (!choices.scripted && m_.decide_max_sec > 0.0) {
+      reach_overlap = 0;
       Stand(
           SampleLogNormal(rng_, m_.decide_median_sec, m_.decide_sigma_log, 0.0, m_.decide_max_sec));
     }
@@ -922,15 +991,18 @@ class Scripter {
     pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
     const double reach_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
-    ev.reach_onset = frame();
+    ev.reach_onset = frame() - reach_overlap;
     // The site's elbow posture first, then the others, then higher pre-grasp points.
-    Guarded(3 * kNumElbowVariants, [&](int v) {
-      const Eigen::Vector3d& elbow = kElbowVariants_B[(pick.elbow + v) % kNumElbowVariants];
-      Eigen::Isometry3d p = pre;
-      p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
-      MoveHand(p, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true, Eigen::Vector2d::Zero(),
-               0.0, elbow, elbow);
-    });
+    Guarded(
+        3 * kNumElbowVariants,
+        [&](int v) {
+          const Eigen::Vector3d& elbow = kElbowVariants_B[(pick.elbow + v) % kNumElbowVariants];
+          Eigen::Isometry3d p = pre;
+          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+          MoveHand(p, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true,
+                   Eigen::Vector2d::Zero(), 0.0, elbow, elbow, reach_overlap);
+        },
+        reach_overlap);
     ev.contact = frame();
     Stand(m_.grasp_hold_sec);
     ev.lift = frame();
@@ -950,7 +1022,7 @@ class Scripter {
     Guarded(2 * kNumElbowVariants, [&](int v) {
       Eigen::Isometry3d out = lift;
       out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
-      MoveHand(out, carry_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back, 0.45,
+      MoveHand(out, carry_W, m_.retract_sec * 1.2, 0.0, 0.0, false, step_back, 0.45,
                v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
     });
 
@@ -977,17 +1049,21 @@ class Scripter {
     const Eigen::Vector3d b3 = (BaseFrame(base_, yaw_).linear() * Eigen::Vector3d(0, -1, 0));
     Eigen::Isometry3d pre_place = place.X_WHand;
     pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
-    ev.place_onset = frame();
+    const int place_overlap = ArrivalOverlap(ev.walk_place_start);
+    ev.place_onset = frame() - place_overlap;
     const double place_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
         m_.place_duration_factor;
-    Guarded(3 * kNumElbowVariants, [&](int v) {
-      const Eigen::Vector3d& elbow = kElbowVariants_B[(place.elbow + v) % kNumElbowVariants];
-      Eigen::Isometry3d p = pre_place;
-      p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
-      MoveHand(p, place.X_WHand, place_sec, place.lean, place.crouch, true, Eigen::Vector2d::Zero(),
-               0.0, elbow, elbow);
-    });
+    Guarded(
+        3 * kNumElbowVariants,
+        [&](int v) {
+          const Eigen::Vector3d& elbow = kElbowVariants_B[(place.elbow + v) % kNumElbowVariants];
+          Eigen::Isometry3d p = pre_place;
+          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+          MoveHand(p, place.X_WHand, place_sec, place.lean, place.crouch, true,
+                   Eigen::Vector2d::Zero(), 0.0, elbow, elbow, place_overlap);
+        },
+        place_overlap);
     ev.release = frame() - 1;
     held_ = -1;
     Stand(m_.release_hold_sec);
@@ -1001,7 +1077,7 @@ class Scripter {
     Guarded(2 * kNumElbowVariants, [&](int v) {
       Eigen::Isometry3d out = back;
       out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
-      MoveHand(out, neutral_W, m_.retract_sec * 1.5, 0.0, 0.0, false, step_back_place, 0.45,
+      MoveHand(out, neutral_W, m_.retract_sec * 1.2, 0.0, 0.0, false, step_back_place, 0.45,
                v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
     });
     ev.done = frame();
@@ -1396,6 +1472,7 @@ void MotionParams::Validate() const {
   CheckRange(t, "stand_lateral_sd_m", stand_lateral_sd_m, 0.0, 1.0);
   CheckRange(t, "stride_length", stride_length, 0.3, 3.0);
   CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
+  CheckRange(t, "reach_overlap_sec", reach_overlap_sec, 0.0, 2.0);
   posture.Validate();
 }
 
