@@ -1,15 +1,18 @@
 #include "intentsim/sim/generator.h"
 
-#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "atomic_file.h"
 #include "intentsim/sim/recording.h"
 
 namespace intentsim::sim {
@@ -39,17 +42,6 @@ std::string ReadText(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    out << text;
-    if (!out) throw std::runtime_error("write failed: '" + tmp.string() + "'");
-  }
-  fs::rename(tmp, path);
 }
 
 json ParticipantJson(const ParticipantParams& p) {
@@ -97,6 +89,90 @@ json ParticipantJson(const ParticipantParams& p) {
             {"bias_deg", g.bias_deg},
             {"noise_deg", g.noise_deg},
             {"drift_deg_per_10min", g.drift_deg_per_10min}}}};
+}
+
+// What Generate and its workers share. Held through a shared_ptr: workers abandoned by a stop
+// still use it after Generate has returned.
+struct Run {
+  Run(const GenerateOptions& o, const GenerateProgress& p, const SceneModel& s)
+      : options(o), progress(p), scene(s) {}
+  const GenerateOptions options;
+  const GenerateProgress progress;
+  const SceneModel scene;
+  std::vector<RecordingSpec> todo;
+  std::mutex mutex;  // guards everything below
+  std::condition_variable changed;
+  size_t next = 0;  // index of the next recording of `todo` to simulate
+  int running = 0;  // workers that have not returned
+  int writing = 0;  // workers writing a recording's files
+  bool stopped = false;
+  std::exception_ptr error;
+  GenerateSummary summary;
+  int done = 0;  // recordings complete on disk (skipped + written)
+
+  // Under `mutex`: whether the workers are to stop taking or writing recordings.
+  bool Over() {
+    if (!stopped && options.stop && options.stop()) stopped = true;
+    return stopped || error != nullptr;
+  }
+};
+
+// One worker: simulates the next recording and writes it, until none is left, a worker failed or
+// the run is stopped. A recording simulated when the run was stopped is dropped unwritten.
+void Work(const std::shared_ptr<Run>& run) {
+  Run& r = *run;
+  auto finish = [&](std::exception_ptr error) {
+    std::lock_guard<std::mutex> lock(r.mutex);
+    if (error && !r.error) r.error = error;
+    --r.running;
+    r.changed.notify_all();
+  };
+  for (;;) {
+    RecordingSpec spec;
+    {
+      std::lock_guard<std::mutex> lock(r.mutex);
+      if (r.Over() || r.next >= r.todo.size()) break;
+      spec = r.todo[r.next++];
+    }
+    EpisodeStats stats;
+    try {
+      EpisodeSpec episode;
+      episode.participant = spec.participant;
+      episode.session = spec.session;
+      episode.actions = spec.actions;
+      episode.seed = r.options.seed;
+      const Recording rec =
+          SimulateEpisode(r.scene, ParticipantParams::Default(spec.participant), episode, &stats);
+      {
+        std::lock_guard<std::mutex> lock(r.mutex);
+        if (r.Over()) break;
+        ++r.writing;
+      }
+      std::exception_ptr write_error;
+      try {
+        WriteRecording((fs::path(r.options.out_dir) / spec.name()).string(), rec);
+      } catch (...) {
+        write_error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(r.mutex);
+      --r.writing;
+      r.changed.notify_all();
+      if (write_error) std::rethrow_exception(write_error);
+      GenerateSummary& s = r.summary;
+      ++s.written;
+      ++r.done;
+      s.actions += stats.actions;
+      s.frames += stats.frames;
+      s.seconds += stats.seconds;
+      s.unreachable_frames += stats.unreachable_frames;
+      s.low_confidence_frames += stats.low_confidence_frames;
+      if (r.progress) r.progress(r.done, s.recordings, spec.name(), stats);
+    } catch (...) {
+      finish(std::current_exception());
+      return;
+    }
+  }
+  finish(nullptr);
 }
 
 }  // namespace
@@ -175,12 +251,15 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   const std::string scene_text = options.scene_file.empty()
                                      ? std::string(SceneModel::EmbeddedText("mogaze"))
                                      : ReadText(options.scene_file);
-  const SceneModel scene = options.scene_file.empty()
-                               ? SceneModel::Default()
-                               : SceneModel::Parse(scene_text, options.scene_file);
+  auto run = std::make_shared<Run>(options, progress,
+                                   options.scene_file.empty()
+                                       ? SceneModel::Default()
+                                       : SceneModel::Parse(scene_text, options.scene_file));
+  const SceneModel& scene = run->scene;
   const std::vector<RecordingSpec> all = PlanRecordings(options);
   const std::vector<RecordingSpec> mine = ShardRecordings(options);
   fs::create_directories(options.out_dir);
+  RemoveOrphanedTemporaries(options.out_dir);
 
   // The manifest describes the whole data set, so every shard writes the same file.
   json manifest;
@@ -211,65 +290,47 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   }
   manifest["recordings"] = recs;
   manifest["participants"] = people;
-  WriteTextAtomically(fs::path(options.out_dir) / "manifest.json", manifest.dump(2) + "\n");
+  WriteTextFileAtomically((fs::path(options.out_dir) / "manifest.json").string(),
+                          manifest.dump(2) + "\n");
 
-  GenerateSummary summary;
-  summary.recordings = static_cast<int>(mine.size());
-  std::vector<RecordingSpec> todo;
+  run->summary.recordings = static_cast<int>(mine.size());
   for (const RecordingSpec& r : mine) {
     const fs::path human = fs::path(options.out_dir) / (r.name() + "_human_data.hdf5");
     if (fs::exists(human)) {
-      ++summary.skipped;
+      ++run->summary.skipped;
     } else {
-      todo.push_back(r);
+      run->todo.push_back(r);
     }
   }
+  run->done = run->summary.skipped;
 
-  std::atomic<size_t> next{0};
-  std::mutex mutex;
-  std::exception_ptr error;
-  int done = summary.skipped;
-  auto worker = [&] {
-    for (;;) {
-      const size_t i = next.fetch_add(1);
-      if (i >= todo.size()) return;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (error) return;
-      }
-      try {
-        const RecordingSpec& r = todo[i];
-        EpisodeSpec spec;
-        spec.participant = r.participant;
-        spec.session = r.session;
-        spec.actions = r.actions;
-        spec.seed = options.seed;
-        EpisodeStats stats;
-        const Recording rec =
-            SimulateEpisode(scene, ParticipantParams::Default(r.participant), spec, &stats);
-        WriteRecording((fs::path(options.out_dir) / r.name()).string(), rec);
-        std::lock_guard<std::mutex> lock(mutex);
-        ++summary.written;
-        ++done;
-        summary.actions += stats.actions;
-        summary.frames += stats.frames;
-        summary.seconds += stats.seconds;
-        summary.unreachable_frames += stats.unreachable_frames;
-        summary.low_confidence_frames += stats.low_confidence_frames;
-        if (progress) progress(done, summary.recordings, r.name(), stats);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        return;
-      }
-    }
-  };
-  const int n_threads = std::max(1, std::min<int>(options.threads, static_cast<int>(todo.size())));
+  const int n_threads =
+      std::max(1, std::min<int>(options.threads, static_cast<int>(run->todo.size())));
+  run->running = n_threads;
   std::vector<std::thread> pool;
-  for (int k = 1; k < n_threads; ++k) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, run);
+  std::unique_lock<std::mutex> lock(run->mutex);
+  while (run->running > 0 && !run->stopped) {
+    if (options.stop && options.stop()) {
+      run->stopped = true;
+    } else {
+      run->changed.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  }
+  GenerateSummary summary;
+  if (run->stopped) {
+    run->changed.wait(lock, [&] { return run->writing == 0; });
+    summary = run->summary;
+    summary.stopped = true;
+    lock.unlock();
+    // Workers still simulating end in the background without writing (they hold `run`).
+    for (std::thread& t : pool) t.detach();
+  } else {
+    lock.unlock();
+    for (std::thread& t : pool) t.join();
+    if (run->error) std::rethrow_exception(run->error);
+    summary = run->summary;
+  }
   summary.wall_sec =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;

@@ -1,7 +1,6 @@
 #include "intentsim/sim/recording.h"
 
 #include <tinyxml2.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "atomic_file.h"
 #include "hdf5_io.h"
 
 namespace intentsim::sim {
@@ -109,25 +109,6 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
     bodies.push_back(std::move(b));
   }
   return bodies;
-}
-
-void WriteFileAtomically(const std::string& path,
-                         const std::function<void(const std::string&)>& write) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  try {
-    write(tmp);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot move the finished file into place (" + ec.message() +
-                             ")");
-  }
 }
 
 void WriteSceneXml(const std::string& path, const std::vector<RecordedBody>& bodies) {

@@ -1,6 +1,9 @@
 // Generator: determinism over threads and shards, atomic rerun, manifest, reader vs live stream.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
@@ -95,15 +98,61 @@ TEST(GenerateTest, ShardsTogetherEqualTheWhole) {
   EXPECT_NE(t1.find("hash_fnv1a64"), std::string::npos);
 }
 
+// The pid of a process that has ended.
+pid_t EndedProcess() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  waitpid(pid, nullptr, 0);
+  return pid;
+}
+
 TEST(GenerateTest, RerunSkipsCompleteRecordingsAndCompletesTheSet) {
   GenerateOptions o = Small(TempDir("rerun"));
   Generate(o);
   // A killed run: one recording lost its human_data (written last) and has a stray temp file.
-  fs::remove(fs::path(o.out_dir) / "p3_1_human_data.hdf5");
+  const fs::path dir(o.out_dir);
+  fs::remove(dir / "p3_1_human_data.hdf5");
+  const fs::path orphan = dir / ("p3_1_human_data.hdf5.tmp-" + std::to_string(EndedProcess()));
+  std::ofstream(orphan) << "the first bytes of a file";
+  // A temporary of a process that runs (pid 1), as of another shard writing into the folder.
+  const fs::path running = dir / "p5_1_object_data.hdf5.tmp-1";
+  std::ofstream(running) << "being written";
   const GenerateSummary s = Generate(o);
   EXPECT_EQ(s.skipped, 1);
   EXPECT_EQ(s.written, 1);
-  EXPECT_NO_THROW(ReadRecording((fs::path(o.out_dir) / "p3_1").string()));
+  EXPECT_NO_THROW(ReadRecording((dir / "p3_1").string()));
+  EXPECT_FALSE(fs::exists(orphan));
+  EXPECT_TRUE(fs::exists(running));
+}
+
+TEST(GenerateTest, StopEndsTheRunWithTheRecordingsWrittenSoFar) {
+  GenerateOptions o = Small(TempDir("stop"));
+  std::atomic<bool> stop{false};
+  o.stop = [&] { return stop.load(); };
+  // One worker: it asks before taking the next recording, so exactly one is written.
+  const GenerateSummary s =
+      Generate(o, [&](int, int, const std::string&, const EpisodeStats&) { stop = true; });
+  EXPECT_TRUE(s.stopped);
+  EXPECT_EQ(s.written, 1);
+  EXPECT_EQ(FindRecordings(o.out_dir).size(), 1u);
+  for (const auto& e : fs::directory_iterator(o.out_dir)) {
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+  // A stop asked for before the start writes nothing; a rerun without one completes the set.
+  const GenerateSummary none = Generate(o);
+  EXPECT_TRUE(none.stopped);
+  EXPECT_EQ(none.written, 0);
+  o.stop = nullptr;
+  const GenerateSummary rest = Generate(o);
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.skipped, 1);
+  EXPECT_EQ(rest.written, 1);
+  GenerateOptions whole = Small(TempDir("stop_whole"));
+  Generate(whole);
+  for (const char* name : {"p1_1", "p3_1"}) {
+    ExpectSameRecording((fs::path(whole.out_dir) / name).string(),
+                        (fs::path(o.out_dir) / name).string());
+  }
 }
 
 TEST(GenerateTest, RejectsBadShards) {

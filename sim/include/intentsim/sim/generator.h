@@ -38,6 +38,14 @@ struct GenerateOptions {
   /// When true, sessions as in MoGaze (p1: 2, p6: 2, p7: 3, the others 1); otherwise one session
   /// per participant.
   bool mogaze_sessions = true;
+  /// Asked every 20 ms by the calling thread and by the workers between recordings (it must be
+  /// cheap and thread-safe): once it returns true, no recording is started or written any more.
+  /// Generate waits for the files being written, then returns with GenerateSummary::stopped.
+  /// Episodes being simulated are abandoned: their threads are detached, finish the simulation
+  /// in the background and write nothing. A process that ends right after (as `intentsim
+  /// generate` does) must leave through std::_Exit, not exit: those threads still use static
+  /// objects that exit would destroy.
+  std::function<bool()> stop;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
@@ -52,6 +60,7 @@ struct GenerateSummary {
   double wall_sec = 0.0;        ///< wall-clock time of the run
   int unreachable_frames = 0;
   int low_confidence_frames = 0;
+  bool stopped = false;  ///< GenerateOptions::stop ended the run before every recording was done
   /// Simulated seconds per wall-clock second.
   double real_time_factor() const { return wall_sec > 0.0 ? seconds / wall_sec : 0.0; }
 };
@@ -66,8 +75,12 @@ using GenerateProgress =
     std::function<void(int done, int total, const std::string& name, const EpisodeStats& stats)>;
 
 /// Simulates and writes the recordings of this shard into out_dir (MoGaze layout, scene.xml,
-/// manifest.json). A recording whose human_data file exists is complete (it is written last) and
-/// skipped. Throws std::invalid_argument on bad options, std::runtime_error on I/O failures.
+/// manifest.json). Every file is written through a temporary `<file>.tmp-<pid>` renamed into
+/// place; temporaries that killed runs left in out_dir are removed first. A recording whose
+/// human_data file exists is complete (it is written last) and skipped, so a rerun after a
+/// failure, an interrupt or a kill completes the set with the same bytes as an uninterrupted
+/// run. Throws std::invalid_argument on bad options, std::runtime_error on I/O failures (naming
+/// the output file).
 GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress& progress = {});
 
 /// A stable FNV-1a hash (hex) of the scene's file text, or of "embedded:<name>".
