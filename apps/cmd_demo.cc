@@ -197,16 +197,17 @@ int RunDemo(const DemoOptions& o) {
   g.seed = o.seed;
   g.threads = o.threads;
   g.actions_per_recording = o.actions;
+  g.stop = InterruptRequested;
   std::cerr << "intentsim demo: [1/4] generating a synthetic MoGaze into " << data.string() << "\n";
   const sim::GenerateSummary gs = sim::Generate(
       g, [](int done, int total, const std::string& name, const sim::EpisodeStats& stats) {
-        ThrowIfInterrupted();
         std::cerr << "intentsim demo:   " << done << "/" << total << " " << name << ": "
                   << stats.actions << " actions, " << stats.seconds << " s\n";
       });
   std::cerr << "intentsim demo:   " << gs.recordings << " recordings (" << gs.skipped
             << " already there), " << gs.actions << " actions generated, " << gs.seconds
             << " s simulated\n";
+  if (gs.stopped) throw Interrupted();
 
   // 2. Train every variant on participants 1, 2, 4, 5.
   const auto train = sim::OpenParticipants(data.string(), kTrainParticipants);

@@ -7,6 +7,7 @@
 
 #include "command.h"
 #include "intentsim/sim/generator.h"
+#include "output.h"
 
 namespace intentsim::apps {
 namespace {
@@ -57,6 +58,10 @@ int RunGenerate(GenerateArgs& args) {
   o.participants = ParseParticipants(args.participants);
   std::tie(o.shard_index, o.shard_count) = ParseShard(args.shard);
   o.mogaze_sessions = !args.one_session;
+  // Interrupted, it stops taking recordings and abandons those being simulated: the complete
+  // ones stay and a rerun completes the set.
+  AcceptInterrupts();
+  o.stop = InterruptRequested;
   const auto mine = sim::ShardRecordings(o);
   std::cerr << "intentsim generate: " << mine.size() << " recordings (shard " << o.shard_index
             << "/" << o.shard_count << ") into " << o.out_dir << " on " << o.threads
@@ -67,6 +72,11 @@ int RunGenerate(GenerateArgs& args) {
                   << " actions, " << st.frames << " frames, " << std::fixed << std::setprecision(1)
                   << st.seconds << " s\n";
       });
+  if (s.stopped) {
+    std::cerr << "  " << s.skipped + s.written << " of " << s.recordings
+              << " recordings complete; run the same command again to complete the set\n";
+    throw Interrupted();
+  }
   std::cout << "generated " << s.written << " recordings (" << s.skipped << " already complete), "
             << s.actions << " actions, " << s.frames << " frames, " << std::fixed
             << std::setprecision(1) << s.seconds << " s simulated in " << s.wall_sec << " s wall ("

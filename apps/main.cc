@@ -1,5 +1,7 @@
 // The `intentsim` command. Subcommands live in cmd_*.cc; this file only dispatches.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -71,7 +73,11 @@ int main(int argc, char** argv) {
       return run();
     } catch (const Interrupted&) {
       std::cerr << "\nintentsim " << sub->get_name() << ": interrupted\n";
-      return kExitInterrupted;
+      // Without static destructors: an interrupted generate leaves threads simulating abandoned
+      // episodes, which still use static objects. Outputs are already cleaned up.
+      std::cout.flush();
+      std::fflush(nullptr);
+      std::_Exit(kExitInterrupted);
     } catch (const std::exception& e) {
       std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
       return kExitUserError;

@@ -92,8 +92,10 @@ void InstallInterruptHandler() {
 void AcceptInterrupts() { g_accept_interrupts.store(true); }
 
 void ThrowIfInterrupted() {
-  if (g_interrupted.load()) throw Interrupted();
+  if (InterruptRequested()) throw Interrupted();
 }
+
+bool InterruptRequested() { return g_interrupted.load(); }
 
 void CheckOutputFile(const std::string& option, const std::string& path, bool force) {
   if (path.empty()) throw std::invalid_argument(option + ": empty file name");

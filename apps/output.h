@@ -28,6 +28,9 @@ void InstallInterruptHandler();
 void AcceptInterrupts();
 /// Throws Interrupted once SIGINT or SIGTERM has arrived.
 void ThrowIfInterrupted();
+/// Whether SIGINT or SIGTERM has arrived (after AcceptInterrupts): for work that is told to stop
+/// and stops by itself (generate) rather than through an exception.
+bool InterruptRequested();
 
 /// Checks, before any work, that `path` (given as `option`, e.g. "--json") may be written:
 /// it must not exist unless `force`, must not be a folder, and its folder must exist and accept

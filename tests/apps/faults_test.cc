@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <thread>
 
@@ -260,6 +261,22 @@ TEST_F(FaultsTest, FullDiskLeavesNoPartialOutput) {
   for (const auto& f : Listing(plots.parent_path())) EXPECT_THAT(f, Not(HasSubstr("tmp")));
 }
 
+TEST_F(FaultsTest, GenerateOnAFullDiskNamesTheOutputFileAndLeavesNoTemporary) {
+  // 1 block: the manifest fails; 200 blocks: the first recording file.
+  for (const auto& [blocks, file] :
+       std::vector<std::pair<int, std::string>>{{1, "manifest.json"}, {200, "p1_1_"}}) {
+    const fs::path dir = OutDir("full_generate_" + std::to_string(blocks));
+    const auto r = RunWithFileSizeLimit(
+        blocks, "generate --out " + dir.string() + " --participants 1 --one-session --actions 2");
+    ExpectRejected(r, "intentsim generate: " + (dir / file).string());
+    EXPECT_THAT(r.err, HasSubstr("File too large")) << blocks;
+    EXPECT_THAT(r.err, Not(HasSubstr(".tmp-"))) << blocks;
+    for (const auto& f : Listing(dir)) {
+      EXPECT_THAT(f, Not(AnyOf(HasSubstr(".tmp-"), HasSubstr("human_data")))) << blocks;
+    }
+  }
+}
+
 TEST_F(FaultsTest, MissingOrUnreadableInputIsAClearError) {
   const fs::path dir = OutDir("inputs");
   const std::string out = (dir / "p.json").string();
@@ -315,36 +332,53 @@ pid_t Spawn(const std::vector<std::string>& args, const fs::path& err) {
 struct Stopped {
   bool exited_in_time = false;
   int exit_code = -1;  // 128 + signal when killed by one
-  double seconds = 0;  // from SIGINT to exit
+  double seconds = 0;  // from the signal to the exit
   std::string err;
 };
 
-// Sends SIGINT `after` the start, waits up to `limit` for the exit.
-Stopped InterruptAfter(const std::vector<std::string>& args, std::chrono::milliseconds after,
-                       std::chrono::milliseconds limit) {
-  const fs::path err = Root() / "sigint-stderr.txt";
+// Starts `intentsim <args>`, sends `sig` once `ready()` holds (asked every millisecond, given the
+// time since the start; no signal when the command ends first), waits up to `limit` for the exit.
+Stopped SignalWhen(const std::vector<std::string>& args, int sig,
+                   const std::function<bool(std::chrono::duration<double>)>& ready,
+                   std::chrono::milliseconds limit) {
+  const fs::path err = Root() / "signal-stderr.txt";
   Stopped s;
+  const auto start = std::chrono::steady_clock::now();
   const pid_t pid = Spawn(args, err);
-  std::this_thread::sleep_for(after);
-  const auto sent = std::chrono::steady_clock::now();
-  ::kill(pid, SIGINT);
   int status = 0;
-  while (true) {
+  bool ended = false;  // the command ended before the signal
+  while (!ready(std::chrono::steady_clock::now() - start)) {
     if (::waitpid(pid, &status, WNOHANG) == pid) {
-      s.exited_in_time = true;
+      ended = true;
       break;
     }
-    if (std::chrono::steady_clock::now() - sent > limit) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto sent = std::chrono::steady_clock::now();
+  s.exited_in_time = true;
+  if (!ended) {
+    ::kill(pid, sig);
+    while (::waitpid(pid, &status, WNOHANG) != pid) {
+      if (std::chrono::steady_clock::now() - sent > limit) {
+        s.exited_in_time = false;
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   s.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   s.err = ReadText(err);
   return s;
+}
+
+// Sends SIGINT `after` the start, waits up to `limit` for the exit.
+Stopped InterruptAfter(const std::vector<std::string>& args, std::chrono::milliseconds after,
+                       std::chrono::milliseconds limit) {
+  return SignalWhen(
+      args, SIGINT, [after](std::chrono::duration<double> t) { return t >= after; }, limit);
 }
 
 TEST_F(FaultsTest, SigintStopsTrainingPromptlyAndLeavesNoModel) {
@@ -373,6 +407,139 @@ TEST(InterruptTest, SigintStopsEvaluationPromptlyAndLeavesNoResults) {
   EXPECT_EQ(s.exit_code, 130) << s.err;
   EXPECT_THAT(s.err, HasSubstr("intentsim evaluate: interrupted"));
   EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(Root());
+}
+
+// `intentsim generate` of 7 one-session recordings of `actions` actions on 2 threads into `out`.
+std::vector<std::string> GenerateArgs(const fs::path& out, int actions) {
+  return {"generate",   "--out",
+          out.string(), "--participants",
+          "1-7",        "--one-session",
+          "--actions",  std::to_string(actions),
+          "--threads",  "2",
+          "--seed",     "5"};
+}
+
+std::string CommandLine(const std::vector<std::string>& args) {
+  std::string line;
+  for (const auto& a : args) line += (line.empty() ? "" : " ") + a;
+  return line;
+}
+
+// Whether `dir` holds a complete recording (its human_data file, written last).
+bool HasRecording(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().string().ends_with("_human_data.hdf5")) return true;
+  }
+  return false;
+}
+
+// `dir` holds exactly the files of `ref`, byte for byte.
+void ExpectSameFiles(const fs::path& ref, const fs::path& dir, const std::string& context) {
+  ASSERT_EQ(Listing(dir), Listing(ref)) << context;
+  for (const auto& f : Listing(ref)) {
+    EXPECT_TRUE(ReadText(dir / f) == ReadText(ref / f)) << context << ": " << f << " differs";
+  }
+}
+
+// What a stopped generation left in `dir`: every file complete (the bytes of the uninterrupted
+// run in `ref`) and every recording whose human_data exists with all its files. After SIGKILL
+// the killed process's temporaries may stay, and so may the first files of the recording it was
+// writing; after SIGINT neither.
+void ExpectOnlyCompleteFiles(const fs::path& ref, const fs::path& dir, bool killed,
+                             const std::string& context) {
+  if (!fs::exists(dir)) return;
+  const std::set<std::string> names = Listing(dir);
+  for (const auto& f : names) {
+    if (f.find(".tmp-") != std::string::npos) {
+      EXPECT_TRUE(killed) << context << ": temporary " << f << " left";
+      continue;
+    }
+    ASSERT_TRUE(fs::exists(ref / f)) << context << ": unexpected file " << f;
+    EXPECT_TRUE(ReadText(dir / f) == ReadText(ref / f))
+        << context << ": " << f << " differs from the uninterrupted run's";
+    if (!f.ends_with(".hdf5")) continue;
+    const std::string recording = f.substr(0, f.find('_', f.find('_') + 1));
+    const bool complete = names.count(recording + "_human_data.hdf5") > 0;
+    EXPECT_TRUE(complete || killed) << context << ": " << f << " without its recording";
+    if (!complete) continue;
+    for (const auto& r : Listing(ref)) {
+      if (r.starts_with(recording + "_")) {
+        EXPECT_TRUE(names.count(r)) << context << ": no " << r;
+      }
+    }
+  }
+}
+
+TEST(GenerateInterruptTest, SigintStopsPromptlyKeepsCompleteRecordingsAndARerunFinishes) {
+  const fs::path ref = OutDir("generate_ref") / "data";
+  const auto whole = RunIntentsim(CommandLine(GenerateArgs(ref, 8)));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  // SIGINT once the first recording is complete, while the others are being simulated.
+  const fs::path dir = OutDir("generate_sigint") / "data";
+  const Stopped s = SignalWhen(
+      GenerateArgs(dir, 8), SIGINT,
+      [&](std::chrono::duration<double>) { return HasRecording(dir); }, std::chrono::seconds(2));
+  ASSERT_TRUE(s.exited_in_time) << s.err;
+  EXPECT_EQ(s.exit_code, 130) << s.err;
+  EXPECT_LT(s.seconds, 2.0);
+  EXPECT_THAT(s.err, HasSubstr("intentsim generate: interrupted"));
+  EXPECT_THAT(s.err, HasSubstr("recordings complete; run the same command again"));
+  ExpectOnlyCompleteFiles(ref, dir, /*killed=*/false, "after SIGINT");
+  const auto rerun = RunIntentsim(CommandLine(GenerateArgs(dir, 8)));
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  EXPECT_THAT(rerun.out, Not(HasSubstr("(0 already complete)")));
+  ExpectSameFiles(ref, dir, "after the rerun");
+  fs::remove_all(Root());
+}
+
+TEST(GenerateInterruptTest, SigkillAtAnyMomentThenARerunGivesTheBytesOfAnUninterruptedRun) {
+  const fs::path ref = OutDir("generate_kill_ref") / "data";
+  const auto start = std::chrono::steady_clock::now();
+  const auto whole = RunIntentsim(CommandLine(GenerateArgs(ref, 5)));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // From before the folder exists to the last recording's files, and twice while a file is
+  // being written (then its temporary stays until the rerun removes it).
+  auto writing = [](const fs::path& dir) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.path().string().find(".tmp-") != std::string::npos) return true;
+    }
+    return false;
+  };
+  struct Moment {
+    double fraction;  // of the uninterrupted run's wall time
+    bool in_write;    // and then once a temporary file exists
+  };
+  int left_temporaries = 0;
+  for (const Moment m :
+       {Moment{0.01, false}, Moment{0.15, false}, Moment{0.35, false}, Moment{0.55, false},
+        Moment{0.75, false}, Moment{0.95, false}, Moment{0.0, true}, Moment{0.5, true}}) {
+    const std::string context = "SIGKILL " + std::string(m.in_write ? "in a write after " : "at ") +
+                                std::to_string(m.fraction) + " of the run";
+    const fs::path dir = OutDir("generate_kill") / "data";
+    const Stopped s = SignalWhen(
+        GenerateArgs(dir, 5), SIGKILL,
+        [&](std::chrono::duration<double> t) {
+          return t.count() >= m.fraction * wall && (!m.in_write || writing(dir));
+        },
+        std::chrono::seconds(2));
+    ASSERT_TRUE(s.exited_in_time) << context;
+    // Near the end the run may have finished first.
+    EXPECT_THAT(s.exit_code, AnyOf(0, 128 + SIGKILL)) << context << ": " << s.err;
+    ExpectOnlyCompleteFiles(ref, dir, /*killed=*/true, context);
+    if (fs::exists(dir)) {
+      for (const auto& f : Listing(dir)) left_temporaries += f.find(".tmp-") != std::string::npos;
+    }
+    const auto rerun = RunIntentsim(CommandLine(GenerateArgs(dir, 5)));
+    ASSERT_EQ(rerun.exit_code, 0) << context << ": " << rerun.err;
+    ExpectSameFiles(ref, dir, context + ", then a rerun");
+  }
+  std::cout << "temporaries left by the killed runs (removed by the reruns): " << left_temporaries
+            << "\n";
   fs::remove_all(Root());
 }
 
