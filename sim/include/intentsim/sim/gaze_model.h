@@ -26,7 +26,7 @@ struct GazeParams {
   double short_lead_probability = 0.25;  ///< share of grasps with a short lead (Wolf 2021)
   double short_lead_min_sec = 0.10, short_lead_max_sec = 0.30;
   /// Share of grasps whose gaze lands on the object only around reach onset (late component).
-  double late_lead_probability = 0.30;
+  double late_lead_probability = 0.40;
   /// Late leads: the eyes arrive between this long after and before reach onset (min < 0 =
   /// after the hand has started).
   double late_lead_min_sec = -0.55, late_lead_max_sec = 0.10;
@@ -52,7 +52,7 @@ struct GazeParams {
   double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
   /// Share of destination fixations (walking and deciding) on a neighbour of the object
   /// (another object within neighbour_radius_m) instead of the object or its furniture.
-  double neighbour_share = 0.6;
+  double neighbour_share = 0.30;
   double neighbour_radius_m = 0.7;
   /// After the switch, share of fixations on the object itself (the rest: its neighbours).
   double switch_object_share = 0.45;
