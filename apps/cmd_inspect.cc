@@ -1,6 +1,9 @@
-// `intentsim inspect PREFIX [--frame F] [--json]`: a recording's summary and, for one frame, the
-// world positions of the joints, the gaze ray and the object positions.
+// `intentsim inspect PREFIX [--frame F] [--contacts] [--json]`: a recording's summary; for one
+// frame, the world positions of the joints, the gaze ray and the object positions; with
+// --contacts, how deep the body goes into the furniture over the whole recording.
+#include <algorithm>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "command.h"
@@ -19,6 +22,8 @@ struct InspectOptions {
   bool json = false;
   double min_confidence = 0.6;
   std::string scene;  // scene file for the gaze hit; empty = the embedded MoGaze room
+  bool contacts = false;
+  int contact_step = 1;
 };
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -76,13 +81,67 @@ json FrameJson(const sim::RecordingSource& source, int index, const sim::SceneMo
                {"valid", frame.gaze.valid},
                {"hit", nullptr}};
   if (auto hit = sim::GazeHitAtFrame(source, index, scene)) {
-    j["gaze"]["hit"] = {{"body", hit->body}, {"point", Vec(hit->point_W)}, {"distance", hit->distance}};
+    j["gaze"]["hit"] = {
+        {"body", hit->body}, {"point", Vec(hit->point_W)}, {"distance", hit->distance}};
   }
   json objects = json::object();
   for (const auto& b : source.recording().bodies) {
     objects[b.name] = Vec(b.poses.row(index).head<3>().transpose());
   }
   j["objects"] = objects;
+  return j;
+}
+
+// Human-furniture penetration over every `step`-th frame: the deepest contact, how many checked
+// frames go deeper than 1 and 2 cm, and the same per (link, body) pair.
+json ContactsJson(const sim::RecordingSource& source, const sim::SceneModel& scene, int step) {
+  auto shared = std::shared_ptr<const sim::RecordingSource>(&source, [](auto*) {});
+  const sim::WorldPlayback playback(shared, scene);
+  std::vector<sim::Contact> contacts;
+  struct Pair {
+    double deepest = 0.0;
+    int frames_over_2cm = 0;
+  };
+  std::map<std::pair<std::string, std::string>, Pair> pairs;
+  int checked = 0, over_1cm = 0, over_2cm = 0;
+  json deepest = nullptr;
+  double deepest_m = 0.0;
+  for (int f = 0; f < source.num_frames(); f += step, ++checked) {
+    playback.PoseWorld(f);
+    playback.world().HumanFurnitureContacts(&contacts);
+    const auto worst = std::max_element(
+        contacts.begin(), contacts.end(),
+        [](const sim::Contact& a, const sim::Contact& b) { return a.penetration < b.penetration; });
+    if (worst == contacts.end()) continue;
+    over_1cm += worst->penetration > 0.01 ? 1 : 0;
+    over_2cm += worst->penetration > 0.02 ? 1 : 0;
+    const std::string link = source.model().joint(worst->human_joint).name;
+    const std::string body = scene.body(worst->body).name;
+    Pair& pair = pairs[{link, body}];
+    pair.deepest = std::max(pair.deepest, worst->penetration);
+    pair.frames_over_2cm += worst->penetration > 0.02 ? 1 : 0;
+    if (worst->penetration > deepest_m) {
+      deepest_m = worst->penetration;
+      deepest = {{"depth_m", worst->penetration},
+                 {"frame", f},
+                 {"link", link},
+                 {"body", body},
+                 {"point", Vec(worst->point_W)}};
+    }
+  }
+  json j;
+  j["step"] = step;
+  j["frames_checked"] = checked;
+  j["frames_over_1cm"] = over_1cm;
+  j["frames_over_2cm"] = over_2cm;
+  j["deepest"] = deepest;
+  j["pairs"] = json::array();
+  for (const auto& [key, pair] : pairs) {
+    j["pairs"].push_back({{"link", key.first},
+                          {"body", key.second},
+                          {"deepest_m", pair.deepest},
+                          {"frames_over_2cm", pair.frames_over_2cm}});
+  }
   return j;
 }
 
@@ -95,10 +154,11 @@ int RunInspect(const InspectOptions& o) {
                                 std::to_string(source->num_frames()) + ") of " + o.prefix);
   }
   json j = Summary(*source);
-  if (o.frame) {
+  if (o.frame || o.contacts) {
     const sim::SceneModel scene =
         o.scene.empty() ? sim::SceneModel::Default() : sim::SceneModel::Load(o.scene);
-    j["frame"] = FrameJson(*source, *o.frame, scene);
+    if (o.frame) j["frame"] = FrameJson(*source, *o.frame, scene);
+    if (o.contacts) j["contacts"] = ContactsJson(*source, scene, o.contact_step);
   }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
@@ -111,6 +171,24 @@ int RunInspect(const InspectOptions& o) {
   std::cout << "goals: " << j["goals"].dump() << "\nlocations: " << j["locations"].dump() << "\n";
   std::cout << "read report: " << j["report"].dump() << "\n";
   if (o.frame) std::cout << "frame " << *o.frame << ": " << j["frame"].dump(2) << "\n";
+  if (o.contacts) {
+    const json& c = j["contacts"];
+    std::cout << "contacts with the furniture (" << c["frames_checked"] << " frames checked, step "
+              << o.contact_step << "): " << c["frames_over_1cm"] << " deeper than 1 cm, "
+              << c["frames_over_2cm"] << " deeper than 2 cm";
+    if (c["deepest"].is_null()) {
+      std::cout << "; none\n";
+    } else {
+      std::cout << "; deepest " << c["deepest"]["depth_m"].get<double>() << " m at frame "
+                << c["deepest"]["frame"] << " (" << c["deepest"]["link"].get<std::string>()
+                << " in " << c["deepest"]["body"].get<std::string>() << ")\n";
+      for (const json& p : c["pairs"]) {
+        std::cout << "  " << p["link"].get<std::string>() << " in " << p["body"].get<std::string>()
+                  << ": deepest " << p["deepest_m"].get<double>() << " m, " << p["frames_over_2cm"]
+                  << " frames deeper than 2 cm\n";
+      }
+    }
+  }
   return 0;
 }
 
@@ -122,7 +200,13 @@ const CommandRegistration kInspect(
       sub->add_option("--frame", o->frame, "also report world poses at this frame");
       sub->add_flag("--json", o->json, "print JSON instead of text");
       sub->add_option("--scene", o->scene,
-                      "scene file for the gaze hit (default: the embedded MoGaze room)");
+                      "scene file for the gaze hit and the contacts (default: the embedded "
+                      "MoGaze room)");
+      sub->add_flag("--contacts", o->contacts,
+                    "also report how deep the body goes into the furniture over the recording");
+      sub->add_option("--contact-step", o->contact_step, "check every N-th frame for --contacts")
+          ->capture_default_str()
+          ->check(CLI::PositiveNumber);
       sub->add_option("--min-confidence", o->min_confidence,
                       "gaze samples below this confidence are invalid")
           ->capture_default_str()

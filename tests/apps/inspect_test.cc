@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "common/run_intentsim.h"
@@ -12,13 +13,15 @@ namespace intentsim::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using test::RunIntentsim;
+using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A standing person facing +X with the gaze straight ahead at a cup 1.5 m away.
-std::string WriteLookingAtCup(const fs::path& dir) {
+// A standing person facing +X with the gaze straight ahead at a cup 1.5 m away; `edit` may
+// change the recording before it is written.
+std::string WriteLookingAtCup(const fs::path& dir,
+                              const std::function<void(sim::Recording*)>& edit = {}) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const int n = 12;
@@ -41,7 +44,8 @@ std::string WriteLookingAtCup(const fs::path& dir) {
     rec.bodies.push_back(b);
   };
   // The goggles' +z (the tracker's forward) turned to world +X.
-  body("goggles", {0.1, 0.8, 1.55}, Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY())));
+  body("goggles", {0.1, 0.8, 1.55},
+       Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY())));
   body("cup_red", {1.6, 0.8, 1.55}, Eigen::Quaterniond::Identity());
   body("table", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());
   sim::AssignBodyIds(&rec.bodies);
@@ -50,6 +54,7 @@ std::string WriteLookingAtCup(const fs::path& dir) {
   rec.gaze->samples.col(4).setConstant(1000.0);
   rec.gaze->samples.col(5).setConstant(0.9);
   rec.segments = {{0, 5, "null"}, {6, 11, "cup_red"}};
+  if (edit) edit(&rec);
   const std::string prefix = (dir / "p2_1").string();
   sim::WriteRecording(prefix, rec);
   return prefix;
@@ -79,10 +84,48 @@ TEST(InspectCommandTest, FrameJsonHasJointsGazeHitAndObjects) {
   EXPECT_NEAR(j["frame"]["objects"]["table"][1].get<double>(), 2.2, 1e-12);
 }
 
+TEST(InspectCommandTest, ContactsReportHowDeepTheBodyGoesIntoTheFurniture) {
+  // Frames 0-5 stand in the free floor between the chairs; frames 6-11 stand in the middle of
+  // the table, whose top (0.68-0.71 m) then cuts through the thighs.
+  const std::string prefix = WriteLookingAtCup(
+      fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "contacts", [](sim::Recording* rec) {
+        for (int i = 6; i < rec->num_frames(); ++i) {
+          rec->joints(i, 0) = 0.6;
+          rec->joints(i, 1) = 2.2;
+        }
+      });
+  auto r = RunIntentsim("inspect " + prefix + " --contacts --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto c = nlohmann::json::parse(r.out)["contacts"];
+  EXPECT_EQ(c["frames_checked"], 12);
+  EXPECT_EQ(c["frames_over_2cm"], 6);
+  ASSERT_TRUE(c["deepest"].is_object()) << c.dump();
+  EXPECT_GE(c["deepest"]["frame"].get<int>(), 6);
+  EXPECT_EQ(c["deepest"]["body"], "table");
+  EXPECT_GT(c["deepest"]["depth_m"].get<double>(), 0.02);
+  ASSERT_FALSE(c["pairs"].empty());
+  for (const auto& pair : c["pairs"]) EXPECT_EQ(pair["body"], "table") << pair.dump();
+  // Every second frame: 6 checked, 3 of them in the table.
+  r = RunIntentsim("inspect " + prefix + " --contacts --contact-step 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  c = nlohmann::json::parse(r.out)["contacts"];
+  EXPECT_EQ(c["frames_checked"], 6);
+  EXPECT_EQ(c["frames_over_2cm"], 3);
+  // The text form names the deepest contact.
+  r = RunIntentsim("inspect " + prefix + " --contacts");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("12 frames checked, step 1"));
+  EXPECT_THAT(r.out, HasSubstr("in table)"));
+  r = RunIntentsim("inspect " + prefix + " --contacts --contact-step 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--contact-step"));
+}
+
 TEST(InspectCommandTest, BadInputGivesAClearErrorAndNonZeroExit) {
   auto r = RunIntentsim("inspect /nonexistent/p1_1 --json");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.err, HasSubstr("intentsim inspect: /nonexistent/p1_1_human_data.hdf5: file not found"));
+  EXPECT_THAT(r.err,
+              HasSubstr("intentsim inspect: /nonexistent/p1_1_human_data.hdf5: file not found"));
   const std::string prefix =
       WriteLookingAtCup(fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "range");
   r = RunIntentsim("inspect " + prefix + " --frame 12 --json");
