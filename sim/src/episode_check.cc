@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include "intentsim/predictor/ensemble.h"
 #include "intentsim/predictor/evaluation.h"
@@ -22,6 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+// Windows start at most this long before the grasp (approaches last seconds; far larger values
+// would overflow the frame arithmetic).
+constexpr double kMaxWindowSec = 600.0;
 
 [[noreturn]] void Fail(const std::string& where, const std::string& field,
                        const std::string& reason) {
@@ -44,10 +51,27 @@ template <typename T>
 T Get(const json& j, const std::string& key, const std::string& where, const std::string& field,
       const char* type) {
   if (!j.contains(key)) Fail(where, field + key, std::string("missing (expected ") + type + ")");
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception&) {
-    Fail(where, field + key, std::string("expected ") + type);
+  const json& v = j.at(key);
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // The JSON library converts a float or an integer out of range with a plain cast (undefined
+    // behaviour, or a silent wrap), so whole numbers are checked here.
+    if (v.is_number_unsigned() && std::in_range<T>(v.get<std::uint64_t>())) {
+      return static_cast<T>(v.get<std::uint64_t>());
+    }
+    if (v.is_number_integer() && !v.is_number_unsigned() &&
+        std::in_range<T>(v.get<std::int64_t>())) {
+      return static_cast<T>(v.get<std::int64_t>());
+    }
+    Fail(where, field + key,
+         std::string("expected ") + type + " from " +
+             std::to_string(std::numeric_limits<T>::min()) + " to " +
+             std::to_string(std::numeric_limits<T>::max()));
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const json::exception&) {
+      Fail(where, field + key, std::string("expected ") + type);
+    }
   }
 }
 
@@ -135,10 +159,13 @@ EpisodeExpectation ParseExpectation(const json& j, const std::string& where,
       e.to_sec =
           j.contains("to_sec") ? Get<double>(j, "to_sec", where, field + ".", "seconds") : 0.0;
     }
-    if (!(e.from_sec < e.to_sec) || e.to_sec > 0.0) {
+    if (!(e.from_sec < e.to_sec) || e.to_sec > 0.0 || e.from_sec < -kMaxWindowSec) {
+      std::ostringstream window;
+      window << "[" << e.from_sec << ", " << e.to_sec << ")";
       Fail(where, field,
-           "window [" + std::to_string(e.from_sec) + ", " + std::to_string(e.to_sec) +
-               ") s must be non-empty and end at or before the grasp (to_sec <= 0)");
+           "window " + window.str() +
+               " s must be non-empty, end at or before the grasp (to_sec <= 0) and start at most " +
+               std::to_string(static_cast<int>(kMaxWindowSec)) + " s before it");
     }
   } else if (j.contains("at_sec") || j.contains("from_sec") || j.contains("to_sec")) {
     Fail(where, field, "gaze_hits takes no time window (it covers the approach)");
@@ -161,7 +188,7 @@ Episode Episode::Parse(std::string_view json_text, const std::string& where,
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers beyond double
     Fail(where, "(file)", std::string("not valid JSON: ") + e.what());
   }
   CheckKeys(doc, where, "",

@@ -113,7 +113,7 @@ TEST(EpisodeCheckTest, ErrorsNameTheFieldAndTheReason) {
             R"({"name": "x", "actions": [{"object": "jug", "placement": "table_centre"}], "expect": [{"predictor": "gaze", "predicts": "jug", "from_sec": -1, "to_sec": 0.5}]})");
       },
       ThrowsMessage<std::invalid_argument>(
-          HasSubstr("must be non-empty and end at or before the grasp")));
+          HasSubstr("must be non-empty, end at or before the grasp")));
   EXPECT_THAT(
       [&] {
         parse(
@@ -130,6 +130,43 @@ TEST(EpisodeCheckTest, ErrorsNameTheFieldAndTheReason) {
   EXPECT_THAT(
       [] { Episode::Load("/nonexistent/episode.json"); },
       ThrowsMessage<std::runtime_error>(HasSubstr("/nonexistent/episode.json: cannot open")));
+}
+
+// Found by episode_fuzz (tests/fuzz/regressions/episode_fuzz/): a number beyond double escaped as
+// the JSON library's out_of_range, and a float or too large integer where a whole number belongs
+// was converted with a plain cast (undefined behaviour, or a silent wrap).
+TEST(EpisodeCheckTest, RejectsNumbersTheFieldsCannotHold) {
+  auto parse = [](const std::string& fields, const std::string& expect) {
+    Episode::Parse(R"({"name": "x", )" + fields +
+                       R"(, "actions": [{"object": "jug", "placement": "table_centre"}], )" +
+                       R"("expect": [)" + expect + "]}",
+                   "bad.json", ".");
+  };
+  const std::string hit = R"({"gaze_hits": "jug"})";
+  EXPECT_THAT([&] { parse(R"("seed": 1e400)", hit); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("episode bad.json: (file): not valid JSON: ")));
+  EXPECT_THAT([&] { parse(R"("seed": 8.9e34)", hit); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("seed: expected an integer from 0 to 18446744073709551615")));
+  EXPECT_THAT([&] { parse(R"("seed": -1)", hit); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("seed: expected an integer")));
+  EXPECT_THAT([&] { parse(R"("participant": 4294967297)", hit); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("participant: expected an integer from -2147483648 to 2147483647")));
+  EXPECT_THAT(
+      [&] { parse(R"("seed": 2)", R"({"action": 0.5, "gaze_hits": "jug"})"); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("expect[0].action: expected an integer")));
+  // Found in review: a window far before the grasp overflowed the frame arithmetic.
+  EXPECT_THAT(
+      [&] {
+        parse(R"("seed": 2)", R"({"predictor": "gaze", "predicts": "jug", "from_sec": -1e300})");
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("window [-1e+300, 0) s must be non-empty, end at or before the grasp (to_sec "
+                    "<= 0) and start at most 600 s before it")));
+  EXPECT_NO_THROW(parse(R"("seed": 18446744073709551615, "participant": 7)",
+                        R"({"predictor": "gaze", "predicts": "jug", "from_sec": -600})"));
 }
 
 TEST(EpisodeCheckTest, TheShippedSuiteCoversTheRequiredSituations) {
