@@ -1415,6 +1415,27 @@ class TimelineBuilder {
   std::vector<std::pair<double, double>> busy_;
 };
 
+// The head pitch limit where the head meets furniture: checked when standing or reaching with
+// the head pitched down by more than kHeadCheckPitch; the pitch shrinks by kHeadPitchBack up to
+// kHeadPitchSteps times while the head or neck is deeper than kHeadClearance (metres).
+constexpr double kHeadCheckPitch = 10.0 * kDegToRad;
+constexpr double kHeadPitchBack = 0.7;
+constexpr int kHeadPitchSteps = 4;
+constexpr double kHeadClearance = 0.005;
+
+// Deepest penetration of the head or neck into furniture in the world's current human pose.
+double HeadPenetration(const World& world, std::vector<Contact>* contacts) {
+  world.HumanFurnitureContacts(contacts);
+  double worst = 0.0;
+  for (const Contact& c : *contacts) {
+    if (c.human_joint == static_cast<int>(HumanJoint::kHead) ||
+        c.human_joint == static_cast<int>(HumanJoint::kNeck)) {
+      worst = std::max(worst, c.penetration);
+    }
+  }
+  return worst;
+}
+
 Eigen::Matrix<double, 1, 7> PoseRow(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.linear());
   Eigen::Matrix<double, 1, 7> r;
@@ -1786,6 +1807,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   composer.Compose(script.frames.front().cmd, row, &pose);
   p_eye = pose.X_WGoggles.translation();
 
+  std::vector<Contact> contacts;
   for (int f = 0; f < n; ++f) {
     const double t = f * kDt;
     ScriptFrame sf = script.frames[f];
@@ -1884,12 +1906,23 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     sf.cmd.head_pitch = head_pitch;
 
     // Body.
-    const ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
+    ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
+    world.SetHumanPose(pose);
+    // Looking down into a shelf moves the head forward: where that puts the head or neck into
+    // a board, the head pitches less (the eyes look down the rest).
+    if (sf.motion < 0.3 && head_pitch > kHeadCheckPitch) {
+      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world, &contacts) > kHeadClearance;
+           ++k) {
+        head_pitch *= kHeadPitchBack;
+        sf.cmd.head_pitch = head_pitch;
+        ik = composer.Compose(sf.cmd, row, &pose);
+        world.SetHumanPose(pose);
+      }
+    }
     rec.joints.row(f) = row.transpose();
     const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();
     if (!ik.reachable) ++stats.unreachable_frames;
     stats.max_hand_error = std::max(stats.max_hand_error, ik.reachable ? hand_err : 0.0);
-    world.SetHumanPose(pose);
     Eigen::Isometry3d X_WHand = pose[HumanJoint::kRWrist];
     X_WHand.translation() = pose.p_WRHand;
 
