@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # The README's test command: install the dependencies, build, run every test, then a short run of
 # every libFuzzer target (scripts/fuzz.sh: a fixed number of inputs from the checked-in corpus with
-# a fixed seed, plus the regression inputs).
-#   --sanitize  also builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan and
-#               runs the whole suite there
-#   --tsan      also builds with ThreadSanitizer into build-tsan and runs the threaded tests there
-#               (generation with several threads, and the demo command that generates)
-# docs/reliability.md describes the fuzz targets and the sanitizer runs.
+# a fixed seed, plus the regression inputs). CI (.ci/run) runs it with --sanitize --tsan.
+#   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
+#               (preset asan) and runs the whole suite there, leak checks on
+#   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
+#               and runs them: generation with several threads, and demo, which also trains in
+#               parallel
+# The sanitizer builds are -O1 -g1 with assertions on, without benchmarks or fuzz targets
+# (CMakePresets.json). Each stage's wall time is printed at the end. docs/reliability.md describes
+# the fuzz targets and the sanitizer runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
@@ -15,25 +18,53 @@ for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,12p "$0"; exit 0 ;;
     *) echo "test.sh: unknown option '$arg'; hint: --sanitize, --tsan or --help" >&2; exit 2 ;;
   esac
 done
-scripts/install-deps.sh
-scripts/build.sh
-ctest --test-dir build --output-on-failure -j "$(nproc)"
-scripts/fuzz.sh
+
+# stage NAME COMMAND...: runs COMMAND and records its wall time; the times so far are printed on
+# exit, failed or not.
+times=()
+current=""
+stage() {
+  local name=$1 start=$SECONDS
+  shift
+  current=$name
+  echo "test.sh: == $name"
+  "$@"
+  times+=("$(printf '%-34s %4d s' "$name" $((SECONDS - start)))")
+  current=""
+}
+report() {
+  local rc=$?
+  echo "test.sh: stage wall times (load average now: $(cut -d' ' -f1-3 /proc/loadavg))"
+  for t in "${times[@]}"; do echo "  $t"; done
+  [ -n "$current" ] && echo "  $current: FAILED (exit $rc)"
+  return $rc
+}
+trap report EXIT
+
+# GCC 12's sanitizer runtimes cannot start when the kernel randomises mmap addresses with more
+# than 28 bits ("unexpected memory mapping"); the sanitizer tests then run without randomisation.
+san=()
+if [ "$(cat /proc/sys/vm/mmap_rnd_bits 2>/dev/null || echo 0)" -gt 28 ]; then
+  san=(setarch "$(uname -m)" -R)
+fi
+
+jobs=$(nproc)
+stage "install dependencies" scripts/install-deps.sh
+stage "build (Release, everything)" scripts/build.sh
+stage "tests" ctest --test-dir build --output-on-failure -j "$jobs"
+stage "fuzz (build-fuzz, short runs)" scripts/fuzz.sh
 if [ "$sanitize" = 1 ]; then
-  BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo scripts/build.sh -DINTENTSIM_SANITIZE=ON \
-    -DINTENTSIM_BUILD_BENCHMARKS=OFF
-  # The suppressions cover memory OSMesa and fontconfig keep until exit (tests/lsan.supp).
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" \
-    ctest --test-dir build-asan --output-on-failure -j "$(nproc)"
+  stage "ASan+UBSan configure" cmake --preset asan
+  stage "ASan+UBSan build" cmake --build --preset asan -j "$jobs"
+  # Leak checks on; tests/lsan.supp covers memory OSMesa and fontconfig keep until exit.
+  stage "ASan+UBSan tests (whole suite)" "${san[@]}" ctest --preset asan -j "$jobs"
 fi
 if [ "$tsan" = 1 ]; then
-  BUILD_DIR=build-tsan BUILD_TYPE=RelWithDebInfo scripts/build.sh -DINTENTSIM_TSAN=ON \
-    -DINTENTSIM_BUILD_BENCHMARKS=OFF
-  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-    ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" -R 'GenerateTest|DemoCommandTest'
+  stage "TSan configure" cmake --preset tsan
+  stage "TSan build (threaded tests only)" cmake --build --preset tsan -j "$jobs"
+  stage "TSan tests (threaded)" "${san[@]}" ctest --preset tsan -j "$jobs"
 fi
