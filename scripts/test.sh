@@ -5,8 +5,8 @@
 #   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
 #               (preset asan) and runs the whole suite there, leak checks on
 #   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
-#               and runs them: generation with several threads, and demo, which also trains in
-#               parallel
+#               and runs them (Generate*Test, DemoCommandTest): generation with several threads,
+#               interrupted and rerun, and demo, which also trains in parallel
 # The sanitizer builds are -O1 -g1 with assertions on, without benchmarks or fuzz targets
 # (CMakePresets.json). Each stage's wall time is printed at the end. docs/reliability.md describes
 # the fuzz targets and the sanitizer runs.
@@ -60,11 +60,13 @@ stage "fuzz (build-fuzz, short runs)" scripts/fuzz.sh
 if [ "$sanitize" = 1 ]; then
   stage "ASan+UBSan configure" cmake --preset asan
   stage "ASan+UBSan build" cmake --build --preset asan -j "$jobs"
-  # Leak checks on; tests/lsan.supp covers memory OSMesa and fontconfig keep until exit.
+  # Leak checks on; tests/lsan.supp covers memory OSMesa and fontconfig keep until exit (the test
+  # preset sets ASAN_OPTIONS, UBSAN_OPTIONS, LSAN_OPTIONS).
   stage "ASan+UBSan tests (whole suite)" "${san[@]}" ctest --preset asan -j "$jobs"
 fi
 if [ "$tsan" = 1 ]; then
   stage "TSan configure" cmake --preset tsan
   stage "TSan build (threaded tests only)" cmake --build --preset tsan -j "$jobs"
+  # tests/tsan.supp covers races inside OSMesa's own threads (the test preset sets TSAN_OPTIONS).
   stage "TSan tests (threaded)" "${san[@]}" ctest --preset tsan -j "$jobs"
 fi
