@@ -206,7 +206,7 @@ const CommandRegistration kInspect(
                     "also report how deep the body goes into the furniture over the recording");
       sub->add_option("--contact-step", o->contact_step, "check every N-th frame for --contacts")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(CLI::Range(1, 1000000));
       sub->add_option("--min-confidence", o->min_confidence,
                       "gaze samples below this confidence are invalid")
           ->capture_default_str()

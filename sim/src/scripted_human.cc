@@ -697,6 +697,22 @@ class Scripter {
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
   }
 
+  // The guarded hand movement via `pre` to the site's grasp or place pose, beginning `overlap`
+  // frames before the arrival: the site's elbow posture first, then the others, then higher
+  // pre-grasp points.
+  void HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
+    Guarded(
+        3 * kNumElbowVariants,
+        [&](int v) {
+          const Eigen::Vector3d& elbow = kElbowVariants_B[(site.elbow + v) % kNumElbowVariants];
+          Eigen::Isometry3d p = pre;
+          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+          MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
+                   0.0, elbow, elbow, overlap);
+        },
+        overlap);
+  }
+
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
   // movement overlaps.
   int ArrivalOverlap(int walk_start) const {
@@ -992,17 +1008,7 @@ class Scripter {
     const double reach_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
     ev.reach_onset = frame() - reach_overlap;
-    // The site's elbow posture first, then the others, then higher pre-grasp points.
-    Guarded(
-        3 * kNumElbowVariants,
-        [&](int v) {
-          const Eigen::Vector3d& elbow = kElbowVariants_B[(pick.elbow + v) % kNumElbowVariants];
-          Eigen::Isometry3d p = pre;
-          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
-          MoveHand(p, pick.X_WHand, reach_sec, pick.lean, pick.crouch, true,
-                   Eigen::Vector2d::Zero(), 0.0, elbow, elbow, reach_overlap);
-        },
-        reach_overlap);
+    HandToSite(pick, pre, reach_sec, reach_overlap);
     ev.contact = frame();
     Stand(m_.grasp_hold_sec);
     ev.lift = frame();
@@ -1054,16 +1060,7 @@ class Scripter {
     const double place_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
         m_.place_duration_factor;
-    Guarded(
-        3 * kNumElbowVariants,
-        [&](int v) {
-          const Eigen::Vector3d& elbow = kElbowVariants_B[(place.elbow + v) % kNumElbowVariants];
-          Eigen::Isometry3d p = pre_place;
-          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
-          MoveHand(p, place.X_WHand, place_sec, place.lean, place.crouch, true,
-                   Eigen::Vector2d::Zero(), 0.0, elbow, elbow, place_overlap);
-        },
-        place_overlap);
+    HandToSite(place, pre_place, place_sec, place_overlap);
     ev.release = frame() - 1;
     held_ = -1;
     Stand(m_.release_hold_sec);
