@@ -9,6 +9,10 @@ namespace intentsim::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// The left arm fully tucked (BodyCommand::arm_tuck = 1): share of the swing removed, and the
+// extra shoulder flexion, shoulder adduction and elbow flexion, radians.
+constexpr double kTuckSwingCut = 0.7, kTuckShoulderFlex = 0.15, kTuckShoulderIn = 0.22,
+                 kTuckElbowFlex = 0.6;
 
 int Col(HumanJoint joint) { return 3 + 3 * static_cast<int>(joint); }
 
@@ -250,10 +254,14 @@ void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd>
   SetAngles(values, HumanJoint::kHead, s * pitch, 0.0, s * yaw);
 
   // Left arm hangs and swings against the left leg; with the trunk leaning it swings back (for
-  // balance) instead of hanging into the furniture in front.
-  SetAngles(values, HumanJoint::kLShoulder, params_.arm_swing * amp * std::sin(phi) + 0.5 * c.lean,
-            1.40, 0.0);
-  SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp);
+  // balance) instead of hanging into the furniture in front. Tucked, it swings less and the
+  // hand comes in to the front of the thigh.
+  const double tuck = std::clamp(c.arm_tuck, 0.0, 1.0);
+  SetAngles(values, HumanJoint::kLShoulder,
+            params_.arm_swing * amp * (1.0 - kTuckSwingCut * tuck) * std::sin(phi) + 0.5 * c.lean +
+                kTuckShoulderFlex * tuck,
+            1.40 + kTuckShoulderIn * tuck, 0.0);
+  SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp - kTuckElbowFlex * tuck);
 }
 
 ArmIkSolution PostureComposer::Compose(const BodyCommand& command,

@@ -46,18 +46,27 @@ void CheckRange(const char* type, const char* name, double v, double lo, double 
 
 // Occupancy of the floor: cells whose centre is within `inflate` of a furniture or obstacle
 // shape's footprint (shapes between ankle and head height). The hard margin, which the base
-// centre never enters, is narrower around low furniture (a table top under the hanging hands)
-// than around shelves, whose sides the swinging arm would hit, and chairs, whose backrests reach
-// the hands (the MoGaze chairs stand 0.56 m apart: people walk around them).
+// centre never enters, depends on how high the shape reaches: below the hanging hands (a chair
+// seat, its legs) only the legs pass it; up to the hands (a table top, a chair's backrest) the
+// hands hang beside it; above them (shelf sides) the swinging arm would hit it.
 class FloorGrid {
  public:
-  // Furniture whose footprint shapes stay below this height (metres) counts as low.
-  static constexpr double kLowBodyTop = 0.8;
+  // Extra A* cost of a step into a cell of the soft margin (a step costs 1 or sqrt 2).
+  static constexpr float kSoftCost = 0.5f;
+  // Shapes whose top stays below this height (metres) pass under the hanging hands.
+  static constexpr double kLegTop = 0.5;
+  // Shapes whose top stays below this height reach the hands, not the swinging arms.
+  static constexpr double kLowTop = 0.8;
+  // The hard margins (metres) of shapes up to kLegTop, up to kLowTop and above it.
+  struct Margins {
+    double legs = 0.24;
+    double low = 0.22;
+    double high = 0.32;
+  };
 
-  FloorGrid(const SceneModel& scene, double hard, double hard_low, double inflate, double cell)
+  FloorGrid(const SceneModel& scene, const Margins& margins, double soft_extra, double cell)
       : cell_(cell) {
     Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-    std::vector<double> top;  // highest point of each body's footprint shapes
     for (int bi = 0; bi < scene.num_bodies(); ++bi) {
       const SceneBody& b = scene.body(bi);
       if (b.kind == SceneBodyKind::kGoal) continue;
@@ -68,10 +77,12 @@ class FloorGrid {
                                 : Eigen::Vector3d(s.size.x(), s.size.x(), 0.5 * s.size.y());
         const Eigen::Vector3d ext = X.linear().cwiseAbs() * h;
         const Eigen::Vector3d c = X.translation();
-        if (c.z() + ext.z() < 0.05 || c.z() - ext.z() > 1.9) continue;
-        boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>(), bi});
-        top.resize(scene.num_bodies(), 0.0);
-        top[bi] = std::max(top[bi], c.z() + ext.z());
+        const double top = c.z() + ext.z();
+        if (top < 0.05 || c.z() - ext.z() > 1.9) continue;
+        const double margin =
+            top <= kLegTop ? margins.legs : (top <= kLowTop ? margins.low : margins.high);
+        boxes_.push_back(
+            {c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>(), bi, margin, top});
         lo = lo.cwiseMin(boxes_.back().lo);
         hi = hi.cwiseMax(boxes_.back().hi);
       }
@@ -89,22 +100,29 @@ class FloorGrid {
     for (int iy = 0; iy < ny_; ++iy) {
       for (int ix = 0; ix < nx_; ++ix) {
         const Eigen::Vector2d p = Centre(ix, iy);
-        double nearest = 1e9;
+        bool soft = false;
         int hard_body = -1;
         for (const Box& b : boxes_) {
           const double d = (p - p.cwiseMax(b.lo).cwiseMin(b.hi)).norm();
-          nearest = std::min(nearest, d);
-          const bool low =
-              top[b.body] <= kLowBodyTop && scene.body(b.body).kind != SceneBodyKind::kObstacle;
-          const double margin = low ? hard_low : hard;
-          if (d < margin && hard_body < 0) hard_body = b.body;
+          soft = soft || d < b.margin + soft_extra;
+          if (d < b.margin && hard_body < 0) hard_body = b.body;
         }
-        occ_[Index(ix, iy)] = hard_body >= 0 ? 2 : (nearest < inflate ? 1 : 0);
+        occ_[Index(ix, iy)] = hard_body >= 0 ? 2 : (soft ? 1 : 0);
         hard_body_[Index(ix, iy)] = hard_body;
       }
     }
   }
 
+  // Horizontal distance from p to the nearest footprint that reaches above kLegTop (up to the
+  // hands), ignoring bodies `skip_a` and `skip_b`.
+  double HandClearance(const Eigen::Vector2d& p, int skip_a, int skip_b) const {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Box& b : boxes_) {
+      if (b.top <= kLegTop || b.body == skip_a || b.body == skip_b) continue;
+      nearest = std::min(nearest, (p - p.cwiseMax(b.lo).cwiseMin(b.hi)).norm());
+    }
+    return nearest;
+  }
   Eigen::Vector2d Centre(int ix, int iy) const {
     return origin_ + cell_ * Eigen::Vector2d(ix + 0.5, iy + 0.5);
   }
@@ -186,8 +204,8 @@ class FloorGrid {
         for (int dx = -1; dx <= 1; ++dx) {
           if ((dx == 0 && dy == 0) || !Free(ix + dx, iy + dy)) continue;
           const int j = Index(ix + dx, iy + dy);
-          const float c =
-              cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f) + (occ_[j] == 1 ? 1.5f : 0.0f);
+          const float c = cost[i] + ((dx != 0 && dy != 0) ? 1.41421356f : 1.0f) +
+                          (occ_[j] == 1 ? kSoftCost : 0.0f);
           if (c < cost[j]) {
             cost[j] = c;
             parent[j] = i;
@@ -227,6 +245,8 @@ class FloorGrid {
   struct Box {
     Eigen::Vector2d lo, hi;
     int body = -1;
+    double margin = 0.0;  // hard margin
+    double top = 0.0;     // height of the shape's top
   };
   double cell_;
   Eigen::Vector2d origin_;
@@ -353,6 +373,15 @@ constexpr double kDrawBack = 0.28;
 // Reaches, retracts and turns are replanned when a link would go deeper than this into the
 // furniture (checked in the planning world), metres.
 constexpr double kClearance = 0.01;
+// Arm tuck while walking past obstacles (Scripter::ArmTuck): full within kTuckFull of the base
+// centre, none beyond kTuckNone (metres), drawn in kTuckLead seconds ahead, not for the
+// furniture at either end within kTuckFreeEnds (metres) of the path's ends; the right hand
+// (IK) moves in to the body and up by kTuckedHandShift_B (base frame: +x left, +z up).
+constexpr double kTuckFull = 0.30, kTuckNone = 0.42, kTuckLead = 0.4, kTuckFreeEnds = 0.8;
+const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
+// Walking margins while carrying: the object is held in front of the body at chest height,
+// where it would sweep through the corners of shelves.
+constexpr FloorGrid::Margins kCarryMargins{0.24, 0.22, 0.42};
 // Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
 // the preferred one, closer to the body, further out, lower and back, forward.
 // The last two raise the elbow out to the side, as people do for high shelves.
@@ -426,7 +455,8 @@ class Scripter {
         m_(participant.motion),
         composer_(composer),
         rng_(*rng),
-        grid_(scene, 0.32, 0.26, 0.42, 0.05),
+        grid_(scene, FloorGrid::Margins{}, 0.10, 0.05),
+        carry_grid_(scene, kCarryMargins, 0.10, 0.05),
         plan_world_(scene, model) {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (int b : scene.location_bodies()) c += scene.body(b).X_WB.translation().head<2>();
@@ -540,6 +570,7 @@ class Scripter {
     f.cmd.yaw = yaw_;
     f.cmd.gait_phase = phase_;
     f.cmd.gait_amplitude = gait_amp;
+    f.cmd.arm_tuck = tuck_;
     f.cmd.lean = lean_;
     f.cmd.crouch = crouch_;
     f.cmd.right_hand.R_WHand = X_WHand.linear();
@@ -554,7 +585,10 @@ class Scripter {
   // The relative hand pose while walking: neutral with swing, or the carrying pose.
   Eigen::Isometry3d WalkingHand(double amp) const {
     Eigen::Isometry3d X = hand_rel_;
-    if (held_ < 0) X.translation().y() += -0.07 * amp * std::sin(phase_);
+    if (held_ < 0) {
+      X.translation().y() += -0.07 * amp * (1.0 - 0.7 * tuck_) * std::sin(phase_);
+      X.translation() += tuck_ * kTuckedHandShift_B;
+    }
     return BaseFrame(base_, yaw_) * X;
   }
 
@@ -588,8 +622,38 @@ class Scripter {
     });
   }
 
-  // Walks along `path` (from the current base to its end).
-  void Walk(const std::vector<Eigen::Vector2d>& path, double speed) {
+  // How much the arms are drawn in at each of the walk's frames (bases at path distances
+  // `dist` of a path `length` long): fully where a footprint that reaches up to the hands is
+  // within kTuckFull of the base centre, none beyond kTuckNone; drawn in kTuckLead seconds
+  // ahead and let out as long after. The furniture the walk leaves (`from_body`) does not
+  // count over the first kTuckFreeEnds metres, the one it goes to over the last.
+  std::vector<double> ArmTuck(const std::vector<Eigen::Vector2d>& bases,
+                              const std::vector<double>& dist, double length, int from_body,
+                              int to_body) const {
+    std::vector<double> raw(bases.size());
+    for (size_t k = 0; k < bases.size(); ++k) {
+      const double c = grid_.HandClearance(bases[k], dist[k] < kTuckFreeEnds ? from_body : -1,
+                                           dist[k] > length - kTuckFreeEnds ? to_body : -1);
+      raw[k] = 1.0 - MinimumJerk(std::clamp((c - kTuckFull) / (kTuckNone - kTuckFull), 0.0, 1.0)).s;
+    }
+    const int lead = static_cast<int>(std::lround(kTuckLead * kFps));
+    std::vector<double> out(bases.size(), 0.0);
+    for (size_t k = 0; k < bases.size(); ++k) {
+      const size_t lo = k >= static_cast<size_t>(lead) ? k - lead : 0;
+      const size_t hi = std::min(bases.size(), k + lead + 1);
+      for (size_t j = lo; j < hi; ++j) {
+        // Ramp in and out over the lead: full at the frame itself, none `lead` frames away.
+        const double w = 1.0 - MinimumJerk(std::abs(static_cast<double>(j) - k) / (lead + 1)).s;
+        out[k] = std::max(out[k], raw[j] * w);
+      }
+    }
+    return out;
+  }
+
+  // Walks along `path` (from the current base to its end), from furniture `from_body` to
+  // `to_body` (-1: none).
+  void Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body = -1,
+            int to_body = -1) {
     Polyline line(path);
     if (line.length() < 0.02) {
       base_ = path.back();
@@ -601,6 +665,13 @@ class Scripter {
     WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
     const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
     const double alpha = 1.0 - std::exp(-kDt / 0.18);
+    std::vector<Eigen::Vector2d> bases(n);
+    std::vector<double> dist(n);
+    for (int k = 1; k <= n; ++k) {
+      dist[k - 1] = profile.Distance(k * kDt);
+      bases[k - 1] = line.At(dist[k - 1]);
+    }
+    const std::vector<double> tuck = ArmTuck(bases, dist, line.length(), from_body, to_body);
     // Close to the furniture and chairs at either end of the walk the steps get shorter when
     // the full stride would put a foot into a chair (variants 1, 2).
     Guarded(3, [&](int variant) {
@@ -609,7 +680,8 @@ class Scripter {
         const double t = k * kDt;
         const double d = profile.Distance(t);
         const double v = profile.Speed(t);
-        base_ = line.At(d);
+        base_ = bases[k - 1];
+        tuck_ = tuck[k - 1];
         const double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
         yaw_ = WrapAngle(yaw_ + alpha * WrapAngle(heading - yaw_));
         phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
@@ -618,6 +690,7 @@ class Scripter {
                            (near_end ? kNearEndStep[variant] : 1.0);
         Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
       }
+      tuck_ = 0.0;
     });
     base_ = path.back();
   }
@@ -699,18 +772,26 @@ class Scripter {
 
   // The guarded hand movement via `pre` to the site's grasp or place pose, beginning `overlap`
   // frames before the arrival: the site's elbow posture first, then the others, then higher
-  // pre-grasp points.
-  void HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
+  // pre-grasp points; last, with half and no overlap (a reach that would sweep through the
+  // furniture the person is still walking round waits until they are there). Returns the
+  // overlap used.
+  int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
+    constexpr int kPostures = 3 * kNumElbowVariants;
+    int used = overlap;
     Guarded(
-        3 * kNumElbowVariants,
+        kPostures + 2,
         [&](int v) {
-          const Eigen::Vector3d& elbow = kElbowVariants_B[(site.elbow + v) % kNumElbowVariants];
+          const int posture = v < kPostures ? v : 0;
+          used = v < kPostures ? overlap : (v == kPostures ? overlap / 2 : 0);
+          const Eigen::Vector3d& elbow =
+              kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
           Eigen::Isometry3d p = pre;
-          p.translation().z() += kPreLiftVariants[v / kNumElbowVariants];
+          p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
           MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
-                   0.0, elbow, elbow, overlap);
+                   0.0, elbow, elbow, used);
         },
         overlap);
+    return used;
   }
 
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
@@ -902,26 +983,28 @@ class Scripter {
   }
 
   // The point in front of a stand point where the free floor begins (at most 0.35 m out).
-  Eigen::Vector2d Approach(const Eigen::Vector2d& stand, const Eigen::Vector2d& outward) const {
+  Eigen::Vector2d Approach(const FloorGrid& grid, const Eigen::Vector2d& stand,
+                           const Eigen::Vector2d& outward) const {
     for (double d = 0.35; d > 0.05; d -= 0.05) {
       const Eigen::Vector2d p = stand + outward * d;
-      const auto [ix, iy] = grid_.Cell(p);
-      if (grid_.Free(ix, iy)) return p;
+      const auto [ix, iy] = grid.Cell(p);
+      if (grid.Free(ix, iy)) return p;
     }
     return stand + outward * 0.05;
   }
 
-  // Path from the current base to `site` (via the approach points in front of the furniture).
-  std::vector<Eigen::Vector2d> PathTo(const Site& site) {
+  // Path from the current base to `site` (via the approach points in front of the furniture)
+  // over the free floor of `grid`.
+  std::vector<Eigen::Vector2d> PathTo(const FloorGrid& grid, const Site& site) const {
     const Eigen::Vector2d goal = site.base;
     if ((goal - base_).norm() < 0.6) return {base_, goal};
-    const Eigen::Vector2d goal_approach = Approach(goal, site.outward);
+    const Eigen::Vector2d goal_approach = Approach(grid, goal, site.outward);
     std::vector<Eigen::Vector2d> head{base_};
     const Eigen::Vector2d from = base_;
-    const auto a = grid_.NearestFree(from);
-    const auto b = grid_.NearestFree(goal_approach);
+    const auto a = grid.NearestFree(from);
+    const auto b = grid.NearestFree(goal_approach);
     std::vector<Eigen::Vector2d> middle;
-    if (a && b) middle = grid_.Plan(*a, *b);
+    if (a && b) middle = grid.Plan(*a, *b);
     if (middle.empty()) {
       throw std::runtime_error(
           "scripted human: no collision-free path in scene '" + scene_.name() + "' from (" +
@@ -936,7 +1019,7 @@ class Scripter {
     // Corner cutting on the free middle part only.
     std::vector<Eigen::Vector2d> smooth = CutCorners(pts, 2);
     for (size_t k = 1; k + 1 < smooth.size(); ++k) {
-      if (grid_.SoftCells(smooth[k], smooth[k + 1]) >= (1 << 20)) {
+      if (grid.SoftCells(smooth[k], smooth[k + 1]) >= (1 << 20)) {
         smooth = pts;  // the cut corner would enter a footprint's hard margin
         break;
       }
@@ -980,7 +1063,8 @@ class Scripter {
           "' is not at a pickable position (no stand point reaches it); hint: move it first");
     }
     ev.walk_pick_start = frame();
-    Walk(PathTo(pick), m_.walk_speed * Uniform(0.92, 1.08));
+    Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
+         scene_.placements()[action.from].body);
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
@@ -1007,8 +1091,8 @@ class Scripter {
     pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
     const double reach_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
-    ev.reach_onset = frame() - reach_overlap;
-    HandToSite(pick, pre, reach_sec, reach_overlap);
+    const int reach_start = frame();
+    ev.reach_onset = reach_start - HandToSite(pick, pre, reach_sec, reach_overlap);
     ev.contact = frame();
     Stand(m_.grasp_hold_sec);
     ev.lift = frame();
@@ -1046,7 +1130,9 @@ class Scripter {
     object_pose_[action.body] = ev.X_WObj_place;
     ev.hand_place = place.X_WHand.translation();
     ev.walk_place_start = frame();
-    Walk(PathTo(place), m_.walk_speed * m_.carry_speed_factor * Uniform(0.92, 1.08));
+    Walk(PathTo(carry_grid_, place), m_.walk_speed * m_.carry_speed_factor * Uniform(0.92, 1.08),
+         scene_.placements()[action.from].body, scene_.placements()[action.to].body);
+    walk_from_ = scene_.placements()[action.to].body;
     base_ = place.base;
     Turn(place.yaw);
     ev.walk_place_end = frame();
@@ -1056,11 +1142,11 @@ class Scripter {
     Eigen::Isometry3d pre_place = place.X_WHand;
     pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
     const int place_overlap = ArrivalOverlap(ev.walk_place_start);
-    ev.place_onset = frame() - place_overlap;
     const double place_sec =
         std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
         m_.place_duration_factor;
-    HandToSite(place, pre_place, place_sec, place_overlap);
+    const int place_start = frame();
+    ev.place_onset = place_start - HandToSite(place, pre_place, place_sec, place_overlap);
     ev.release = frame() - 1;
     held_ = -1;
     Stand(m_.release_hold_sec);
@@ -1105,8 +1191,9 @@ class Scripter {
   const MotionParams& m_;
   PostureComposer* composer_;
   std::mt19937_64& rng_;
-  FloorGrid grid_;
-  World plan_world_;  // collision checks of candidate reach postures
+  FloorGrid grid_;        // walking with the hands at the sides
+  FloorGrid carry_grid_;  // carrying: the hand and the object held in front
+  World plan_world_;      // collision checks of candidate reach postures
   std::vector<Contact> contacts_;
   Eigen::Vector2d room_centre_;
   Eigen::VectorXd values_;
@@ -1114,6 +1201,8 @@ class Scripter {
   Eigen::Vector2d base_ = Eigen::Vector2d::Zero();
   double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
   Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
+  int walk_from_ = -1;  // furniture the next walk starts at (the last placement's)
+  double tuck_ = 0.0;   // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
   int held_ = -1;
   Eigen::Vector3d elbow_B_ = kElbowHint_B;      // preferred elbow direction, base frame
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
@@ -1504,13 +1593,13 @@ ParticipantParams ParticipantParams::Default(int participant) {
     double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
   };
   static const Row kRows[] = {
-      {1.00, 1.00, 1.25, 0.55, 14.0, 0.80, 15.0, 0.75, 1.0, 1.0},
-      {1.05, 1.02, 1.35, 0.50, 10.0, 0.90, 12.0, 0.70, 0.8, 0.8},
-      {0.94, 0.98, 1.10, 0.65, 18.0, 0.70, 20.0, 0.85, 1.4, 1.2},
-      {1.03, 1.00, 1.30, 0.45, 12.0, 0.85, 17.0, 0.72, 0.9, 0.9},
-      {0.97, 1.03, 1.20, 0.60, 16.0, 0.75, 10.0, 0.80, 1.2, 1.1},
-      {1.08, 1.01, 1.40, 0.52, 9.0, 0.92, 14.0, 0.68, 0.7, 0.7},
-      {0.95, 0.99, 1.15, 0.70, 20.0, 0.65, 22.0, 0.88, 1.5, 1.4},
+      {1.00, 1.00, 1.35, 0.55, 14.0, 0.80, 15.0, 0.75, 1.00, 1.00},
+      {1.05, 1.02, 1.45, 0.50, 10.0, 0.90, 12.0, 0.70, 0.80, 0.80},
+      {0.94, 0.98, 1.20, 0.65, 18.0, 0.70, 20.0, 0.85, 1.40, 1.20},
+      {1.03, 1.00, 1.40, 0.45, 12.0, 0.85, 17.0, 0.72, 0.90, 0.90},
+      {0.97, 1.03, 1.30, 0.60, 16.0, 0.75, 10.0, 0.80, 1.20, 1.10},
+      {1.08, 1.01, 1.50, 0.52, 9.0, 0.92, 14.0, 0.68, 0.70, 0.70},
+      {0.95, 0.99, 1.25, 0.70, 20.0, 0.65, 22.0, 0.88, 1.50, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -1518,7 +1607,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
   } else {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.1 + 0.3 * u(rng),   0.45 + 0.25 * u(rng),
+    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.2 + 0.3 * u(rng),   0.45 + 0.25 * u(rng),
          8.0 + 12.0 * u(rng),  0.6 + 0.35 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
          0.7 + 0.8 * u(rng),   0.7 + 0.7 * u(rng)};
   }

@@ -109,6 +109,36 @@ TEST(ArmIkTest, HandReachesItsTargetWithinOneCentimetre) {
   EXPECT_GT(tested, 100);
 }
 
+TEST(PostureComposerTest, TuckedLeftArmHangsCloserAndSwingsLess) {
+  const HumanModel& model = HumanModel::MoGaze();
+  PostureComposer composer(model, model.default_offsets(), PostureParams{});
+  HumanPose pose;
+  Eigen::VectorXd values(kNumJointColumns);
+  // Over a stride: the left wrist's largest distance out to the side (+x of the base at yaw 0)
+  // and the range of its forward-backward swing.
+  auto stride = [&](double tuck) {
+    double out = -1e9, fwd_min = 1e9, fwd_max = -1e9;
+    for (int k = 0; k < 16; ++k) {
+      BodyCommand c;
+      c.gait_amplitude = 1.0;
+      c.gait_phase = 2.0 * kPi * k / 16;
+      c.arm_tuck = tuck;
+      c.right_hand.p_WHand = composer.neutral_hand_B().translation();
+      c.right_hand.R_WHand = composer.neutral_hand_B().linear();
+      composer.Compose(c, values, &pose);
+      const Eigen::Vector3d w = pose[HumanJoint::kLWrist].translation();
+      out = std::max(out, w.x());
+      fwd_min = std::min(fwd_min, w.y());
+      fwd_max = std::max(fwd_max, w.y());
+    }
+    return std::pair(out, fwd_max - fwd_min);
+  };
+  const auto [free_out, free_swing] = stride(0.0);
+  const auto [tucked_out, tucked_swing] = stride(1.0);
+  EXPECT_LT(tucked_out, free_out - 0.06);
+  EXPECT_LT(tucked_swing, 0.5 * free_swing);
+}
+
 TEST(ArmIkTest, ReportsUnreachableTargets) {
   const HumanModel& model = HumanModel::MoGaze();
   PostureComposer composer(model, model.default_offsets(), PostureParams{});
@@ -254,6 +284,40 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
                          << " in "
                          << SceneModel::Default().body(std::max(0, worst_contact.body)).name
                          << " at " << worst_contact.point_W.transpose();
+}
+
+// The two chairs stand 0.56 m apart between the table and the shelves: people walk between
+// them with their arms drawn in rather than around them, without touching them.
+TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
+  EpisodeSpec spec;
+  spec.seed = 3;
+  spec.start_placements = {{"cup_red", "table_cup2"}, {"cup_green", "vesken_shelf_level2_a"}};
+  spec.script = {{.object = "cup_red", .placement = "vesken_shelf_level1_a"},
+                 {.object = "cup_green", .placement = "table_cup3"}};
+  const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec);
+  const SceneModel& scene = SceneModel::Default();
+  const Eigen::Vector2d red = scene.body(*scene.FindBody("red_chair")).X_WB.translation().head<2>();
+  const Eigen::Vector2d blue =
+      scene.body(*scene.FindBody("blue_chair")).X_WB.translation().head<2>();
+  World world(scene);
+  HumanPose pose;
+  std::vector<Contact> contacts;
+  int between = 0;
+  double worst = 0.0;
+  for (int f = 0; f < rec.num_frames(); ++f) {
+    const Eigen::Vector2d base = rec.joints.row(f).head<2>().transpose();
+    // Between the chair centres (in x) and level with them (in y).
+    const bool in_gap = base.x() > red.x() + 0.2 && base.x() < blue.x() - 0.2 &&
+                        std::abs(base.y() - 0.5 * (red.y() + blue.y()) - 0.2) < 0.3;
+    if (!in_gap) continue;
+    ++between;
+    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+    world.SetHumanPose(pose);
+    world.HumanFurnitureContacts(&contacts);
+    for (const Contact& c : contacts) worst = std::max(worst, c.penetration);
+  }
+  EXPECT_GT(between, 20) << "the walks go around the chairs";
+  EXPECT_LE(worst, 0.02);
 }
 
 TEST(ScriptedHumanTest, GazeSamplesLookLikeMoGaze) {

@@ -83,8 +83,11 @@ struct BodyCommand {
   double yaw = 0.0;             ///< heading: rotation of the base about world z, radians
   double gait_phase = 0.0;      ///< stride phase, radians (one stride = 2 pi)
   double gait_amplitude = 0.0;  ///< 0 standing, 1 full walking amplitude
-  double lean = 0.0;            ///< forward trunk pitch at the pelvis and torso, radians
-  double crouch = 0.0;          ///< knee-bend drop of the pelvis, metres (>= 0)
+  /// 0: the left arm hangs and swings freely; 1: drawn in to the body with little swing, as
+  /// people hold their arms passing between obstacles.
+  double arm_tuck = 0.0;
+  double lean = 0.0;    ///< forward trunk pitch at the pelvis and torso, radians
+  double crouch = 0.0;  ///< knee-bend drop of the pelvis, metres (>= 0)
   /// Desired head direction relative to the trunk: yaw (left positive) and pitch (down
   /// positive), radians. Split between the neck and head joints.
   double head_yaw = 0.0, head_pitch = 0.0;

@@ -32,23 +32,23 @@ inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
 
 /// Timing and speed of the body (defaults: GAZE.md section 6, docs/synthetic-humans.md).
 struct MotionParams {
-  double walk_speed = 1.25;              ///< cruise walking speed, m/s (Bohannon 1997)
-  double walk_ramp_sec = 0.7;            ///< speed ramp at the start and end of a walk
-  double carry_speed_factor = 0.92;      ///< walking speed factor while carrying
+  double walk_speed = 1.35;              ///< cruise walking speed, m/s (Bohannon 1997)
+  double walk_ramp_sec = 0.5;            ///< speed ramp at the start and end of a walk
+  double carry_speed_factor = 0.95;      ///< walking speed factor while carrying
   double turn_rate_deg_per_sec = 250.0;  ///< turning on the spot
   double reach_duration_sec = 0.75;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
   /// The reach (and the place) begins this long before the person has arrived: during the
   /// last steps and the final turn (at most the whole arrival).
   double reach_overlap_sec = 0.6;
-  double place_duration_factor = 1.3;  ///< transport/place MT relative to reach (Valevicius 2018)
-  double pre_grasp_distance = 0.12;    ///< pre-grasp point this far back along the approach, metres
-  double grasp_hold_sec = 0.15;        ///< hand on the object before lift-off
-  double release_hold_sec = 0.20;      ///< hand stays after release
-  double retract_sec = 0.50;           ///< hand back to carry/neutral
+  double place_duration_factor = 1.15;  ///< transport/place MT relative to reach (Valevicius 2018)
+  double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
+  double grasp_hold_sec = 0.15;      ///< hand on the object before lift-off
+  double release_hold_sec = 0.12;    ///< hand stays after release
+  double retract_sec = 0.50;         ///< hand back to carry/neutral
   /// Idle at the previous placement, including the decision time (lognormal; median ×
   /// participant factor in ParticipantParams::Default).
-  double idle_median_sec = 0.8;
+  double idle_median_sec = 0.5;
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
   /// Standing in front of the object before the reach (deciding, looking over the shelf or
