@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Single-cue AUC profile of the synthetic MoGaze against the real one (docs/calibration.md).
 # Builds `intentsim` into $BUILD_DIR (default build-cal2, Release) if needed, generates the eleven MoGaze recordings
-# with 40 actions each (440 actions, ~1.9 h simulated, ~30-60 s on 2 cores; the MoGaze-sized
+# with 40 actions each (440 actions, ~1.1 h simulated, ~20-60 s on 2 cores; the MoGaze-sized
 # default of 148 actions per recording takes ~4x longer: --full), evaluates the test
 # participants 6 and 7 and prints the synthetic AUC (object accuracy over the last 3 s, max 360)
 # beside the paper's values, and writes the figures.
