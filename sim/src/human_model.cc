@@ -1,6 +1,7 @@
 #include "intentsim/sim/human_model.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -203,23 +204,27 @@ Eigen::Matrix3d JointRotation(double a, double b, double c) {
   return R;
 }
 
-void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
-                       const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
+namespace {
+
+void CheckRow(const Eigen::Ref<const Eigen::VectorXd>& values) {
   if (values.size() != kNumJointColumns) {
     throw std::invalid_argument("forward kinematics: expected " + std::to_string(kNumJointColumns) +
                                 " joint values, got " + std::to_string(values.size()));
   }
+}
+
+void JointFrame(const HumanModel& model, const BoneOffsets& offsets,
+                const Eigen::Ref<const Eigen::VectorXd>& values, int j, HumanPose* pose) {
   auto& X = pose->X_WJ;
-  X[0].linear() = JointRotation(values[3], values[4], values[5]);
-  X[0].translation() = values.head<3>();
-  X[0].makeAffine();
-  for (int j = 1; j < kNumHumanJoints; ++j) {
-    const Eigen::Isometry3d& X_WP = X[model.joint(j).parent];
-    X[j].translation() = X_WP.translation() + X_WP.linear() * offsets.col(j);
-    X[j].linear() =
-        X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j], values[5 + 3 * j]);
-    X[j].makeAffine();
-  }
+  const Eigen::Isometry3d& X_WP = X[model.joint(j).parent];
+  X[j].translation() = X_WP.translation() + X_WP.linear() * offsets.col(j);
+  X[j].linear() =
+      X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j], values[5 + 3 * j]);
+  X[j].makeAffine();
+}
+
+void PosePoints(const HumanModel& model, HumanPose* pose) {
+  const auto& X = pose->X_WJ;
   auto point = [&](const HumanPoint& p) { return X[p.joint] * p.p_JP; };
   pose->p_WLHand = point(model.left_hand());
   pose->p_WRHand = point(model.right_hand());
@@ -227,6 +232,38 @@ void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
   pose->X_WGoggles.linear() = X_WH.linear();
   pose->X_WGoggles.translation() = point(model.goggles());
   pose->X_WGoggles.makeAffine();
+}
+
+}  // namespace
+
+void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                       const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
+  CheckRow(values);
+  auto& X = pose->X_WJ;
+  X[0].linear() = JointRotation(values[3], values[4], values[5]);
+  X[0].translation() = values.head<3>();
+  X[0].makeAffine();
+  for (int j = 1; j < kNumHumanJoints; ++j) JointFrame(model, offsets, values, j, pose);
+  PosePoints(model, pose);
+}
+
+void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                             const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
+                             HumanPose* pose) {
+  CheckRow(values);
+  if (joint < 1 || joint >= kNumHumanJoints) {
+    throw std::invalid_argument("UpdateForwardKinematics: joint " + std::to_string(joint) +
+                                " is not a joint below the base (1.." +
+                                std::to_string(kNumHumanJoints - 1) + ")");
+  }
+  // Parents come before their children: a joint is in the subtree when it is `joint` or its
+  // parent is.
+  std::array<bool, kNumHumanJoints> in_subtree{};
+  for (int j = joint; j < kNumHumanJoints; ++j) {
+    in_subtree[j] = j == joint || (model.joint(j).parent >= 0 && in_subtree[model.joint(j).parent]);
+    if (in_subtree[j]) JointFrame(model, offsets, values, j, pose);
+  }
+  PosePoints(model, pose);
 }
 
 }  // namespace intentsim::sim

@@ -277,7 +277,8 @@ ArmIkSolution PostureComposer::Compose(const BodyCommand& command,
   SetAngles(values, HumanJoint::kRShoulder, ik.shoulder);
   SetAngles(values, HumanJoint::kRElbow, ik.elbow);
   SetAngles(values, HumanJoint::kRWrist, ik.wrist);
-  ForwardKinematics(model_, offsets_, values, pose);
+  // Only the right arm from the shoulder down changed.
+  UpdateForwardKinematics(model_, offsets_, values, static_cast<int>(HumanJoint::kRShoulder), pose);
   return ik;
 }
 

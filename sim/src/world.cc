@@ -249,6 +249,7 @@ struct World::Impl {
     world->setGravity(ToBt(options.gravity_W));
     BuildSceneBodies();
     BuildHumanLinks();
+    BuildStaticAabbs();
     left_wrist = human.FindJoint("lWrist").value_or(-1);
     right_wrist = human.FindJoint("rWrist").value_or(-1);
     ResetState();
@@ -333,6 +334,29 @@ struct World::Impl {
         world->addCollisionObject(body.object.get(), kStaticGroup, kGoalGroup);
       }
     }
+  }
+
+  void BuildStaticAabbs() {
+    static_aabbs.clear();
+    for (const Body& body : bodies) {
+      if (body.rigid) continue;
+      const auto* compound = static_cast<const btCompoundShape*>(body.object->getCollisionShape());
+      for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+        Aabb box;
+        compound->getChildShape(i)->getAabb(
+            body.object->getWorldTransform() * compound->getChildTransform(i), box.lo, box.hi);
+        static_aabbs.push_back(box);
+      }
+    }
+  }
+
+  bool NearStatic(const btCollisionObject& object) const {
+    btVector3 lo, hi;
+    object.getCollisionShape()->getAabb(object.getWorldTransform(), lo, hi);
+    for (const Aabb& box : static_aabbs) {
+      if (TestAabbAgainstAabb2(lo, hi, box.lo, box.hi)) return true;
+    }
+    return false;
   }
 
   int GoalMask() const {
@@ -471,6 +495,7 @@ struct World::Impl {
           std::to_string(n) + ", max_distance = " + std::to_string(max_distance));
     }
     const Eigen::Vector3d v = v_W / n;
+    if (filter != RayFilter::kSceneOnly) UpdateLinkAabbs();
     RayCallback callback(*this, p_W, v, max_distance, filter == RayFilter::kSceneOnly);
     world->getBroadphase()->rayTest(ToBt(p_W), ToBt(Eigen::Vector3d(p_W + v * max_distance)),
                                     callback);
@@ -507,6 +532,21 @@ struct World::Impl {
   std::vector<Body> bodies;
   std::vector<Link> links;
   std::vector<std::vector<Primitive>> body_prims;  // per scene body, for exact ray casts
+  // World AABBs (with Bullet's margins) of the static bodies' shapes: a human link whose AABB
+  // meets none of them cannot touch the furniture, and its contact test is skipped.
+  struct Aabb {
+    btVector3 lo, hi;
+  };
+  std::vector<Aabb> static_aabbs;
+  // SetHumanPose moves the links; their broadphase entries, which only ray casts and stepping
+  // use (contact tests query with the link's own AABB), are updated on the next of those.
+  mutable bool link_aabbs_stale = false;
+
+  void UpdateLinkAabbs() const {
+    if (!link_aabbs_stale) return;
+    for (const Link& link : links) world->updateSingleAabb(link.object.get());
+    link_aabbs_stale = false;
+  }
   std::vector<std::vector<Primitive>> link_prims;  // per joint (empty without shapes)
   std::vector<std::string> link_names;             // "human/<joint>" per joint
   int left_wrist = -1, right_wrist = -1;           // joints of the hand links
@@ -537,8 +577,8 @@ std::int64_t World::step_count() const { return impl_->steps; }
 void World::SetHumanPose(const HumanPose& pose) {
   for (Impl::Link& link : impl_->links) {
     link.object->setWorldTransform(ToBt(pose.X_WJ[link.joint]));
-    impl_->world->updateSingleAabb(link.object.get());
   }
+  impl_->link_aabbs_stale = true;
   impl_->has_human = true;
 }
 
@@ -563,6 +603,7 @@ void World::SetBodyPose(int body, const Eigen::Isometry3d& X_WB) {
   }
   b.object->setWorldTransform(X);
   impl_->world->updateSingleAabb(b.object.get());
+  if (!b.rigid) impl_->BuildStaticAabbs();
 }
 
 Eigen::Isometry3d World::BodyPose(int body) const {
@@ -599,6 +640,7 @@ bool World::IsAtRest(int body) const {
 }
 
 void World::Step() {
+  impl_->UpdateLinkAabbs();
   const auto dt = static_cast<btScalar>(impl_->options.time_step_sec);
   // maxSubSteps = 0: exactly one internal step of dt (no accumulator, no interpolation).
   impl_->world->stepSimulation(dt, 0, dt);
@@ -676,6 +718,7 @@ void World::HumanFurnitureContacts(std::vector<Contact>* contacts) const {
   contacts->clear();
   if (!impl_->has_human) return;
   for (const Impl::Link& link : impl_->links) {
+    if (!impl_->NearStatic(*link.object)) continue;
     Impl::ContactCallback callback(*impl_, link.joint, /*goals=*/false, contacts);
     callback.first_ = contacts->size();
     impl_->world->contactTest(link.object.get(), callback);

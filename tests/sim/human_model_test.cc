@@ -82,8 +82,8 @@ TEST(HumanModelTest, ZeroPoseStacksTheOffsets) {
   const Eigen::Vector3d head(1.0, 2.0 - 0.0181, 0.9 + 0.0741 + 0.2008 + 0.2336 + 0.1399);
   EXPECT_TRUE(pose[HumanJoint::kHead].translation().isApprox(head, 1e-12));
   // Right wrist: torso + rinnerShoulder + rShoulder + rElbow + rWrist.
-  const Eigen::Vector3d rwrist(1.0 - 0.0357 - 0.1528 - 0.2434 - 0.2671,
-                               2.0 + 0.0003 - 0.0018, 0.9 + 0.0741 + 0.2008 + 0.1833 + 0.0003);
+  const Eigen::Vector3d rwrist(1.0 - 0.0357 - 0.1528 - 0.2434 - 0.2671, 2.0 + 0.0003 - 0.0018,
+                               0.9 + 0.0741 + 0.2008 + 0.1833 + 0.0003);
   EXPECT_TRUE(pose[HumanJoint::kRWrist].translation().isApprox(rwrist, 1e-12));
   // Hand centre sits 0.08825 m further out along -X, 0.00437 up.
   EXPECT_TRUE(pose.p_WRHand.isApprox(rwrist + Eigen::Vector3d(-0.08825, 0, 0.00437), 1e-12));
@@ -140,6 +140,47 @@ TEST(HumanModelTest, MatchesTheElementaryJointChainOnRandomPoses) {
   }
 }
 
+TEST(HumanModelTest, UpdatingASubtreeEqualsTheFullForwardKinematics) {
+  const HumanModel& model = HumanModel::MoGaze();
+  const BoneOffsets offsets = model.default_offsets();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int shoulder = *model.FindJoint("rShoulder");
+  auto below_shoulder = [&](int j) {
+    for (int k = j; k >= 0; k = model.joint(k).parent) {
+      if (k == shoulder) return true;
+    }
+    return false;
+  };
+  int moved = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd values(kNumJointColumns);
+    for (int i = 0; i < kNumJointColumns; ++i) values[i] = u(rng);
+    HumanPose updated;
+    ForwardKinematics(model, offsets, values, &updated);
+    // New angles for the right shoulder and the joints below it only.
+    for (int j = 1; j < kNumHumanJoints; ++j) {
+      if (!below_shoulder(j)) continue;
+      for (int a = 0; a < 3; ++a) values[3 + 3 * j + a] = u(rng);
+      ++moved;
+    }
+    UpdateForwardKinematics(model, offsets, values, shoulder, &updated);
+    HumanPose full;
+    ForwardKinematics(model, offsets, values, &full);
+    for (int j = 0; j < kNumHumanJoints; ++j) {
+      EXPECT_TRUE(updated.X_WJ[j].isApprox(full.X_WJ[j], 1e-12)) << model.joint(j).name;
+    }
+    EXPECT_TRUE(updated.p_WRHand.isApprox(full.p_WRHand, 1e-12));
+    EXPECT_TRUE(updated.p_WLHand.isApprox(full.p_WLHand, 1e-12));
+    EXPECT_TRUE(updated.X_WGoggles.isApprox(full.X_WGoggles, 1e-12));
+  }
+  EXPECT_EQ(moved, 20 * 3);  // shoulder, elbow, wrist
+  HumanPose pose;
+  EXPECT_THROW(
+      UpdateForwardKinematics(model, offsets, Eigen::VectorXd::Zero(kNumJointColumns), 0, &pose),
+      std::invalid_argument);
+}
+
 TEST(HumanModelTest, FixedValuesRoundTripInAnyOrder) {
   const HumanModel& m = HumanModel::MoGaze();
   BoneOffsets t = m.default_offsets();
@@ -156,8 +197,9 @@ TEST(HumanModelTest, FixedValuesErrorsNameTheKey) {
   std::vector<std::string> keys = m.fixed_key_names();
   std::vector<double> values(keys.size(), 0.0);
   keys[3] = "torsoTransQ";
-  EXPECT_THAT([&] { m.OffsetsFromFixed(keys, values); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("unknown joint offset name 'torsoTransQ'")));
+  EXPECT_THAT(
+      [&] { m.OffsetsFromFixed(keys, values); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("unknown joint offset name 'torsoTransQ'")));
   keys = m.fixed_key_names();
   keys.pop_back();
   values.pop_back();

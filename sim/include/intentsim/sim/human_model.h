@@ -18,16 +18,32 @@
 namespace intentsim::sim {
 
 inline constexpr int kNumHumanJoints = 21;
-inline constexpr int kNumJointColumns = 3 + 3 * kNumHumanJoints;     // 66
-inline constexpr int kNumFixedValues = 3 * (kNumHumanJoints - 1);   // 60
+inline constexpr int kNumJointColumns = 3 + 3 * kNumHumanJoints;   // 66
+inline constexpr int kNumFixedValues = 3 * (kNumHumanJoints - 1);  // 60
 
 /// Joint indices in the MoGaze order (the order of columns and of keys_fixed).
 enum class HumanJoint : int {
-  kBase = 0, kPelvis, kTorso, kNeck, kHead,
-  kLInnerShoulder, kLShoulder, kLElbow, kLWrist,
-  kRInnerShoulder, kRShoulder, kRElbow, kRWrist,
-  kLHip, kLKnee, kLAnkle, kLToe,
-  kRHip, kRKnee, kRAnkle, kRToe,
+  kBase = 0,
+  kPelvis,
+  kTorso,
+  kNeck,
+  kHead,
+  kLInnerShoulder,
+  kLShoulder,
+  kLElbow,
+  kLWrist,
+  kRInnerShoulder,
+  kRShoulder,
+  kRElbow,
+  kRWrist,
+  kLHip,
+  kLKnee,
+  kLAnkle,
+  kLToe,
+  kRHip,
+  kRKnee,
+  kRAnkle,
+  kRToe,
 };
 
 /// Bone offsets: column j is t_J of joint j in its parent's frame, metres (3 x 21).
@@ -38,7 +54,8 @@ using BoneOffsets = Eigen::Matrix<double, 3, kNumHumanJoints>;
 struct LinkShape {
   enum class Type { kBox, kCylinder, kSphere };
   Type type = Type::kSphere;
-  /// Box: full extents (x, y, z). Cylinder: (radius, length along local z, 0). Sphere: (radius, 0, 0).
+  /// Box: full extents (x, y, z). Cylinder: (radius, length along local z, 0). Sphere: (radius, 0,
+  /// 0).
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   Eigen::Isometry3d X_JS = Eigen::Isometry3d::Identity();  ///< shape pose in the joint frame
 };
@@ -100,9 +117,9 @@ class HumanModel {
 
 /// World poses of all joints plus the derived points, for one frame. Preallocated; FK fills it.
 struct HumanPose {
-  std::array<Eigen::Isometry3d, kNumHumanJoints> X_WJ;  ///< joint body frames in world
-  Eigen::Vector3d p_WLHand = Eigen::Vector3d::Zero();   ///< left hand centre
-  Eigen::Vector3d p_WRHand = Eigen::Vector3d::Zero();   ///< right hand centre
+  std::array<Eigen::Isometry3d, kNumHumanJoints> X_WJ;           ///< joint body frames in world
+  Eigen::Vector3d p_WLHand = Eigen::Vector3d::Zero();            ///< left hand centre
+  Eigen::Vector3d p_WRHand = Eigen::Vector3d::Zero();            ///< right hand centre
   Eigen::Isometry3d X_WGoggles = Eigen::Isometry3d::Identity();  ///< goggles: head rotation
 
   const Eigen::Isometry3d& operator[](HumanJoint j) const { return X_WJ[static_cast<int>(j)]; }
@@ -115,5 +132,13 @@ Eigen::Matrix3d JointRotation(double a, double b, double c);
 /// No allocation. Throws std::invalid_argument when `values` does not have 66 entries.
 void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
                        const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose);
+
+/// Forward kinematics of the joints from `joint` down (its subtree) in a `pose` that holds the
+/// forward kinematics of `values` for every other joint (only the subtree's values changed
+/// since), and the hand and goggles points. Gives the same pose as ForwardKinematics. No
+/// allocation. Throws std::invalid_argument on a wrong `values` size or joint index.
+void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                             const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
+                             HumanPose* pose);
 
 }  // namespace intentsim::sim
