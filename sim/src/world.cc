@@ -338,23 +338,34 @@ struct World::Impl {
 
   void BuildStaticAabbs() {
     static_aabbs.clear();
+    static_body_aabbs.clear();
     for (const Body& body : bodies) {
       if (body.rigid) continue;
       const auto* compound = static_cast<const btCompoundShape*>(body.object->getCollisionShape());
+      StaticBody entry;
+      entry.first = static_aabbs.size();
       for (int i = 0; i < compound->getNumChildShapes(); ++i) {
         Aabb box;
         compound->getChildShape(i)->getAabb(
             body.object->getWorldTransform() * compound->getChildTransform(i), box.lo, box.hi);
         static_aabbs.push_back(box);
+        if (i == 0) entry.all = box;
+        entry.all.lo.setMin(box.lo);
+        entry.all.hi.setMax(box.hi);
       }
+      entry.last = static_aabbs.size();
+      if (entry.last > entry.first) static_body_aabbs.push_back(entry);
     }
   }
 
   bool NearStatic(const btCollisionObject& object) const {
     btVector3 lo, hi;
     object.getCollisionShape()->getAabb(object.getWorldTransform(), lo, hi);
-    for (const Aabb& box : static_aabbs) {
-      if (TestAabbAgainstAabb2(lo, hi, box.lo, box.hi)) return true;
+    for (const StaticBody& body : static_body_aabbs) {
+      if (!TestAabbAgainstAabb2(lo, hi, body.all.lo, body.all.hi)) continue;
+      for (size_t i = body.first; i < body.last; ++i) {
+        if (TestAabbAgainstAabb2(lo, hi, static_aabbs[i].lo, static_aabbs[i].hi)) return true;
+      }
     }
     return false;
   }
@@ -538,8 +549,15 @@ struct World::Impl {
     btVector3 lo, hi;
   };
   std::vector<Aabb> static_aabbs;
+  // Per static body: the union of its shapes' AABBs and its range in static_aabbs.
+  struct StaticBody {
+    Aabb all;
+    size_t first = 0, last = 0;
+  };
+  std::vector<StaticBody> static_body_aabbs;
   // SetHumanPose moves the links; their broadphase entries, which only ray casts and stepping
-  // use (contact tests query with the link's own AABB), are updated on the next of those.
+  // use (contact tests query with the link's own AABB), are updated by the next ray cast or
+  // step (stepSimulation updates every active object's AABB).
   mutable bool link_aabbs_stale = false;
 
   void UpdateLinkAabbs() const {
@@ -640,10 +658,11 @@ bool World::IsAtRest(int body) const {
 }
 
 void World::Step() {
-  impl_->UpdateLinkAabbs();
   const auto dt = static_cast<btScalar>(impl_->options.time_step_sec);
-  // maxSubSteps = 0: exactly one internal step of dt (no accumulator, no interpolation).
+  // maxSubSteps = 0: exactly one internal step of dt (no accumulator, no interpolation). The
+  // step updates the AABBs of the links (kinematic, always active) with the others'.
   impl_->world->stepSimulation(dt, 0, dt);
+  impl_->link_aabbs_stale = false;
   ++impl_->steps;
 }
 
