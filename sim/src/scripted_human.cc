@@ -2007,7 +2007,12 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     }
     rec.joints.row(f) = row.transpose();
     const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();
-    if (!ik.reachable) ++stats.unreachable_frames;
+    if (!ik.reachable) {
+      ++stats.unreachable_frames;
+      stats.unreachable_flight_frames += sf.hand_flight ? 1 : 0;
+      stats.unreachable_max_miss = std::max(stats.unreachable_max_miss, hand_err);
+      stats.unreachable_miss_sum += hand_err;
+    }
     stats.max_hand_error = std::max(stats.max_hand_error, ik.reachable ? hand_err : 0.0);
     Eigen::Isometry3d X_WHand = pose[HumanJoint::kRWrist];
     X_WHand.translation() = pose.p_WRHand;

@@ -320,6 +320,27 @@ TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
   EXPECT_LE(worst, 0.02);
 }
 
+// Where the arm IK falls short (mostly while the hand moves toward a grasp that the person is
+// still walking up to), by how much: the stats say, and the misses stay small.
+TEST(ScriptedHumanTest, ReportsWhereAndHowFarTheHandFallsShort) {
+  EpisodeSpec spec;
+  spec.actions = 8;
+  spec.seed = 2;
+  EpisodeStats stats;
+  SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(2), spec, &stats);
+  ASSERT_GT(stats.frames, 0);
+  EXPECT_LE(stats.unreachable_flight_frames, stats.unreachable_frames);
+  EXPECT_LT(stats.unreachable_frames, stats.frames / 10);
+  if (stats.unreachable_frames > 0) {
+    const double mean = stats.unreachable_miss_sum / stats.unreachable_frames;
+    EXPECT_GT(mean, 0.0);
+    EXPECT_LE(mean, stats.unreachable_max_miss);
+    EXPECT_LT(stats.unreachable_max_miss, 0.25);
+  } else {
+    EXPECT_EQ(stats.unreachable_miss_sum, 0.0);
+  }
+}
+
 TEST(ScriptedHumanTest, GazeSamplesLookLikeMoGaze) {
   const Recording& rec = SmallEpisode();
   ASSERT_TRUE(rec.gaze.has_value());

@@ -130,6 +130,9 @@ struct EpisodeStats {
   int frames = 0;
   double seconds = 0.0;
   int unreachable_frames = 0;               ///< frames where the arm IK could not reach its target
+  int unreachable_flight_frames = 0;        ///< of those, while the hand moves to a grasp or place
+  double unreachable_max_miss = 0.0;        ///< largest hand-to-target distance there, metres
+  double unreachable_miss_sum = 0.0;        ///< sum of those distances (mean = sum / frames)
   double max_hand_error = 0.0;              ///< largest IK hand position error, metres
   int low_confidence_frames = 0;            ///< gaze samples with confidence < 0.6
   int gaze_on_goal_frames = 0;              ///< frames whose gaze ray first hits a goal object
