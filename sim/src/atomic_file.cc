@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -35,7 +36,11 @@ bool ProcessRuns(long long pid) {
 
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmp)>& write) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  // Unique per call: threads of one process may write the same file (every recording of a
+  // folder writes its scene.xml).
+  static std::atomic<unsigned long long> next{0};
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" +
+                          std::to_string(next.fetch_add(1, std::memory_order_relaxed));
   std::error_code ec;
   try {
     write(tmp);
@@ -67,7 +72,7 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
 }
 
 int RemoveOrphanedTemporaries(const std::string& dir) {
-  static const std::regex kTemporary(R"(.+\.tmp-(\d{1,18}))");
+  static const std::regex kTemporary(R"(.+\.tmp-(\d{1,18})(-\d{1,20})?)");
   std::error_code ec;
   int removed = 0;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {

@@ -9,13 +9,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <chrono>
 #include <fstream>
 #include <thread>
 
@@ -383,6 +383,38 @@ TEST(RecordingTest, WriterRoundTripIsExact) {
   for (const auto& e : fs::directory_iterator(out)) {
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
   }
+}
+
+// Every recording of a folder writes the folder's scene.xml: threads writing recordings into one
+// folder at the same time must not share a temporary (they did: "cannot move the finished file
+// into place" when one thread renamed the other's temporary).
+TEST(RecordingTest, ThreadsWritingIntoOneFolderDoNotCollide) {
+  const fs::path dir = FreshDir("concurrent_src");
+  RawRecording raw;
+  raw.Write(dir, "p5_1");
+  const Recording rec = ReadRecording((dir / "p5_1").string());
+  const fs::path out = FreshDir("concurrent_out");
+  std::vector<std::string> errors(8);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      try {
+        for (int k = 0; k < 25; ++k) {
+          WriteRecording(
+              (out / ("p" + std::to_string(t + 1) + "_" + std::to_string(k + 1))).string(), rec);
+        }
+      } catch (const std::exception& e) {
+        errors[t] = e.what();
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  for (const std::string& e : errors) EXPECT_EQ(e, "");
+  EXPECT_EQ(FindRecordings(out.string()).size(), 200u);
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(ReadRecording((out / "p3_7").string()).joints, rec.joints);
 }
 
 // A full disk, simulated by a file size limit in a child process (SIGXFSZ ignored, so writes
