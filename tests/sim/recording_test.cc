@@ -181,6 +181,13 @@ struct RawRecording {
   }
 };
 
+// No temporary file (`*.tmp-*`) is left in `dir`.
+void ExpectNoTemporaries(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
 TEST(RecordingTest, ReadsTheMoGazeLayout) {
   const fs::path dir = FreshDir("layout");
   RawRecording raw;
@@ -380,9 +387,7 @@ TEST(RecordingTest, WriterRoundTripIsExact) {
   EXPECT_EQ(back.attributes.at("generator"), "intentsim test");
   EXPECT_EQ(FindRecordings(out.string()), std::vector<std::string>{(out / "p5_1").string()});
   // No temporary files are left behind.
-  for (const auto& e : fs::directory_iterator(out)) {
-    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
-  }
+  ExpectNoTemporaries(out);
 }
 
 // Every recording of a folder writes the folder's scene.xml: threads writing recordings into one
@@ -411,9 +416,7 @@ TEST(RecordingTest, ThreadsWritingIntoOneFolderDoNotCollide) {
   for (std::thread& th : threads) th.join();
   for (const std::string& e : errors) EXPECT_EQ(e, "");
   EXPECT_EQ(FindRecordings(out.string()).size(), 200u);
-  for (const auto& e : fs::directory_iterator(out)) {
-    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
-  }
+  ExpectNoTemporaries(out);
   EXPECT_EQ(ReadRecording((out / "p3_7").string()).joints, rec.joints);
 }
 
@@ -452,9 +455,7 @@ TEST(RecordingTest, WriterOnAFullDiskThrowsAndLeavesNoRecording) {
   ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 0) << "3: other exception, 4: no failure, 5: message";
   EXPECT_TRUE(FindRecordings(out.string()).empty());
-  for (const auto& e : fs::directory_iterator(out)) {
-    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
-  }
+  ExpectNoTemporaries(out);
 }
 
 TEST(RecordingTest, SameRecordingGivesTheSameBytesAtAnotherTime) {
