@@ -379,6 +379,8 @@ constexpr double kClearance = 0.01;
 // (IK) moves in to the body and up by kTuckedHandShift_B (base frame: +x left, +z up).
 constexpr double kTuckFull = 0.30, kTuckNone = 0.42, kTuckLead = 0.4, kTuckFreeEnds = 0.8;
 const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
+// Share of the arm swing a full tuck removes (as for the left arm in PostureComposer).
+constexpr double kTuckSwingCut = 0.7;
 // Walking margins while carrying: the object is held in front of the body at chest height,
 // where it would sweep through the corners of shelves.
 constexpr FloorGrid::Margins kCarryMargins{0.24, 0.22, 0.42};
@@ -586,7 +588,15 @@ class Scripter {
   Eigen::Isometry3d WalkingHand(double amp) const {
     Eigen::Isometry3d X = hand_rel_;
     if (held_ < 0) {
-      X.translation().y() += -0.07 * amp * (1.0 - 0.7 * tuck_) * std::sin(phase_);
+      // The arm swings as a pendulum about the shoulder, against the left arm (whose hand goes
+      // back while sin(phase) > 0): the hand's orientation swings with it.
+      const double swing =
+          -p_.motion.posture.arm_swing * amp * (1.0 - kTuckSwingCut * tuck_) * std::sin(phase_);
+      const Eigen::Vector3d shoulder_B(0.0, 0.0, composer_->shoulder_height());
+      const Eigen::Isometry3d about_shoulder = Eigen::Translation3d(shoulder_B) *
+                                               Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) *
+                                               Eigen::Translation3d(-shoulder_B);
+      X = about_shoulder * X;
       X.translation() += tuck_ * kTuckedHandShift_B;
     }
     return BaseFrame(base_, yaw_) * X;

@@ -331,6 +331,11 @@ TEST(ScriptedHumanTest, ReportsWhereAndHowFarTheHandFallsShort) {
   ASSERT_GT(stats.frames, 0);
   EXPECT_LE(stats.unreachable_flight_frames, stats.unreachable_frames);
   EXPECT_LT(stats.unreachable_frames, stats.frames / 10);
+  // Walking, standing and carrying the hand stays within reach: the swing of the hanging arm is
+  // a rotation about the shoulder (a forward-backward shift pushed it out of reach).
+  EXPECT_LT(stats.unreachable_frames - stats.unreachable_flight_frames, stats.frames / 200)
+      << stats.unreachable_frames << " unreachable frames, " << stats.unreachable_flight_frames
+      << " of them in hand flights, of " << stats.frames;
   if (stats.unreachable_frames > 0) {
     const double mean = stats.unreachable_miss_sum / stats.unreachable_frames;
     EXPECT_GT(mean, 0.0);
