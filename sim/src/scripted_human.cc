@@ -527,13 +527,15 @@ class Scripter {
   }
 
   // Deepest penetration into furniture over the frames from `first` on (every second frame
-  // and the last), checked in the planning world.
-  double PhasePenetration(size_t first) {
+  // and the last), checked in the planning world; the check stops once it reaches `enough`.
+  double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity()) {
     double worst = 0.0;
-    for (size_t i = first; i < frames.size(); i += 2) {
+    for (size_t i = first; i < frames.size() && worst < enough; i += 2) {
       worst = std::max(worst, Penetration(frames[i].cmd));
     }
-    if (frames.size() > first) worst = std::max(worst, Penetration(frames.back().cmd));
+    if (frames.size() > first && worst < enough) {
+      worst = std::max(worst, Penetration(frames.back().cmd));
+    }
     return worst;
   }
 
@@ -556,7 +558,8 @@ class Scripter {
     };
     for (int v = 0; v < variants; ++v) {
       attempt(v);
-      const double depth = PhasePenetration(first);
+      // A variant no better than the best so far is not taken: its check may stop there.
+      const double depth = PhasePenetration(first, best);
       if (depth <= kClearance) return;
       if (depth < best) {
         best = depth;
@@ -952,6 +955,9 @@ class Scripter {
                   for (const Eigen::Vector3d& d :
                        {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
                         Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
+                    // No better than the best candidate already: the other postures cannot
+                    // make it one (the depth is their maximum).
+                    if (depth >= best_depth) break;
                     BodyCommand back = c;
                     back.right_hand.p_WHand += d;
                     depth = std::max(depth, Penetration(back));
