@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # MoGaze-sized determinism check of `intentsim generate` (docs/reliability.md): the default data
-# set (11 recordings, 148 actions each, 1,628 actions, about 3.4 GB) generated three times with one
+# set (11 recordings, 148 actions each, 1,628 actions, about 2.5 GB) generated three times with one
 # build — with 1 thread, with 2 threads, and as shards 1/3, 2/3 and 3/3 run at the same time into
 # one folder (1 thread each) — and the SHA-256 of every file compared. Prints the wall time of each
 # run and "identical" or the files that differ (exit 1). Each run's folder is removed once hashed,
-# so about 4 GB of free space suffice. Not part of the test suite: it takes minutes (about 6 on
-# 2 cores).
+# so about 3 GB of free space suffice. Not part of the test suite: it takes a minute or more (1.5
+# min on 2 cores with the build up to date).
 #   --actions N  actions per recording instead of the MoGaze-sized 148
 #   --seed N     data set seed (default 1)
 #   --work DIR   work directory (default /tmp/intentsim-determinism; replaced)
