@@ -9,10 +9,9 @@ namespace intentsim::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// The left arm fully tucked (BodyCommand::arm_tuck = 1): share of the swing removed, and the
-// extra shoulder flexion, shoulder adduction and elbow flexion, radians.
-constexpr double kTuckSwingCut = 0.7, kTuckShoulderFlex = 0.15, kTuckShoulderIn = 0.22,
-                 kTuckElbowFlex = 0.6;
+// The left arm fully tucked (BodyCommand::arm_tuck = 1): the extra shoulder flexion, shoulder
+// adduction and elbow flexion, radians (the swing shrinks by kArmTuckSwingCut).
+constexpr double kTuckShoulderFlex = 0.15, kTuckShoulderIn = 0.22, kTuckElbowFlex = 0.6;
 
 int Col(HumanJoint joint) { return 3 + 3 * static_cast<int>(joint); }
 
@@ -258,8 +257,8 @@ void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd>
   // hand comes in to the front of the thigh.
   const double tuck = std::clamp(c.arm_tuck, 0.0, 1.0);
   SetAngles(values, HumanJoint::kLShoulder,
-            params_.arm_swing * amp * (1.0 - kTuckSwingCut * tuck) * std::sin(phi) + 0.5 * c.lean +
-                kTuckShoulderFlex * tuck,
+            params_.arm_swing * amp * (1.0 - kArmTuckSwingCut * tuck) * std::sin(phi) +
+                0.5 * c.lean + kTuckShoulderFlex * tuck,
             1.40 + kTuckShoulderIn * tuck, 0.0);
   SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp - kTuckElbowFlex * tuck);
 }

@@ -379,11 +379,9 @@ constexpr double kClearance = 0.01;
 // (IK) moves in to the body and up by kTuckedHandShift_B (base frame: +x left, +z up).
 constexpr double kTuckFull = 0.30, kTuckNone = 0.42, kTuckLead = 0.4, kTuckFreeEnds = 0.8;
 const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
-// Share of the arm swing a full tuck removes (as for the left arm in PostureComposer).
-constexpr double kTuckSwingCut = 0.7;
 // Walking margins while carrying: the object is held in front of the body at chest height,
 // where it would sweep through the corners of shelves.
-constexpr FloorGrid::Margins kCarryMargins{0.24, 0.22, 0.42};
+constexpr FloorGrid::Margins kCarryMargins{.high = 0.42};
 // Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
 // the preferred one, closer to the body, further out, lower and back, forward.
 // The last two raise the elbow out to the side, as people do for high shelves.
@@ -594,7 +592,7 @@ class Scripter {
       // The arm swings as a pendulum about the shoulder, against the left arm (whose hand goes
       // back while sin(phase) > 0): the hand's orientation swings with it.
       const double swing =
-          -p_.motion.posture.arm_swing * amp * (1.0 - kTuckSwingCut * tuck_) * std::sin(phase_);
+          -p_.motion.posture.arm_swing * amp * (1.0 - kArmTuckSwingCut * tuck_) * std::sin(phase_);
       const Eigen::Vector3d shoulder_B(0.0, 0.0, composer_->shoulder_height());
       const Eigen::Isometry3d about_shoulder = Eigen::Translation3d(shoulder_B) *
                                                Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) *

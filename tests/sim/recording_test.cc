@@ -181,6 +181,14 @@ struct RawRecording {
   }
 };
 
+// A default RawRecording written as `prefix` into a fresh folder `dir_name`, read back.
+Recording ReadFreshRaw(const std::string& dir_name, const std::string& prefix) {
+  const fs::path dir = FreshDir(dir_name);
+  RawRecording raw;
+  raw.Write(dir, prefix);
+  return ReadRecording((dir / prefix).string());
+}
+
 // No temporary file (`*.tmp-*`) is left in `dir`.
 void ExpectNoTemporaries(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -353,10 +361,7 @@ TEST(RecordingTest, ErrorsNameFileDatasetAndExpectation) {
 }
 
 TEST(RecordingTest, WriterRoundTripIsExact) {
-  const fs::path dir = FreshDir("roundtrip");
-  RawRecording raw;
-  raw.Write(dir, "p5_1");
-  Recording rec = ReadRecording((dir / "p5_1").string());
+  Recording rec = ReadFreshRaw("roundtrip", "p5_1");
   rec.attributes["seed"] = "42";
   rec.attributes["generator"] = "intentsim test";
   rec.joints(4, 30) = 0.123456789012345;
@@ -394,10 +399,7 @@ TEST(RecordingTest, WriterRoundTripIsExact) {
 // folder at the same time must not share a temporary (they did: "cannot move the finished file
 // into place" when one thread renamed the other's temporary).
 TEST(RecordingTest, ThreadsWritingIntoOneFolderDoNotCollide) {
-  const fs::path dir = FreshDir("concurrent_src");
-  RawRecording raw;
-  raw.Write(dir, "p5_1");
-  const Recording rec = ReadRecording((dir / "p5_1").string());
+  const Recording rec = ReadFreshRaw("concurrent_src", "p5_1");
   const fs::path out = FreshDir("concurrent_out");
   std::vector<std::string> errors(8);
   std::vector<std::thread> threads;
@@ -425,10 +427,7 @@ TEST(RecordingTest, ThreadsWritingIntoOneFolderDoNotCollide) {
 // failures only from destructors and then crashed at exit; the writer must throw, name the file
 // and leave no recording and no temporary file.
 TEST(RecordingTest, WriterOnAFullDiskThrowsAndLeavesNoRecording) {
-  const fs::path dir = FreshDir("full_disk");
-  RawRecording raw;
-  raw.Write(dir, "p5_1");
-  const Recording rec = ReadRecording((dir / "p5_1").string());
+  const Recording rec = ReadFreshRaw("full_disk", "p5_1");
   const fs::path out = FreshDir("full_disk_out");
   const pid_t pid = fork();
   if (pid == 0) {

@@ -292,8 +292,14 @@ TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
   EpisodeSpec spec;
   spec.seed = 3;
   spec.start_placements = {{"cup_red", "table_cup2"}, {"cup_green", "vesken_shelf_level2_a"}};
-  spec.script = {{.object = "cup_red", .placement = "vesken_shelf_level1_a"},
-                 {.object = "cup_green", .placement = "table_cup3"}};
+  for (const auto& [object, placement] :
+       {std::pair<std::string, std::string>{"cup_red", "vesken_shelf_level1_a"},
+        {"cup_green", "table_cup3"}}) {
+    ScriptedAction action;
+    action.object = object;
+    action.placement = placement;
+    spec.script.push_back(action);
+  }
   const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec);
   const SceneModel& scene = SceneModel::Default();
   const Eigen::Vector2d red = scene.body(*scene.FindBody("red_chair")).X_WB.translation().head<2>();

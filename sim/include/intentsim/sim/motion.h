@@ -78,6 +78,10 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
 
 /// A compact description of the whole body at one instant; PostureComposer turns it into joint
 /// values.
+/// Share of the arm swing that a full arm tuck (BodyCommand::arm_tuck = 1) removes, for the left
+/// arm here and for the right hand's swing planned by the scripted human.
+inline constexpr double kArmTuckSwingCut = 0.7;
+
 struct BodyCommand {
   Eigen::Vector2d p_W_base = Eigen::Vector2d::Zero();  ///< floor position of the base, world
   double yaw = 0.0;             ///< heading: rotation of the base about world z, radians
