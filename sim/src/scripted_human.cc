@@ -97,18 +97,24 @@ class FloorGrid {
     ny_ = static_cast<int>(std::ceil(size.y() / cell_));
     occ_.assign(static_cast<size_t>(nx_) * ny_, 0);
     hard_body_.assign(occ_.size(), -1);
-    for (int iy = 0; iy < ny_; ++iy) {
-      for (int ix = 0; ix < nx_; ++ix) {
-        const Eigen::Vector2d p = Centre(ix, iy);
-        bool soft = false;
-        int hard_body = -1;
-        for (const Box& b : boxes_) {
+    // Each box marks the cells within its soft reach; a cell's hard body is the first box (in
+    // scene order) whose hard margin holds it.
+    for (const Box& b : boxes_) {
+      const double reach = b.margin + soft_extra;
+      const auto [x0, y0] = Cell(b.lo - Eigen::Vector2d(reach, reach));
+      const auto [x1, y1] = Cell(b.hi + Eigen::Vector2d(reach, reach));
+      for (int iy = std::max(0, y0); iy <= std::min(ny_ - 1, y1); ++iy) {
+        for (int ix = std::max(0, x0); ix <= std::min(nx_ - 1, x1); ++ix) {
+          const Eigen::Vector2d p = Centre(ix, iy);
           const double d = (p - p.cwiseMax(b.lo).cwiseMin(b.hi)).norm();
-          soft = soft || d < b.margin + soft_extra;
-          if (d < b.margin && hard_body < 0) hard_body = b.body;
+          const int i = Index(ix, iy);
+          if (d < b.margin && hard_body_[i] < 0) {
+            hard_body_[i] = b.body;
+            occ_[i] = 2;
+          } else if (d < reach && occ_[i] == 0) {
+            occ_[i] = 1;
+          }
         }
-        occ_[Index(ix, iy)] = hard_body >= 0 ? 2 : (soft ? 1 : 0);
-        hard_body_[Index(ix, iy)] = hard_body;
       }
     }
   }

@@ -132,6 +132,9 @@ void WorldOptions::Validate() const {
   if (!(rest_angular_speed > 0)) {
     fail("rest_angular_speed", rest_angular_speed, "rest_angular_speed > 0");
   }
+  if (!(sleep_after_rest_sec >= 0) || !std::isfinite(sleep_after_rest_sec)) {
+    fail("sleep_after_rest_sec", sleep_after_rest_sec, "sleep_after_rest_sec >= 0");
+  }
 }
 
 struct World::Impl {
@@ -142,6 +145,7 @@ struct World::Impl {
     btScalar mass = 0;
     btVector3 inertia{0, 0, 0};
     bool held = false;
+    int rest_steps = 0;  // consecutive steps below the rest thresholds since the release
     Eigen::Vector3d p_BC = Eigen::Vector3d::Zero();         // centre of the shapes' bounding box
     Eigen::Vector3d half_extent = Eigen::Vector3d::Zero();  // of that box, body frame
   };
@@ -331,6 +335,8 @@ struct World::Impl {
         body.object->setFriction(static_cast<btScalar>(options.friction));
         body.object->setUserIndex(b);
         body.object->setWorldTransform(ToBt(sb.X_WB));
+        // Asleep like Bullet's static rigid bodies: pairs of it with sleeping goals are skipped.
+        body.object->setActivationState(ISLAND_SLEEPING);
         world->addCollisionObject(body.object.get(), kStaticGroup, kGoalGroup);
       }
     }
@@ -368,6 +374,27 @@ struct World::Impl {
       }
     }
     return false;
+  }
+
+  bool Slow(const btRigidBody& rigid) const {
+    return rigid.getLinearVelocity().length() < options.rest_linear_speed &&
+           rigid.getAngularVelocity().length() < options.rest_angular_speed;
+  }
+
+  // After a step: released goals slow for sleep_after_rest_sec go to sleep (ISLAND_SLEEPING,
+  // zero velocity). Bullet keeps them asleep until an awake body in contact wakes their island.
+  void SleepRestingGoals() {
+    if (options.sleep_after_rest_sec <= 0) return;
+    const double need = options.sleep_after_rest_sec / options.time_step_sec - 1e-9;
+    for (Body& body : bodies) {
+      if (!body.rigid || body.held || !body.rigid->isActive()) continue;
+      body.rest_steps = Slow(*body.rigid) ? body.rest_steps + 1 : 0;
+      if (body.rest_steps < need) continue;
+      body.rest_steps = 0;
+      body.rigid->setActivationState(ISLAND_SLEEPING);
+      body.rigid->setLinearVelocity(btVector3(0, 0, 0));
+      body.rigid->setAngularVelocity(btVector3(0, 0, 0));
+    }
   }
 
   int GoalMask() const {
@@ -441,6 +468,7 @@ struct World::Impl {
                                     ~btCollisionObject::CF_KINEMATIC_OBJECT);
       body.rigid->forceActivationState(ACTIVE_TAG);
       body.rigid->setDeactivationTime(0);
+      body.rest_steps = 0;
     }
     body.rigid->updateInertiaTensor();
     body.rigid->setLinearVelocity(btVector3(0, 0, 0));
@@ -652,9 +680,12 @@ Eigen::Vector3d World::AngularVelocity(int body) const {
 
 bool World::IsAtRest(int body) const {
   const Impl::Body& b = impl_->AnyBody(body, "IsAtRest");
-  if (!b.rigid || b.held) return true;
-  return b.rigid->getLinearVelocity().length() < impl_->options.rest_linear_speed &&
-         b.rigid->getAngularVelocity().length() < impl_->options.rest_angular_speed;
+  return !b.rigid || b.held || impl_->Slow(*b.rigid);
+}
+
+bool World::IsAsleep(int body) const {
+  const Impl::Body& b = impl_->AnyBody(body, "IsAsleep");
+  return b.rigid && !b.held && b.rigid->getActivationState() == ISLAND_SLEEPING;
 }
 
 void World::Step() {
@@ -664,6 +695,7 @@ void World::Step() {
   impl_->world->stepSimulation(dt, 0, dt);
   impl_->link_aabbs_stale = false;
   ++impl_->steps;
+  impl_->SleepRestingGoals();
 }
 
 void World::Advance(double duration_sec) {

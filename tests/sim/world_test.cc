@@ -257,6 +257,69 @@ TEST(WorldTest, CupDroppedOverTheTableLandsOnTheTop) {
   EXPECT_GT(world.BodyPose(cup).linear().col(2).z(), std::cos(2.0 * M_PI / 180.0));
 }
 
+TEST(WorldTest, RestingObjectFallsAsleepAndStaysExactlyWhereItLies) {
+  const SceneModel& scene = SceneModel::Default();
+  World world(scene);
+  const int cup = *scene.FindBody("cup_blue");
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0.6, 2.2, 0.8);
+  world.SetBodyPose(cup, X);
+  world.Release(cup);
+  EXPECT_FALSE(world.IsAsleep(cup));
+  double asleep_at = -1;
+  while (world.time_sec() < 1.0 - 1e-9) {
+    world.Step();
+    if (asleep_at < 0 && world.IsAsleep(cup)) asleep_at = world.time_sec();
+  }
+  ASSERT_GT(asleep_at, world.options().sleep_after_rest_sec) << "never fell asleep";
+  EXPECT_TRUE(world.IsAtRest(cup));
+  EXPECT_NEAR(Bottom(world, scene, cup), 0.712, 0.002);
+  // Asleep, it does not drift by a single bit however long the world runs.
+  const Eigen::Matrix4d still = world.BodyPose(cup).matrix();
+  world.Advance(2.0);
+  EXPECT_EQ(world.BodyPose(cup).matrix(), still);
+
+  // Never asleep with sleep_after_rest_sec = 0 (before Bullet's own 2 s rule).
+  WorldOptions awake;
+  awake.sleep_after_rest_sec = 0.0;
+  World other(scene, HumanModel::MoGaze(), awake);
+  other.SetBodyPose(cup, X);
+  other.Release(cup);
+  other.Advance(1.0);
+  EXPECT_TRUE(other.IsAtRest(cup));
+  EXPECT_FALSE(other.IsAsleep(cup));
+  awake.sleep_after_rest_sec = -1.0;
+  EXPECT_THAT([&] { awake.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("sleep_after_rest_sec >= 0")));
+}
+
+TEST(WorldTest, ObjectDroppedOntoASleepingOneWakesIt) {
+  const SceneModel& scene = SceneModel::Default();
+  World world(scene);
+  const int plate = *scene.FindBody("plate_blue");
+  const int cup = *scene.FindBody("cup_blue");
+  Eigen::Isometry3d X_plate = Eigen::Isometry3d::Identity();
+  X_plate.translation() = Eigen::Vector3d(0.6, 2.2, 0.75);
+  world.SetBodyPose(plate, X_plate);
+  world.Release(plate);
+  world.Advance(0.5);
+  ASSERT_TRUE(world.IsAsleep(plate));
+  const double plate_top = world.BodyPose(plate).translation().z();
+  Eigen::Isometry3d X_cup = Eigen::Isometry3d::Identity();
+  X_cup.translation() = Eigen::Vector3d(0.6, 2.2, plate_top + 0.15);
+  world.SetBodyPose(cup, X_cup);
+  world.Release(cup);
+  bool woke = false;
+  for (int i = 0; i < 240; ++i) {
+    world.Step();
+    woke = woke || !world.IsAsleep(plate);
+  }
+  EXPECT_TRUE(woke) << "the landing cup did not wake the plate";
+  // The cup rests on the plate, not inside it.
+  EXPECT_GT(world.BodyPose(cup).translation().z(), plate_top + 0.005);
+  EXPECT_TRUE(world.IsAtRest(cup));
+}
+
 TEST(WorldTest, SettlingIsDeterministicAndResetRestoresTheStart) {
   const SceneModel& scene = SceneModel::Default();
   const int jug = *scene.FindBody("jug");

@@ -40,6 +40,10 @@ struct WorldOptions {
   double rest_linear_speed = 0.01;
   /// ... and its angular speed below this (rad/s).
   double rest_angular_speed = 0.1;
+  /// A released goal that stays below both rest thresholds for this long is put to sleep: Bullet
+  /// no longer simulates it or its contacts until something moving touches it, so resting
+  /// objects cost nothing and do not drift. Seconds; 0 = never (Bullet's own 2 s rule applies).
+  double sleep_after_rest_sec = 0.1;
   /// When true, the kinematic human links push released objects during Step(); when false the
   /// human passes through them (contacts are still reported by the contact queries).
   bool human_pushes_objects = false;
@@ -131,6 +135,8 @@ class World {
   Eigen::Vector3d AngularVelocity(int body) const;
   /// True when goal `body` is held, or released and slower than the rest thresholds.
   bool IsAtRest(int body) const;
+  /// True when goal `body` is released and asleep (WorldOptions::sleep_after_rest_sec).
+  bool IsAsleep(int body) const;
 
   /// Advances the simulation by one fixed step.
   void Step();
