@@ -1,6 +1,7 @@
 #include "hdf5_io.h"
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -68,23 +69,43 @@ H5::H5File Create(const std::string& path) {
 }
 
 void WriteToDisk(const H5::H5File& file, const std::string& path) {
-  std::vector<char> image;
+  // The file's bytes are the core driver's memory up to the end of the allocated space; its
+  // handle is that memory (HDF5's core driver hands out &mem), written without a copy.
+  const unsigned char* image = nullptr;
+  size_t size = 0;
   try {
     file.flush(H5F_SCOPE_GLOBAL);
-    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
-    if (size <= 0) Fail(path, "HDF5 gave no file image");
-    image.resize(static_cast<size_t>(size));
-    H5Fget_file_image(file.getId(), image.data(), image.size());
+    const ssize_t n = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (n <= 0) Fail(path, "HDF5 gave no file image");
+    size = static_cast<size_t>(n);
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(file.getId(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+      Fail(path, "HDF5 gave no handle to the file in memory");
+    }
+    image = *static_cast<const unsigned char* const*>(handle);
   } catch (const H5::Exception& e) {
     Fail(path, "HDF5 could not finish the file (" + e.getDetailMsg() + ")");
   }
+  // The memory's superblock (version 0, as HDF5 writes by default) still says "open for
+  // writing" in its file consistency flags (bytes 20-23); the written file says closed, as
+  // H5Fget_file_image would.
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  std::array<unsigned char, 24> header{};
+  if (image == nullptr || size < header.size() ||
+      std::memcmp(image, kSignature, sizeof kSignature) != 0 || image[8] > 1) {
+    Fail(path, "the HDF5 core driver's memory is not a version 0/1 superblock as expected");
+  }
+  std::memcpy(header.data(), image, header.size());
+  std::fill(header.begin() + 20, header.end(), 0);
   std::FILE* out = std::fopen(path.c_str(), "wb");
   if (!out) {
     Fail(path, std::string("cannot create the file: ") + std::strerror(errno) +
                    " (is the folder writable?)");
   }
   const bool wrote =
-      std::fwrite(image.data(), 1, image.size(), out) == image.size() && std::fflush(out) == 0;
+      std::fwrite(header.data(), 1, header.size(), out) == header.size() &&
+      std::fwrite(image + header.size(), 1, size - header.size(), out) == size - header.size() &&
+      std::fflush(out) == 0;
   const int write_errno = errno;
   if (std::fclose(out) != 0 || !wrote) {
     const int err = wrote ? errno : write_errno;

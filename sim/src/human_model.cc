@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace intentsim::embedded {
 std::string_view MoGazeHumanModelJson();
@@ -194,9 +195,13 @@ std::vector<double> HumanModel::FixedFromOffsets(const BoneOffsets& offsets) con
 }
 
 Eigen::Matrix3d JointRotation(double a, double b, double c) {
-  const double ca = std::cos(a), sa = std::sin(a);
-  const double cb = std::cos(b), sb = std::sin(b);
-  const double cc = std::cos(c), sc = std::sin(c);
+  // Most joint angles of a posture are exactly zero: cos 0 = 1, sin(+-0) = +-0 without the call.
+  auto cos_sin = [](double x) {
+    return x == 0.0 ? std::pair<double, double>(1.0, x) : std::pair(std::cos(x), std::sin(x));
+  };
+  const auto [ca, sa] = cos_sin(a);
+  const auto [cb, sb] = cos_sin(b);
+  const auto [cc, sc] = cos_sin(c);
   // Rx(a) * Ry(b) * Rz(c), expanded.
   Eigen::Matrix3d R;
   R << cb * cc, -cb * sc, sb, sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,
@@ -218,8 +223,12 @@ void JointFrame(const HumanModel& model, const BoneOffsets& offsets,
   auto& X = pose->X_WJ;
   const Eigen::Isometry3d& X_WP = X[model.joint(j).parent];
   X[j].translation() = X_WP.translation() + X_WP.linear() * offsets.col(j);
-  X[j].linear() =
-      X_WP.linear() * JointRotation(values[3 + 3 * j], values[4 + 3 * j], values[5 + 3 * j]);
+  const double a = values[3 + 3 * j], b = values[4 + 3 * j], c = values[5 + 3 * j];
+  if (a == 0.0 && b == 0.0 && c == 0.0) {
+    X[j].linear() = X_WP.linear();
+  } else {
+    X[j].linear() = X_WP.linear() * JointRotation(a, b, c);
+  }
   X[j].makeAffine();
 }
 

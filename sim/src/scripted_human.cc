@@ -1914,6 +1914,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   p_eye = pose.X_WGoggles.translation();
 
   std::vector<Contact> contacts;
+  std::vector<Eigen::Isometry3d> last_goal_pose(scene.num_goals());
   for (int f = 0; f < n; ++f) {
     const double t = f * kDt;
     ScriptFrame sf = script.frames[f];
@@ -2060,7 +2061,8 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       for (size_t k = 0; k < settling.size();) {
         const int b = settling[k];
         rest_count[b] = world.IsAtRest(b) ? rest_count[b] + 1 : 0;
-        if (rest_count[b] >= 24) {
+        // Settled: at rest for 0.2 s, or asleep (WorldOptions::sleep_after_rest_sec).
+        if (rest_count[b] >= 24 || world.IsAsleep(b)) {
           settling.erase(settling.begin() + static_cast<long>(k));
         } else {
           ++k;
@@ -2068,8 +2070,16 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       }
     }
     for (int g = 0; g < scene.num_goals(); ++g) {
+      // Most objects lie still: an unchanged pose repeats the last row (no quaternion).
       const int b = scene.goal_bodies()[g];
-      rec.bodies[body_of_scene[b]].poses.row(f) = PoseRow(world.BodyPose(b));
+      const Eigen::Isometry3d X_WB = world.BodyPose(b);
+      auto& poses = rec.bodies[body_of_scene[b]].poses;
+      if (f > 0 && X_WB.matrix() == last_goal_pose[g].matrix()) {
+        poses.row(f) = poses.row(f - 1);
+      } else {
+        poses.row(f) = PoseRow(X_WB);
+        last_goal_pose[g] = X_WB;
+      }
     }
     rec.bodies[goggles_body].poses.row(f) = PoseRow(pose.X_WGoggles);
 
