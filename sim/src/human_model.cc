@@ -243,17 +243,36 @@ void PosePoints(const HumanModel& model, HumanPose* pose) {
   pose->X_WGoggles.makeAffine();
 }
 
+void BaseJointFrame(const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
+  Eigen::Isometry3d& X = pose->X_WJ[0];
+  X.linear() = JointRotation(values[3], values[4], values[5]);
+  X.translation() = values.head<3>();
+  X.makeAffine();
+}
+
 }  // namespace
 
 void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
                        const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
   CheckRow(values);
-  auto& X = pose->X_WJ;
-  X[0].linear() = JointRotation(values[3], values[4], values[5]);
-  X[0].translation() = values.head<3>();
-  X[0].makeAffine();
+  BaseJointFrame(values, pose);
   for (int j = 1; j < kNumHumanJoints; ++j) JointFrame(model, offsets, values, j, pose);
   PosePoints(model, pose);
+}
+
+void ChainForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                            const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
+                            HumanPose* pose) {
+  CheckRow(values);
+  if (joint < 0 || joint >= kNumHumanJoints) {
+    throw std::invalid_argument("ChainForwardKinematics: joint " + std::to_string(joint) +
+                                " outside 0.." + std::to_string(kNumHumanJoints - 1));
+  }
+  std::array<int, kNumHumanJoints> chain{};
+  int length = 0;
+  for (int j = joint; j > 0; j = model.joint(j).parent) chain[length++] = j;
+  BaseJointFrame(values, pose);
+  while (length > 0) JointFrame(model, offsets, values, chain[--length], pose);
 }
 
 void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,

@@ -263,19 +263,46 @@ void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd>
   SetAngles(values, HumanJoint::kLElbow, 0.0, 0.0, -0.35 - 0.15 * amp - kTuckElbowFlex * tuck);
 }
 
-ArmIkSolution PostureComposer::Compose(const BodyCommand& command,
-                                       Eigen::Ref<Eigen::VectorXd> values, HumanPose* pose) {
+namespace {
+
+void CheckValues(const char* what, const Eigen::Ref<Eigen::VectorXd>& values) {
   if (values.size() != kNumJointColumns) {
-    throw std::invalid_argument("PostureComposer::Compose: values has " +
+    throw std::invalid_argument(std::string("PostureComposer::") + what + ": values has " +
                                 std::to_string(values.size()) + " entries, expected 66");
   }
+}
+
+void SetArm(const ArmIkSolution& ik, Eigen::Ref<Eigen::VectorXd> values) {
+  SetAngles(values, HumanJoint::kRShoulder, ik.shoulder);
+  SetAngles(values, HumanJoint::kRElbow, ik.elbow);
+  SetAngles(values, HumanJoint::kRWrist, ik.wrist);
+}
+
+}  // namespace
+
+ArmIkSolution PostureComposer::Reach(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
+                                     Eigen::Vector3d* p_WRHand) {
+  CheckValues("Reach", values);
+  FillBody(command, values);
+  constexpr int kShoulder = static_cast<int>(HumanJoint::kRInnerShoulder);
+  ChainForwardKinematics(model_, offsets_, values, kShoulder, &chain_pose_);
+  const ArmIkSolution ik = SolveRightArmIk(
+      model_, offsets_, chain_pose_[HumanJoint::kRInnerShoulder], command.right_hand);
+  SetArm(ik, values);
+  const HumanPoint& hand = model_.right_hand();
+  ChainForwardKinematics(model_, offsets_, values, hand.joint, &chain_pose_);
+  *p_WRHand = chain_pose_.X_WJ[hand.joint] * hand.p_JP;
+  return ik;
+}
+
+ArmIkSolution PostureComposer::Compose(const BodyCommand& command,
+                                       Eigen::Ref<Eigen::VectorXd> values, HumanPose* pose) {
+  CheckValues("Compose", values);
   FillBody(command, values);
   ForwardKinematics(model_, offsets_, values, pose);
   const ArmIkSolution ik =
       SolveRightArmIk(model_, offsets_, (*pose)[HumanJoint::kRInnerShoulder], command.right_hand);
-  SetAngles(values, HumanJoint::kRShoulder, ik.shoulder);
-  SetAngles(values, HumanJoint::kRElbow, ik.elbow);
-  SetAngles(values, HumanJoint::kRWrist, ik.wrist);
+  SetArm(ik, values);
   // Only the right arm from the shoulder down changed.
   UpdateForwardKinematics(model_, offsets_, values, static_cast<int>(HumanJoint::kRShoulder), pose);
   return ik;

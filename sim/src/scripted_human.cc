@@ -896,7 +896,6 @@ class Scripter {
     const auto [n, edge] = ChooseSide(placement);
     const Eigen::Vector3d p_WP = scene_.placements()[placement].p_WP;
     const Eigen::Vector2d facing = -n;
-    HumanPose pose;
     Site best;
     double best_depth = std::numeric_limits<double>::infinity();
     // The preferred stand point: the right shoulder in line with the object, shifted by a
@@ -934,13 +933,14 @@ class Scripter {
               c.right_hand.R_WHand = site.X_WHand.linear();
               c.right_hand.p_WHand = site.X_WHand.translation();
               c.right_hand.elbow_hint_W = BaseFrame(site.base, site.yaw).linear() * kElbowHint_B;
-              const ArmIkSolution ik = composer_->Compose(c, values_, &pose);
-              const double err = (pose.p_WRHand - site.X_WHand.translation()).norm();
+              Eigen::Vector3d p_WRHand;
+              const ArmIkSolution ik = composer_->Reach(c, values_, &p_WRHand);
+              const double err = (p_WRHand - site.X_WHand.translation()).norm();
               if (ik.reachable && err < 2e-3) {
                 // A little slack so the arm is not fully stretched.
                 site.lean = std::min(70.0, lean_deg + (lean_deg > 0.0 ? 5.0 : 0.0)) * kDegToRad;
                 c.lean = site.lean;
-                site.reachable = composer_->Compose(c, values_, &pose).reachable;
+                site.reachable = composer_->Reach(c, values_, &p_WRHand).reachable;
                 if (!site.reachable) {
                   site.lean = lean_deg * kDegToRad;
                   c.lean = site.lean;

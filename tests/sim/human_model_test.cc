@@ -181,6 +181,33 @@ TEST(HumanModelTest, UpdatingASubtreeEqualsTheFullForwardKinematics) {
       std::invalid_argument);
 }
 
+TEST(HumanModelTest, ChainForwardKinematicsGivesTheChainsFramesAndLeavesTheRest) {
+  const HumanModel& model = HumanModel::MoGaze();
+  const BoneOffsets offsets = model.default_offsets();
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int joint = 0; joint < kNumHumanJoints; ++joint) {
+    Eigen::VectorXd values(kNumJointColumns);
+    for (int i = 0; i < kNumJointColumns; ++i) values[i] = u(rng);
+    HumanPose full;
+    ForwardKinematics(model, offsets, values, &full);
+    HumanPose chain;
+    const Eigen::Isometry3d untouched(Eigen::Translation3d(9, 9, 9));
+    chain.X_WJ.fill(untouched);
+    ChainForwardKinematics(model, offsets, values, joint, &chain);
+    std::vector<bool> on_chain(kNumHumanJoints, false);
+    for (int k = joint; k >= 0; k = model.joint(k).parent) on_chain[k] = true;
+    for (int j = 0; j < kNumHumanJoints; ++j) {
+      EXPECT_EQ(chain.X_WJ[j].matrix(), (on_chain[j] ? full.X_WJ[j] : untouched).matrix())
+          << model.joint(joint).name << " / " << model.joint(j).name;
+    }
+  }
+  HumanPose pose;
+  EXPECT_THROW(ChainForwardKinematics(model, offsets, Eigen::VectorXd::Zero(kNumJointColumns),
+                                      kNumHumanJoints, &pose),
+               std::invalid_argument);
+}
+
 TEST(HumanModelTest, FixedValuesRoundTripInAnyOrder) {
   const HumanModel& m = HumanModel::MoGaze();
   BoneOffsets t = m.default_offsets();

@@ -139,6 +139,41 @@ TEST(PostureComposerTest, TuckedLeftArmHangsCloserAndSwingsLess) {
   EXPECT_LT(tucked_swing, 0.5 * free_swing);
 }
 
+TEST(PostureComposerTest, ReachGivesComposesArmAndHandAlongTheChainOnly) {
+  const HumanModel& model = HumanModel::MoGaze();
+  PostureComposer composer(model, model.default_offsets(), PostureParams{});
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd composed(kNumJointColumns), reached(kNumJointColumns);
+  int reachable = 0, unreachable = 0;
+  for (int i = 0; i < 100; ++i) {
+    BodyCommand c;
+    c.p_W_base = Eigen::Vector2d(u(rng), u(rng));
+    c.yaw = 2 * kPi * u(rng);
+    c.lean = 0.8 * u(rng);
+    c.crouch = 0.3 * u(rng);
+    c.gait_amplitude = u(rng);
+    c.gait_phase = 2 * kPi * u(rng);
+    c.head_yaw = u(rng) - 0.5;
+    const Eigen::Matrix3d R_WB = BaseFrame(c.p_W_base, c.yaw).linear();
+    // Some targets out of reach (up to 1.2 m in front).
+    c.right_hand.p_WHand = BaseFrame(c.p_W_base, c.yaw) *
+                           Eigen::Vector3d(-0.2 * u(rng), -0.2 - 1.0 * u(rng), 0.5 + 0.8 * u(rng));
+    c.right_hand.R_WHand = R_WB;
+    c.right_hand.elbow_hint_W = R_WB * Eigen::Vector3d(-0.5, 0.35, -1.0);
+    HumanPose pose;
+    const ArmIkSolution full = composer.Compose(c, composed, &pose);
+    Eigen::Vector3d p_WRHand;
+    const ArmIkSolution chain = composer.Reach(c, reached, &p_WRHand);
+    EXPECT_EQ(chain.reachable, full.reachable) << i;
+    EXPECT_EQ(p_WRHand, pose.p_WRHand) << i;
+    EXPECT_EQ(reached, composed) << i;
+    ++(full.reachable ? reachable : unreachable);
+  }
+  EXPECT_GT(reachable, 10);
+  EXPECT_GT(unreachable, 10);
+}
+
 TEST(ArmIkTest, ReportsUnreachableTargets) {
   const HumanModel& model = HumanModel::MoGaze();
   PostureComposer composer(model, model.default_offsets(), PostureParams{});

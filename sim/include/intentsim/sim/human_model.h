@@ -141,4 +141,11 @@ void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets
                              const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
                              HumanPose* pose);
 
+/// Forward kinematics of `joint` and its ancestors only (the chain from the base): their frames
+/// in `pose` are what ForwardKinematics gives, every other frame and the points are left as they
+/// were. No allocation. Throws std::invalid_argument on a wrong `values` size or joint index.
+void ChainForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
+                            const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
+                            HumanPose* pose);
+
 }  // namespace intentsim::sim

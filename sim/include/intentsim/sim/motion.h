@@ -121,6 +121,11 @@ class PostureComposer {
   /// Returns the IK result of the right arm. No allocation.
   ArmIkSolution Compose(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
                         HumanPose* pose);
+  /// The right arm's IK result for `command` as Compose gives it, and the right hand point it
+  /// puts the hand at (`p_WRHand`), computed along the base-to-hand chain only: for searches that
+  /// ask whether a posture reaches. `values` is scratch (66). No allocation.
+  ArmIkSolution Reach(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
+                      Eigen::Vector3d* p_WRHand);
   /// Standing base height (base origin above the floor with straight legs), metres.
   double standing_height() const { return standing_height_; }
   /// Height of the right shoulder joint above the floor when standing upright, metres.
@@ -139,6 +144,7 @@ class PostureComposer {
   const HumanModel& model_;
   BoneOffsets offsets_;
   PostureParams params_;
+  HumanPose chain_pose_;  // Reach's scratch
   double standing_height_ = 0.0, shoulder_height_ = 0.0, arm_reach_ = 0.0;
   double thigh_ = 0.0, shank_ = 0.0;
   Eigen::Isometry3d neutral_hand_B_ = Eigen::Isometry3d::Identity();

@@ -63,14 +63,14 @@ struct RecordedGaze {
 /// Counts of the real files' quirks met while reading (FORMAT quirks are handled, not fatal).
 struct ReadReport {
   int frames_human = 0, frames_objects = 0, frames_gaze = 0;  ///< rows per stream before truncation
-  int truncated_frames = 0;         ///< rows dropped to make the streams equal (shortest wins)
-  int segment_ends_adjusted = 0;    ///< segments whose end overlapped the next start
-  int null_segments_merged = 0;     ///< consecutive null segments joined
-  int segment_ends_clamped = 0;     ///< ends one past the last frame, clamped
-  int nan_joint_frames = 0;         ///< joint rows with NaN, filled from the nearest valid row
-  int nan_body_frames = 0;          ///< body rows with NaN, filled from the nearest valid row
-  int invalid_gaze_frames = 0;      ///< gaze samples below the confidence threshold or not finite
-  bool gaze_file_missing = false;   ///< no pP_S_gaze_data.hdf5 (MoGaze p3_1)
+  int truncated_frames = 0;        ///< rows dropped to make the streams equal (shortest wins)
+  int segment_ends_adjusted = 0;   ///< segments whose end overlapped the next start
+  int null_segments_merged = 0;    ///< consecutive null segments joined
+  int segment_ends_clamped = 0;    ///< ends one past the last frame, clamped
+  int nan_joint_frames = 0;        ///< joint rows with NaN, filled from the nearest valid row
+  int nan_body_frames = 0;         ///< body rows with NaN, filled from the nearest valid row
+  int invalid_gaze_frames = 0;     ///< gaze samples below the confidence threshold or not finite
+  bool gaze_file_missing = false;  ///< no pP_S_gaze_data.hdf5 (MoGaze p3_1)
 };
 
 /// A whole recording in memory.
@@ -83,7 +83,8 @@ struct Recording {
   std::optional<RecordedGaze> gaze;
   std::vector<RecordedBody> bodies;  ///< in the file's key order
   std::vector<predictor::Segment> segments;
-  /// Extra string attributes written on /data (seed, generator version); MoGaze readers ignore them.
+  /// Extra string attributes written on /data (seed, generator version); MoGaze readers ignore
+  /// them.
   std::map<std::string, std::string> attributes;
   ReadReport report;
 
@@ -136,9 +137,7 @@ class RecordingSource : public predictor::FrameSource {
   int num_frames() const override { return recording_->num_frames(); }
   bool has_gaze() const override { return recording_->gaze.has_value(); }
   const predictor::GoalSet& goals() const override { return goals_; }
-  const std::vector<predictor::Segment>& segments() const override {
-    return recording_->segments;
-  }
+  const std::vector<predictor::Segment>& segments() const override { return recording_->segments; }
   void ReadFrame(int index, predictor::Frame* frame) const override;
 
   /// FK of frame `index` (all 21 joints and derived points).
