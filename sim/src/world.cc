@@ -397,8 +397,11 @@ struct World::Impl {
     }
   }
 
-  int GoalMask() const {
-    return kStaticGroup | kGoalGroup | (options.human_pushes_objects ? kHumanGroup : 0);
+  // A held goal is kinematic: against the furniture (static) no contact could do anything, so
+  // it forms no pairs with it and a step does not test them.
+  int GoalMask(bool held = false) const {
+    return (held ? 0 : kStaticGroup) | kGoalGroup |
+           (options.human_pushes_objects ? kHumanGroup : 0);
   }
 
   void BuildHumanLinks() {
@@ -474,7 +477,7 @@ struct World::Impl {
     body.rigid->setLinearVelocity(btVector3(0, 0, 0));
     body.rigid->setAngularVelocity(btVector3(0, 0, 0));
     body.rigid->clearForces();
-    world->addRigidBody(body.rigid, kGoalGroup, GoalMask());
+    world->addRigidBody(body.rigid, kGoalGroup, GoalMask(held));
     body.held = held;
   }
 
