@@ -399,10 +399,12 @@ TEST(InterruptTest, SigintStopsEvaluationPromptlyAndLeavesNoResults) {
   const fs::path model =
       WriteModel(data.parent_path() / "wide_model.h5", 300, predictor::Variant::kLstmSelect);
   const fs::path dir = OutDir("sigint_evaluate");
+  // Within 5 s of the signal: half the run that ignoring it would take, with room for a machine
+  // busy with other jobs (2 s failed there now and then).
   const Stopped s = InterruptAfter(
       {"evaluate", "--data", data.string(), "--participants", "1", "--models", model.string(),
        "--json", (dir / "e.json").string(), "--plots", (dir / "plots").string()},
-      std::chrono::milliseconds(500), std::chrono::seconds(2));
+      std::chrono::milliseconds(500), std::chrono::seconds(5));
   ASSERT_TRUE(s.exited_in_time) << s.err;
   EXPECT_EQ(s.exit_code, 130) << s.err;
   EXPECT_THAT(s.err, HasSubstr("intentsim evaluate: interrupted"));
