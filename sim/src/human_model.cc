@@ -243,6 +243,16 @@ void PosePoints(const HumanModel& model, HumanPose* pose) {
   pose->X_WGoggles.makeAffine();
 }
 
+// Throws std::invalid_argument unless lowest <= joint < kNumHumanJoints.
+void CheckJoint(const char* function, int joint, int lowest) {
+  if (joint < lowest || joint >= kNumHumanJoints) {
+    throw std::invalid_argument(std::string(function) + ": joint " + std::to_string(joint) +
+                                " outside " + std::to_string(lowest) + ".." +
+                                std::to_string(kNumHumanJoints - 1) +
+                                (lowest > 0 ? " (the joints below the base)" : ""));
+  }
+}
+
 void BaseJointFrame(const Eigen::Ref<const Eigen::VectorXd>& values, HumanPose* pose) {
   Eigen::Isometry3d& X = pose->X_WJ[0];
   X.linear() = JointRotation(values[3], values[4], values[5]);
@@ -262,16 +272,18 @@ void ForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
 
 void ChainForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
                             const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
-                            HumanPose* pose) {
+                            HumanPose* pose, int known) {
   CheckRow(values);
-  if (joint < 0 || joint >= kNumHumanJoints) {
-    throw std::invalid_argument("ChainForwardKinematics: joint " + std::to_string(joint) +
-                                " outside 0.." + std::to_string(kNumHumanJoints - 1));
-  }
+  CheckJoint("ChainForwardKinematics", joint, 0);
   std::array<int, kNumHumanJoints> chain{};
   int length = 0;
-  for (int j = joint; j > 0; j = model.joint(j).parent) chain[length++] = j;
-  BaseJointFrame(values, pose);
+  int j = joint;
+  for (; j > 0 && j != known; j = model.joint(j).parent) chain[length++] = j;
+  if (known >= 0 && j != known) {
+    throw std::invalid_argument("ChainForwardKinematics: joint " + std::to_string(known) +
+                                " is not an ancestor of joint " + std::to_string(joint));
+  }
+  if (known < 0) BaseJointFrame(values, pose);
   while (length > 0) JointFrame(model, offsets, values, chain[--length], pose);
 }
 
@@ -279,11 +291,7 @@ void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets
                              const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
                              HumanPose* pose) {
   CheckRow(values);
-  if (joint < 1 || joint >= kNumHumanJoints) {
-    throw std::invalid_argument("UpdateForwardKinematics: joint " + std::to_string(joint) +
-                                " is not a joint below the base (1.." +
-                                std::to_string(kNumHumanJoints - 1) + ")");
-  }
+  CheckJoint("UpdateForwardKinematics", joint, 1);
   // Parents come before their children: a joint is in the subtree when it is `joint` or its
   // parent is.
   std::array<bool, kNumHumanJoints> in_subtree{};

@@ -290,7 +290,7 @@ ArmIkSolution PostureComposer::Reach(const BodyCommand& command, Eigen::Ref<Eige
       model_, offsets_, chain_pose_[HumanJoint::kRInnerShoulder], command.right_hand);
   SetArm(ik, values);
   const HumanPoint& hand = model_.right_hand();
-  ChainForwardKinematics(model_, offsets_, values, hand.joint, &chain_pose_);
+  ChainForwardKinematics(model_, offsets_, values, hand.joint, &chain_pose_, kShoulder);
   *p_WRHand = chain_pose_.X_WJ[hand.joint] * hand.p_JP;
   return ik;
 }

@@ -202,10 +202,24 @@ TEST(HumanModelTest, ChainForwardKinematicsGivesTheChainsFramesAndLeavesTheRest)
           << model.joint(joint).name << " / " << model.joint(j).name;
     }
   }
+  // In two steps, the second below a joint the first computed: the same frames.
+  Eigen::VectorXd values(kNumJointColumns);
+  for (int i = 0; i < kNumJointColumns; ++i) values[i] = u(rng);
+  const int shoulder = *model.FindJoint("rinnerShoulder"), wrist = *model.FindJoint("rWrist");
+  HumanPose one, two;
+  ChainForwardKinematics(model, offsets, values, wrist, &one);
+  ChainForwardKinematics(model, offsets, values, shoulder, &two);
+  ChainForwardKinematics(model, offsets, values, wrist, &two, shoulder);
+  for (int j = wrist; j >= 0; j = model.joint(j).parent) {
+    EXPECT_EQ(two.X_WJ[j].matrix(), one.X_WJ[j].matrix()) << model.joint(j).name;
+  }
   HumanPose pose;
   EXPECT_THROW(ChainForwardKinematics(model, offsets, Eigen::VectorXd::Zero(kNumJointColumns),
                                       kNumHumanJoints, &pose),
                std::invalid_argument);
+  EXPECT_THROW(
+      ChainForwardKinematics(model, offsets, values, wrist, &pose, *model.FindJoint("lShoulder")),
+      std::invalid_argument);
 }
 
 TEST(HumanModelTest, FixedValuesRoundTripInAnyOrder) {

@@ -217,6 +217,12 @@ double Bottom(const World& world, const SceneModel& scene, int body) {
   return X_WS.translation().z() - 0.5 * s.size.y() * std::abs(X_WS.linear()(2, 2));
 }
 
+// Lets goal `body` go upright at p_W (its origin), from rest.
+void ReleaseAt(World* world, int body, const Eigen::Vector3d& p_W) {
+  world->SetBodyPose(body, Eigen::Isometry3d(Eigen::Translation3d(p_W)));
+  world->Release(body);
+}
+
 TEST(WorldTest, ReleasedCupComesToRestUprightOnItsBoard) {
   const SceneModel& scene = SceneModel::Default();
   World world(scene);
@@ -247,10 +253,7 @@ TEST(WorldTest, CupDroppedOverTheTableLandsOnTheTop) {
   const SceneModel& scene = SceneModel::Default();
   World world(scene);
   const int cup = *scene.FindBody("cup_blue");
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(0.6, 2.2, 1.0);
-  world.SetBodyPose(cup, X);
-  world.Release(cup);
+  ReleaseAt(&world, cup, Eigen::Vector3d(0.6, 2.2, 1.0));
   world.Advance(1.0);
   EXPECT_TRUE(world.IsAtRest(cup));
   EXPECT_NEAR(Bottom(world, scene, cup), 0.712, 0.002);
@@ -261,10 +264,8 @@ TEST(WorldTest, RestingObjectFallsAsleepAndStaysExactlyWhereItLies) {
   const SceneModel& scene = SceneModel::Default();
   World world(scene);
   const int cup = *scene.FindBody("cup_blue");
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(0.6, 2.2, 0.8);
-  world.SetBodyPose(cup, X);
-  world.Release(cup);
+  const Eigen::Vector3d above_table(0.6, 2.2, 0.8);
+  ReleaseAt(&world, cup, above_table);
   EXPECT_FALSE(world.IsAsleep(cup));
   double asleep_at = -1;
   while (world.time_sec() < 1.0 - 1e-9) {
@@ -283,8 +284,7 @@ TEST(WorldTest, RestingObjectFallsAsleepAndStaysExactlyWhereItLies) {
   WorldOptions awake;
   awake.sleep_after_rest_sec = 0.0;
   World other(scene, HumanModel::MoGaze(), awake);
-  other.SetBodyPose(cup, X);
-  other.Release(cup);
+  ReleaseAt(&other, cup, above_table);
   other.Advance(1.0);
   EXPECT_TRUE(other.IsAtRest(cup));
   EXPECT_FALSE(other.IsAsleep(cup));
@@ -298,17 +298,11 @@ TEST(WorldTest, ObjectDroppedOntoASleepingOneWakesIt) {
   World world(scene);
   const int plate = *scene.FindBody("plate_blue");
   const int cup = *scene.FindBody("cup_blue");
-  Eigen::Isometry3d X_plate = Eigen::Isometry3d::Identity();
-  X_plate.translation() = Eigen::Vector3d(0.6, 2.2, 0.75);
-  world.SetBodyPose(plate, X_plate);
-  world.Release(plate);
+  ReleaseAt(&world, plate, Eigen::Vector3d(0.6, 2.2, 0.75));
   world.Advance(0.5);
   ASSERT_TRUE(world.IsAsleep(plate));
   const double plate_top = world.BodyPose(plate).translation().z();
-  Eigen::Isometry3d X_cup = Eigen::Isometry3d::Identity();
-  X_cup.translation() = Eigen::Vector3d(0.6, 2.2, plate_top + 0.15);
-  world.SetBodyPose(cup, X_cup);
-  world.Release(cup);
+  ReleaseAt(&world, cup, Eigen::Vector3d(0.6, 2.2, plate_top + 0.15));
   bool woke = false;
   for (int i = 0; i < 240; ++i) {
     world.Step();

@@ -143,9 +143,12 @@ void UpdateForwardKinematics(const HumanModel& model, const BoneOffsets& offsets
 
 /// Forward kinematics of `joint` and its ancestors only (the chain from the base): their frames
 /// in `pose` are what ForwardKinematics gives, every other frame and the points are left as they
-/// were. No allocation. Throws std::invalid_argument on a wrong `values` size or joint index.
+/// were. `known`: an ancestor of `joint` whose frame `pose` already holds for these `values`
+/// (with its own ancestors'); only the chain below it is computed. -1: the whole chain. No
+/// allocation. Throws std::invalid_argument on a wrong `values` size, joint index, or a `known`
+/// that is not an ancestor.
 void ChainForwardKinematics(const HumanModel& model, const BoneOffsets& offsets,
                             const Eigen::Ref<const Eigen::VectorXd>& values, int joint,
-                            HumanPose* pose);
+                            HumanPose* pose, int known = -1);
 
 }  // namespace intentsim::sim
