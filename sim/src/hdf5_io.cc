@@ -1,9 +1,15 @@
 #include "hdf5_io.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -58,60 +64,168 @@ H5::H5File OpenRead(const std::string& path) {
   }
 }
 
-H5::H5File Create(const std::string& path) {
+// The core driver's memory, allocated and released through HDF5's file image callbacks so that
+// closing the file hands it to us instead of freeing it.
+struct MemoryFile::Image {
+  void* mem = nullptr;
+  size_t size = 0;
+  bool closed = false;  // HDF5 has let go of `mem`
+
+  static void* Malloc(size_t size, H5FD_file_image_op_t, void* udata) {
+    return Realloc(nullptr, size, H5FD_FILE_IMAGE_OP_FILE_RESIZE, udata);
+  }
+  static void* Memcpy(void* dest, const void* src, size_t size, H5FD_file_image_op_t, void*) {
+    return std::memcpy(dest, src, size);
+  }
+  static void* Realloc(void* ptr, size_t size, H5FD_file_image_op_t, void* udata) {
+    Image* image = static_cast<Image*>(udata);
+    void* grown = std::realloc(ptr, size);
+    if (grown == nullptr) return nullptr;  // HDF5 keeps `ptr` and reports the failure
+    image->mem = grown;
+    image->size = size;
+    return grown;
+  }
+  static herr_t Free(void* ptr, H5FD_file_image_op_t, void* udata) {
+    Image* image = static_cast<Image*>(udata);
+    if (ptr != image->mem) std::free(ptr);
+    image->closed = true;
+    return 0;
+  }
+  // One Image per file: the copies HDF5 makes of the property list share it.
+  static void* CopyUdata(void* udata) { return udata; }
+  static herr_t FreeUdata(void*) { return 0; }
+};
+
+namespace {
+
+H5::FileAccPropList InMemory(MemoryFile::Image* image, hsize_t metadata_block) {
+  H5::FileAccPropList props;
+  props.setCore(MemoryFile::kMetadataBlock, /*backing_store=*/false);
+  H5Pset_meta_block_size(props.getId(), metadata_block);
+  // Closing the file closes its open objects too, so it really closes (and frees its memory).
+  H5Pset_fclose_degree(props.getId(), H5F_CLOSE_STRONG);
+  H5FD_file_image_callbacks_t callbacks{&MemoryFile::Image::Malloc,
+                                        &MemoryFile::Image::Memcpy,
+                                        &MemoryFile::Image::Realloc,
+                                        &MemoryFile::Image::Free,
+                                        &MemoryFile::Image::CopyUdata,
+                                        &MemoryFile::Image::FreeUdata,
+                                        image};
+  if (H5Pset_file_image_callbacks(props.getId(), &callbacks) < 0) {
+    throw std::runtime_error("HDF5 refused the file image callbacks");
+  }
+  return props;
+}
+
+// Writes `size` bytes at `offset` of `fd`; false with errno set on failure.
+bool WriteAt(int fd, const unsigned char* data, size_t size, off_t offset) {
+  while (size > 0) {
+    const ssize_t n = ::pwrite(fd, data, size, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<size_t>(n);
+    offset += n;
+  }
+  return true;
+}
+
+}  // namespace
+
+MemoryFile::MemoryFile(std::string path, hsize_t metadata_block)
+    : path_(std::move(path)), image_(new Image) {
   try {
-    H5::FileAccPropList in_memory;
-    in_memory.setCore(1 << 20, /*backing_store=*/false);
-    return H5::H5File(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, in_memory);
+    file_ = H5::H5File(path_, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
+                       InMemory(image_.get(), metadata_block));
   } catch (const H5::Exception& e) {
-    Fail(path, "cannot create the file in memory (" + e.getDetailMsg() + ")");
+    Fail(path_, "cannot create the file in memory (" + e.getDetailMsg() + ")");
   }
 }
 
-void WriteToDisk(const H5::H5File& file, const std::string& path) {
-  // The file's bytes are the core driver's memory up to the end of the allocated space; its
-  // handle is that memory (HDF5's core driver hands out &mem), written without a copy.
-  const unsigned char* image = nullptr;
-  size_t size = 0;
+MemoryFile::~MemoryFile() {
   try {
-    file.flush(H5F_SCOPE_GLOBAL);
-    const ssize_t n = H5Fget_file_image(file.getId(), nullptr, 0);
-    if (n <= 0) Fail(path, "HDF5 gave no file image");
-    size = static_cast<size_t>(n);
-    void* handle = nullptr;
-    if (H5Fget_vfd_handle(file.getId(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
-      Fail(path, "HDF5 gave no handle to the file in memory");
-    }
-    image = *static_cast<const unsigned char* const*>(handle);
+    file_.close();
+  } catch (const H5::Exception&) {
+    // Nothing to report from a destructor; the memory is released below once HDF5 let go.
+  }
+  if (image_->closed) std::free(image_->mem);
+}
+
+H5::DataSet MemoryFile::CreateMatrix(H5::H5Location& where, const std::string& name,
+                                     const double* data, hsize_t rows, hsize_t cols) {
+  static_assert(std::endian::native == std::endian::little,
+                "the values are written as they lie in memory, as IEEE float64 little-endian");
+  hsize_t dims[2] = {rows, cols};
+  H5::DataSpace space(2, dims);
+  H5::DSetCreatPropList props = UntimedDataset();
+  // The values' place is reserved now and never filled by HDF5: WriteToDisk writes them.
+  H5Pset_alloc_time(props.getId(), H5D_ALLOC_TIME_EARLY);
+  H5Pset_fill_time(props.getId(), H5D_FILL_TIME_NEVER);
+  H5::DataSet ds = where.createDataSet(name, H5::PredType::IEEE_F64LE, space, props);
+  const size_t bytes = static_cast<size_t>(rows * cols) * sizeof(double);
+  if (bytes > 0) {
+    const haddr_t offset = H5Dget_offset(ds.getId());
+    if (offset == HADDR_UNDEF) Fail(path_ + ", dataset " + name, "HDF5 reserved no place for it");
+    values_.push_back({offset, data, bytes});
+  }
+  return ds;
+}
+
+size_t MemoryFile::image_bytes() const { return image_->closed ? image_->size : 0; }
+
+void MemoryFile::WriteToDisk() {
+  try {
+    file_.close();
   } catch (const H5::Exception& e) {
-    Fail(path, "HDF5 could not finish the file (" + e.getDetailMsg() + ")");
+    Fail(path_, "HDF5 could not finish the file (" + e.getDetailMsg() + ")");
   }
-  // The memory's superblock (version 0, as HDF5 writes by default) still says "open for
-  // writing" in its file consistency flags (bytes 20-23); the written file says closed, as
-  // H5Fget_file_image would.
+  const auto* image = static_cast<const unsigned char*>(image_->mem);
+  // Version 0/1 superblock (what HDF5 writes by default), 8-byte addresses: the file's end
+  // address follows the consistency flags (bytes 20-23), the v1 B-tree K (v1 only) and the base
+  // and free-space addresses.
   static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (!image_->closed || image == nullptr || image_->size < 64 ||
+      std::memcmp(image, kSignature, sizeof kSignature) != 0 || image[8] > 1 || image[13] != 8) {
+    Fail(path_, "the HDF5 core driver's memory is not a version 0/1 superblock as expected");
+  }
+  const size_t eof_at = image[8] == 0 ? 40 : 44;
+  std::uint64_t end = 0;
+  for (int i = 7; i >= 0; --i) end = (end << 8) | image[eof_at + i];
   std::array<unsigned char, 24> header{};
-  if (image == nullptr || size < header.size() ||
-      std::memcmp(image, kSignature, sizeof kSignature) != 0 || image[8] > 1) {
-    Fail(path, "the HDF5 core driver's memory is not a version 0/1 superblock as expected");
-  }
   std::memcpy(header.data(), image, header.size());
+  // The memory's superblock may still say "open for writing"; the written file says closed.
   std::fill(header.begin() + 20, header.end(), 0);
-  std::FILE* out = std::fopen(path.c_str(), "wb");
-  if (!out) {
-    Fail(path, std::string("cannot create the file: ") + std::strerror(errno) +
-                   " (is the folder writable?)");
+
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    Fail(path_, std::string("cannot create the file: ") + std::strerror(errno) +
+                    " (is the folder writable?)");
   }
-  const bool wrote =
-      std::fwrite(header.data(), 1, header.size(), out) == header.size() &&
-      std::fwrite(image + header.size(), 1, size - header.size(), out) == size - header.size() &&
-      std::fflush(out) == 0;
+  // The metadata, then the values over the place HDF5 reserved for them, then the length HDF5
+  // recorded (a gap the metadata left at the end reads as zeros).
+  const size_t in_memory = std::min<size_t>(image_->size, end);
+  bool wrote = WriteAt(fd, header.data(), header.size(), 0) &&
+               WriteAt(fd, image + header.size(), in_memory - header.size(), header.size());
+  for (size_t i = 0; i < values_.size() && wrote; ++i) {
+    const Values& v = values_[i];
+    if (v.offset + v.bytes > end) {
+      ::close(fd);
+      std::remove(path_.c_str());
+      Fail(path_, "a dataset's values lie past the end of the HDF5 file");
+    }
+    wrote = WriteAt(fd, reinterpret_cast<const unsigned char*>(v.data), v.bytes,
+                    static_cast<off_t>(v.offset));
+  }
+  wrote = wrote && ::ftruncate(fd, static_cast<off_t>(end)) == 0;
   const int write_errno = errno;
-  if (std::fclose(out) != 0 || !wrote) {
+  if (::close(fd) != 0 || !wrote) {
     const int err = wrote ? errno : write_errno;
-    std::remove(path.c_str());
-    Fail(path, std::string("write failed: ") + std::strerror(err) +
-                   " (disk full or over the file size limit?)");
+    std::remove(path_.c_str());
+    Fail(path_, std::string("write failed: ") + std::strerror(err) +
+                    " (disk full or over the file size limit?)");
   }
 }
 
@@ -162,14 +276,6 @@ H5::Group CreateUntimedGroup(H5::H5Location& where, const std::string& name) {
   H5::Group group(id);
   H5Gclose(id);  // the Group holds its own reference
   return group;
-}
-
-void WriteMatrix(H5::H5Location& where, const std::string& name, const double* data, hsize_t rows,
-                 hsize_t cols) {
-  hsize_t dims[2] = {rows, cols};
-  H5::DataSpace space(2, dims);
-  H5::DataSet ds = where.createDataSet(name, H5::PredType::IEEE_F64LE, space, UntimedDataset());
-  ds.write(data, H5::PredType::NATIVE_DOUBLE);
 }
 
 bool HasAttr(const H5::H5Object& obj, const std::string& name) { return obj.attrExists(name); }
@@ -242,11 +348,12 @@ void WriteInt64Attr(H5::H5Object& obj, const std::string& name, long long value)
 }
 
 void WriteStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::StrType type(H5::PredType::C_S1, std::max<size_t>(1, value.size()));
+  type.setStrpad(H5T_STR_NULLPAD);
   type.setCset(H5T_CSET_UTF8);
-  H5::DataSpace scalar(H5S_SCALAR);
-  const char* p = value.c_str();
-  obj.createAttribute(name, type, scalar).write(type, &p);
+  std::vector<char> buf(type.getSize(), '\0');
+  std::copy(value.begin(), value.end(), buf.begin());
+  obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, buf.data());
 }
 
 }  // namespace intentsim::sim::h5

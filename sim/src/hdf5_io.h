@@ -5,6 +5,7 @@
 #include <H5Cpp.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,14 +15,54 @@ using MatrixRM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 
 /// Opens `path` read-only; throws when missing or not HDF5.
 H5::H5File OpenRead(const std::string& path);
-/// Creates `path` for writing as a file in memory (HDF5's core driver): nothing is on disk until
-/// WriteToDisk. HDF5 reports a full disk only from destructors that swallow the error, and a
-/// file it failed to close crashes the library at exit, so the disk writes are done by us.
-H5::H5File Create(const std::string& path);
-/// Writes the in-memory file `file` (from Create) to `path` with checked writes. Throws
-/// std::runtime_error naming `path` and the reason (e.g. "No space left on device"); a partial
-/// file is removed.
-void WriteToDisk(const H5::H5File& file, const std::string& path);
+/// An HDF5 file built in memory (HDF5's core driver) and written to disk by WriteToDisk. HDF5
+/// reports a full disk only from destructors that swallow the error, and a file it failed to close
+/// crashes the library at exit, so the disk writes are done by us. The values of the large
+/// datasets (CreateMatrix) do not pass through HDF5 at all: HDF5 only reserves their place in the
+/// file, and WriteToDisk writes them there straight from the caller's memory.
+class MemoryFile {
+ public:
+  /// Metadata (object headers, attributes, a group's index) goes into blocks of this size. One
+  /// block, placed before the first dataset's values, holds all of a MoGaze file's, so the core
+  /// driver's memory never reaches over the values (it would have to zero-fill them).
+  static constexpr hsize_t kMetadataBlock = 64 * 1024;
+  /// HDF5's default, for files without CreateMatrix datasets.
+  static constexpr hsize_t kSmallMetadataBlock = 2048;
+
+  /// Creates the file for `path` in memory; nothing is on disk until WriteToDisk.
+  explicit MemoryFile(std::string path, hsize_t metadata_block = kMetadataBlock);
+  ~MemoryFile();
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+
+  H5::H5File& file() { return file_; }
+
+  /// Creates a 2-D float64 dataset of `rows` x `cols` values, row-major in `data`, which must stay
+  /// valid and unchanged until WriteToDisk.
+  H5::DataSet CreateMatrix(H5::H5Location& where, const std::string& name, const double* data,
+                           hsize_t rows, hsize_t cols);
+
+  /// Closes the file (and every object of it still open) and writes it to the path. Throws
+  /// std::runtime_error naming the path and the reason (e.g. "No space left on device"); a
+  /// partial file is removed.
+  void WriteToDisk();
+
+  /// The bytes HDF5 held in memory for the file (its metadata), known after WriteToDisk.
+  size_t image_bytes() const;
+
+  struct Image;  // the core driver's memory, managed through HDF5's file image callbacks
+
+ private:
+  struct Values {
+    haddr_t offset;  // in the file
+    const double* data;
+    size_t bytes;
+  };
+  std::string path_;
+  std::unique_ptr<Image> image_;  // outlives file_, whose closing hands the memory back
+  H5::H5File file_;
+  std::vector<Values> values_;
+};
 
 /// Reads a 2-D floating-point dataset as doubles. `cols` = required column count, or -1 for any;
 /// `min_cols` the minimum when cols is -1.
@@ -32,9 +73,6 @@ MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const 
 H5::DSetCreatPropList UntimedDataset();
 /// Creates group `name` without modification times.
 H5::Group CreateUntimedGroup(H5::H5Location& where, const std::string& name);
-/// Writes a 2-D float64 dataset (rows x cols).
-void WriteMatrix(H5::H5Location& where, const std::string& name, const double* data, hsize_t rows,
-                 hsize_t cols);
 
 /// A string array attribute stored as fixed- or variable-length strings.
 std::vector<std::string> ReadStringsAttr(const H5::H5Object& obj, const std::string& where,
@@ -55,6 +93,8 @@ void WriteVarStringsAttr(H5::H5Object& obj, const std::string& name,
 void WriteDoublesAttr(H5::H5Object& obj, const std::string& name,
                       const std::vector<double>& values);
 void WriteInt64Attr(H5::H5Object& obj, const std::string& name, long long value);
+/// Writes a scalar fixed-length UTF-8 string (a variable-length one would put a global heap after
+/// the dataset's values, see MemoryFile).
 void WriteStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value);
 
 }  // namespace intentsim::sim::h5

@@ -191,17 +191,15 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
 }
 
 void WriteHuman(const std::string& file, const Recording& rec, const HumanModel& model) {
-  H5::H5File f = h5::Create(file);
-  hsize_t dims[2] = {static_cast<hsize_t>(rec.joints.rows()), kNumJointColumns};
-  H5::DataSpace space(2, dims);
-  H5::DataSet ds = f.createDataSet("data", H5::PredType::IEEE_F64LE, space, h5::UntimedDataset());
-  ds.write(rec.joints.data(), H5::PredType::NATIVE_DOUBLE);
+  h5::MemoryFile f(file);
+  H5::DataSet ds = f.CreateMatrix(f.file(), "data", rec.joints.data(),
+                                  static_cast<hsize_t>(rec.joints.rows()), kNumJointColumns);
   h5::WriteStringsAttr(ds, "description", model.column_names());
   h5::WriteInt64Attr(ds, "startframe", 0);
   h5::WriteStringsAttr(ds, "keys_fixed", model.fixed_key_names());
   h5::WriteDoublesAttr(ds, "values_fixed", model.FixedFromOffsets(rec.offsets));
   for (const auto& [k, v] : rec.attributes) h5::WriteStringAttr(ds, k, v);
-  h5::WriteToDisk(f, file);
+  f.WriteToDisk();
 }
 
 // --- gaze_data -------------------------------------------------------------------------------
@@ -240,15 +238,13 @@ void ReadGaze(const std::string& file, Recording* rec) {
 }
 
 void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
-  H5::H5File f = h5::Create(file);
-  hsize_t dims[2] = {static_cast<hsize_t>(gaze.samples.rows()),
-                     static_cast<hsize_t>(gaze.samples.cols())};
-  H5::DataSpace space(2, dims);
-  H5::DataSet ds = f.createDataSet("gaze", H5::PredType::IEEE_F64LE, space, h5::UntimedDataset());
-  ds.write(gaze.samples.data(), H5::PredType::NATIVE_DOUBLE);
+  h5::MemoryFile f(file);
+  H5::DataSet ds = f.CreateMatrix(f.file(), "gaze", gaze.samples.data(),
+                                  static_cast<hsize_t>(gaze.samples.rows()),
+                                  static_cast<hsize_t>(gaze.samples.cols()));
   const Eigen::Quaterniond& q = gaze.calibration;
   h5::WriteDoublesAttr(ds, "calibration", {q.x(), q.y(), q.z(), q.w()});
-  h5::WriteToDisk(f, file);
+  f.WriteToDisk();
 }
 
 // --- object_data -----------------------------------------------------------------------------
@@ -309,12 +305,12 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
 }
 
 void WriteObjects(const std::string& file, const Recording& rec) {
-  H5::H5File f = h5::Create(file);
-  H5::Group g = h5::CreateUntimedGroup(f, "bodies");
+  h5::MemoryFile f(file);
+  H5::Group g = h5::CreateUntimedGroup(f.file(), "bodies");
   for (const auto& b : rec.bodies) {
-    h5::WriteMatrix(g, "body " + std::to_string(b.id), b.poses.data(), b.poses.rows(), 7);
+    f.CreateMatrix(g, "body " + std::to_string(b.id), b.poses.data(), b.poses.rows(), 7);
   }
-  h5::WriteToDisk(f, file);
+  f.WriteToDisk();
 }
 
 // --- segmentations ---------------------------------------------------------------------------
@@ -383,7 +379,7 @@ std::vector<Segment> ReadSegments(const std::string& file) {
 }
 
 void WriteSegments(const std::string& file, const std::vector<Segment>& segments) {
-  H5::H5File f = h5::Create(file);
+  h5::MemoryFile f(file, h5::MemoryFile::kSmallMetadataBlock);
   H5::CompType type(sizeof(SegmentRecord));
   type.insertMember("start", HOFFSET(SegmentRecord, start), H5::PredType::STD_I64LE);
   type.insertMember("end", HOFFSET(SegmentRecord, end), H5::PredType::STD_I64LE);
@@ -415,10 +411,10 @@ void WriteSegments(const std::string& file, const std::vector<Segment>& segments
   H5::DSetCreatPropList props = h5::UntimedDataset();
   hsize_t chunk[1] = {std::max<hsize_t>(1, std::min<hsize_t>(segments.size(), 1024))};
   props.setChunk(1, chunk);
-  H5::DataSet ds = f.createDataSet("segments", type, space, props);
+  H5::DataSet ds = f.file().createDataSet("segments", type, space, props);
   if (!recs.empty()) ds.write(recs.data(), mem);
   h5::WriteVarStringsAttr(ds, "labels", labels);
-  h5::WriteToDisk(f, file);
+  f.WriteToDisk();
 }
 
 // Makes the segmentation consistent: sorted, consecutive nulls merged, ends that overlap the next

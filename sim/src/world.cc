@@ -244,7 +244,13 @@ struct World::Impl {
   Impl(const SceneModel& scene_in, const HumanModel& human_in, const WorldOptions& options_in)
       : scene(scene_in), human(human_in), options(options_in) {
     options.Validate();
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    // Bullet's default pools hold 4,096 contact manifolds and collision algorithms, written
+    // through when they are built (a few MB per world); a room of furniture, ten goals and 21
+    // links needs a few hundred, and a fuller pool falls back to the heap.
+    btDefaultCollisionConstructionInfo pools;
+    pools.m_defaultMaxPersistentManifoldPoolSize = 512;
+    pools.m_defaultMaxCollisionAlgorithmPoolSize = 512;
+    config = std::make_unique<btDefaultCollisionConfiguration>(pools);
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();

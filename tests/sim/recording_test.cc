@@ -425,36 +425,40 @@ TEST(RecordingTest, ThreadsWritingIntoOneFolderDoNotCollide) {
 // A full disk, simulated by a file size limit in a child process (SIGXFSZ ignored, so writes
 // past the limit fail with EFBIG as they fail with ENOSPC on a full disk). HDF5 reported such
 // failures only from destructors and then crashed at exit; the writer must throw, name the file
-// and leave no recording and no temporary file.
+// and leave no recording and no temporary file. The limits hit the metadata (2 KiB) and the
+// values written after the 64 KiB metadata block.
 TEST(RecordingTest, WriterOnAFullDiskThrowsAndLeavesNoRecording) {
   const Recording rec = ReadFreshRaw("full_disk", "p5_1");
-  const fs::path out = FreshDir("full_disk_out");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::signal(SIGXFSZ, SIG_IGN);
-    const rlimit limit{2048, 2048};
-    setrlimit(RLIMIT_FSIZE, &limit);
-    int code = 3;
-    try {
-      WriteRecording((out / "p5_1").string(), rec);
-      code = 4;  // nothing failed
-    } catch (const std::runtime_error& e) {
-      const std::string what = e.what();
-      code = what.find("File too large") != std::string::npos &&
-                     what.find((out / "p5_1_").string()) != std::string::npos
-                 ? 0
-                 : 5;
-      if (code != 0) std::fprintf(stderr, "message: %s\n", e.what());
+  for (const rlim_t bytes : {2048, 66000}) {
+    SCOPED_TRACE(bytes);
+    const fs::path out = FreshDir("full_disk_out");
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{bytes, bytes};
+      setrlimit(RLIMIT_FSIZE, &limit);
+      int code = 3;
+      try {
+        WriteRecording((out / "p5_1").string(), rec);
+        code = 4;  // nothing failed
+      } catch (const std::runtime_error& e) {
+        const std::string what = e.what();
+        code = what.find("File too large") != std::string::npos &&
+                       what.find((out / "p5_1_").string()) != std::string::npos
+                   ? 0
+                   : 5;
+        if (code != 0) std::fprintf(stderr, "message: %s\n", e.what());
+      }
+      std::fflush(stderr);
+      std::exit(code);  // runs the HDF5 library shutdown, which crashed after a failed close
     }
-    std::fflush(stderr);
-    std::exit(code);  // runs the HDF5 library shutdown, which crashed after a failed close
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "3: other exception, 4: no failure, 5: message";
+    EXPECT_TRUE(FindRecordings(out.string()).empty());
+    ExpectNoTemporaries(out);
   }
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status)) << "the writer died of signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: other exception, 4: no failure, 5: message";
-  EXPECT_TRUE(FindRecordings(out.string()).empty());
-  ExpectNoTemporaries(out);
 }
 
 TEST(RecordingTest, SameRecordingGivesTheSameBytesAtAnotherTime) {
