@@ -1531,14 +1531,11 @@ constexpr double kHeadClearance = 0.005;
 
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
 double HeadPenetration(const World& world, std::vector<Contact>* contacts) {
-  world.HumanFurnitureContacts(contacts);
+  static constexpr int kHeadAndNeck[] = {static_cast<int>(HumanJoint::kHead),
+                                         static_cast<int>(HumanJoint::kNeck)};
+  world.HumanFurnitureContacts(contacts, kHeadAndNeck);
   double worst = 0.0;
-  for (const Contact& c : *contacts) {
-    if (c.human_joint == static_cast<int>(HumanJoint::kHead) ||
-        c.human_joint == static_cast<int>(HumanJoint::kNeck)) {
-      worst = std::max(worst, c.penetration);
-    }
-  }
+  for (const Contact& c : *contacts) worst = std::max(worst, c.penetration);
   return worst;
 }
 

@@ -153,6 +153,11 @@ struct World::Impl {
     int joint = 0;
     std::unique_ptr<btRigidBody> object;
     std::string name;  // "human/<joint>"
+    // The link's contacts with the furniture at pose `contacts_at` (HumanFurnitureContacts):
+    // the furniture stands still, so they hold until the link moves or furniture is moved.
+    mutable bool contacts_known = false;
+    mutable btTransform contacts_at;
+    mutable std::vector<Contact> contacts;
   };
 
   // Closest hit over the objects whose AABB the ray crosses (Bullet's broadphase), intersected
@@ -349,6 +354,7 @@ struct World::Impl {
   }
 
   void BuildStaticAabbs() {
+    for (Link& link : links) link.contacts_known = false;
     static_aabbs.clear();
     static_body_aabbs.clear();
     for (const Body& body : bodies) {
@@ -774,14 +780,25 @@ void World::HandObjectContacts(std::vector<Contact>* contacts) const {
   }
 }
 
-void World::HumanFurnitureContacts(std::vector<Contact>* contacts) const {
+void World::HumanFurnitureContacts(std::vector<Contact>* contacts,
+                                   std::span<const int> joints) const {
   contacts->clear();
   if (!impl_->has_human) return;
   for (const Impl::Link& link : impl_->links) {
-    if (!impl_->NearStatic(*link.object)) continue;
-    Impl::ContactCallback callback(*impl_, link.joint, /*goals=*/false, contacts);
-    callback.first_ = contacts->size();
-    impl_->world->contactTest(link.object.get(), callback);
+    if (!joints.empty() && std::find(joints.begin(), joints.end(), link.joint) == joints.end()) {
+      continue;
+    }
+    const btTransform& X_WL = link.object->getWorldTransform();
+    if (!link.contacts_known || !(X_WL == link.contacts_at)) {
+      link.contacts.clear();
+      if (impl_->NearStatic(*link.object)) {
+        Impl::ContactCallback callback(*impl_, link.joint, /*goals=*/false, &link.contacts);
+        impl_->world->contactTest(link.object.get(), callback);
+      }
+      link.contacts_at = X_WL;
+      link.contacts_known = true;
+    }
+    contacts->insert(contacts->end(), link.contacts.begin(), link.contacts.end());
   }
 }
 

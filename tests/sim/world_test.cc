@@ -371,6 +371,50 @@ TEST(WorldTest, ReportsHandObjectAndHumanFurnitureContacts) {
   EXPECT_TRUE(table);
 }
 
+// The furniture contacts a link had are kept until the link moves; moving furniture must drop
+// them, and asking for some joints gives exactly their share of the full answer.
+TEST(WorldTest, FurnitureContactsFollowMovedFurnitureAndSelectedJoints) {
+  const SceneModel& scene = SceneModel::Default();
+  World world(scene);
+  std::vector<Contact> contacts;
+  const HumanPose pose = StandingPose(-0.35, -0.06, 0.9);
+  world.SetHumanPose(pose);
+  world.HumanFurnitureContacts(&contacts);
+  ASSERT_TRUE(contacts.empty());
+
+  // The table moved onto the person (same pose): now it cuts through the legs.
+  const int table = *scene.FindBody("table");
+  const Eigen::Isometry3d X_table = scene.body(table).X_WB;
+  Eigen::Isometry3d onto = X_table;
+  onto.translation().head<2>() =
+      pose.X_WJ[static_cast<int>(HumanJoint::kPelvis)].translation().head<2>();
+  world.SetBodyPose(table, onto);
+  world.HumanFurnitureContacts(&contacts);
+  ASSERT_FALSE(contacts.empty());
+  std::vector<Contact> all = contacts;
+  for (const Contact& c : all) EXPECT_EQ(c.body, table);
+
+  // Asked again unchanged, and for two joints only.
+  world.HumanFurnitureContacts(&contacts);
+  ASSERT_EQ(contacts.size(), all.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(contacts[i].human_joint, all[i].human_joint);
+    EXPECT_EQ(contacts[i].penetration, all[i].penetration);
+  }
+  const int some[] = {all.front().human_joint, static_cast<int>(HumanJoint::kHead)};
+  world.HumanFurnitureContacts(&contacts, some);
+  size_t expected = 0;
+  for (const Contact& c : all) expected += c.human_joint == some[0] || c.human_joint == some[1];
+  EXPECT_EQ(contacts.size(), expected);
+  for (const Contact& c : contacts)
+    EXPECT_TRUE(c.human_joint == some[0] || c.human_joint == some[1]);
+
+  // The table back in its place: the contacts are gone again.
+  world.SetBodyPose(table, X_table);
+  world.HumanFurnitureContacts(&contacts);
+  EXPECT_TRUE(contacts.empty());
+}
+
 // A small recording: a person in front of the table, swaying, looking at the table top; the table,
 // cup_red (lifted a little more each frame) and the goggles as tracked bodies.
 struct TestRecording {

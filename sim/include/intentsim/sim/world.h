@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -166,8 +167,11 @@ class World {
   /// Contacts of the two hands (lWrist, rWrist links) with goal objects, one per touching pair,
   /// the deepest point. Replaces the contents of `contacts`. Empty before SetHumanPose.
   void HandObjectContacts(std::vector<Contact>* contacts) const;
-  /// Contacts of any human link with furniture and obstacles, one per touching pair.
-  void HumanFurnitureContacts(std::vector<Contact>* contacts) const;
+  /// Contacts of any human link with furniture and obstacles, one per touching pair; only the
+  /// links of `joints` when that is not empty. Replaces the contents of `contacts`. A link's
+  /// contacts are kept until it or the furniture moves, so asking again is cheap.
+  void HumanFurnitureContacts(std::vector<Contact>* contacts,
+                              std::span<const int> joints = {}) const;
 
  private:
   struct Impl;
