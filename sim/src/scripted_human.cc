@@ -654,14 +654,16 @@ class Scripter {
       raw[k] = 1.0 - MinimumJerk(std::clamp((c - kTuckFull) / (kTuckNone - kTuckFull), 0.0, 1.0)).s;
     }
     const int lead = static_cast<int>(std::lround(kTuckLead * kFps));
+    // Ramp in and out over the lead: full at the frame itself, none `lead` frames away.
+    std::vector<double> weight(lead + 1);
+    for (int d = 0; d <= lead; ++d) weight[d] = 1.0 - MinimumJerk(d / (lead + 1.0)).s;
     std::vector<double> out(bases.size(), 0.0);
-    for (size_t k = 0; k < bases.size(); ++k) {
-      const size_t lo = k >= static_cast<size_t>(lead) ? k - lead : 0;
-      const size_t hi = std::min(bases.size(), k + lead + 1);
-      for (size_t j = lo; j < hi; ++j) {
-        // Ramp in and out over the lead: full at the frame itself, none `lead` frames away.
-        const double w = 1.0 - MinimumJerk(std::abs(static_cast<double>(j) - k) / (lead + 1)).s;
-        out[k] = std::max(out[k], raw[j] * w);
+    for (size_t j = 0; j < bases.size(); ++j) {
+      if (raw[j] == 0.0) continue;  // tucks nothing anywhere
+      const size_t lo = j >= static_cast<size_t>(lead) ? j - lead : 0;
+      const size_t hi = std::min(bases.size(), j + lead + 1);
+      for (size_t k = lo; k < hi; ++k) {
+        out[k] = std::max(out[k], raw[j] * weight[k > j ? k - j : j - k]);
       }
     }
     return out;
