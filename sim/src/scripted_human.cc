@@ -535,10 +535,10 @@ class Scripter {
   double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity()) {
     double worst = 0.0;
     for (size_t i = first; i < frames.size() && worst < enough; i += 2) {
-      worst = std::max(worst, Penetration(frames[i].cmd));
+      worst = std::max(worst, Penetration(frames[i].cmd, enough));
     }
     if (frames.size() > first && worst < enough) {
-      worst = std::max(worst, Penetration(frames.back().cmd));
+      worst = std::max(worst, Penetration(frames.back().cmd, enough));
     }
     return worst;
   }
@@ -878,15 +878,14 @@ class Scripter {
     return {s.n, std::max(0.0, s.edge)};
   }
 
-  // Deepest penetration of the body into furniture in the posture of `c`.
-  double Penetration(const BodyCommand& c) {
+  // Deepest penetration of the body into furniture in the posture of `c` (a depth >= `enough`
+  // once it reaches that).
+  double Penetration(const BodyCommand& c,
+                     double enough = std::numeric_limits<double>::infinity()) {
     HumanPose pose;
     composer_->Compose(c, values_, &pose);
     plan_world_.SetHumanPose(pose);
-    plan_world_.HumanFurnitureContacts(&contacts_);
-    double worst = 0.0;
-    for (const Contact& k : contacts_) worst = std::max(worst, k.penetration);
-    return worst;
+    return plan_world_.HumanFurniturePenetration(enough);
   }
 
   // Finds the standing pose, grasp direction and trunk posture from which the hand reaches
@@ -957,7 +956,8 @@ class Scripter {
                 for (int elbow = 0; elbow < kNumElbowVariants; ++elbow) {
                   c.right_hand.elbow_hint_W =
                       BaseFrame(site.base, site.yaw).linear() * kElbowVariants_B[elbow];
-                  double depth = Penetration(c);
+                  // A depth of best_depth or more only says "not better".
+                  double depth = Penetration(c, best_depth);
                   for (const Eigen::Vector3d& d :
                        {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
                         Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
@@ -966,7 +966,7 @@ class Scripter {
                     if (depth >= best_depth) break;
                     BodyCommand back = c;
                     back.right_hand.p_WHand += d;
-                    depth = std::max(depth, Penetration(back));
+                    depth = std::max(depth, Penetration(back, best_depth));
                   }
                   if (depth < best_depth) {
                     best_depth = depth;
@@ -1216,7 +1216,6 @@ class Scripter {
   FloorGrid grid_;        // walking with the hands at the sides
   FloorGrid carry_grid_;  // carrying: the hand and the object held in front
   World plan_world_;      // collision checks of candidate reach postures
-  std::vector<Contact> contacts_;
   Eigen::Vector2d room_centre_;
   Eigen::VectorXd values_;
   // State.

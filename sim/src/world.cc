@@ -388,6 +388,10 @@ struct World::Impl {
     return false;
   }
 
+  // The contacts of `link` with the furniture in its current pose (kept until it or the
+  // furniture moves).
+  const std::vector<Contact>& FurnitureContacts(const Link& link) const;
+
   bool Slow(const btRigidBody& rigid) const {
     return rigid.getLinearVelocity().length() < options.rest_linear_speed &&
            rigid.getAngularVelocity().length() < options.rest_angular_speed;
@@ -780,6 +784,20 @@ void World::HandObjectContacts(std::vector<Contact>* contacts) const {
   }
 }
 
+const std::vector<Contact>& World::Impl::FurnitureContacts(const Link& link) const {
+  const btTransform& X_WL = link.object->getWorldTransform();
+  if (!link.contacts_known || !(X_WL == link.contacts_at)) {
+    link.contacts.clear();
+    if (NearStatic(*link.object)) {
+      ContactCallback callback(*this, link.joint, /*goals=*/false, &link.contacts);
+      world->contactTest(link.object.get(), callback);
+    }
+    link.contacts_at = X_WL;
+    link.contacts_known = true;
+  }
+  return link.contacts;
+}
+
 void World::HumanFurnitureContacts(std::vector<Contact>* contacts,
                                    std::span<const int> joints) const {
   contacts->clear();
@@ -788,18 +806,19 @@ void World::HumanFurnitureContacts(std::vector<Contact>* contacts,
     if (!joints.empty() && std::find(joints.begin(), joints.end(), link.joint) == joints.end()) {
       continue;
     }
-    const btTransform& X_WL = link.object->getWorldTransform();
-    if (!link.contacts_known || !(X_WL == link.contacts_at)) {
-      link.contacts.clear();
-      if (impl_->NearStatic(*link.object)) {
-        Impl::ContactCallback callback(*impl_, link.joint, /*goals=*/false, &link.contacts);
-        impl_->world->contactTest(link.object.get(), callback);
-      }
-      link.contacts_at = X_WL;
-      link.contacts_known = true;
-    }
-    contacts->insert(contacts->end(), link.contacts.begin(), link.contacts.end());
+    const std::vector<Contact>& found = impl_->FurnitureContacts(link);
+    contacts->insert(contacts->end(), found.begin(), found.end());
   }
+}
+
+double World::HumanFurniturePenetration(double enough) const {
+  double worst = 0.0;
+  if (!impl_->has_human) return worst;
+  for (const Impl::Link& link : impl_->links) {
+    for (const Contact& c : impl_->FurnitureContacts(link)) worst = std::max(worst, c.penetration);
+    if (worst >= enough) break;
+  }
+  return worst;
 }
 
 }  // namespace intentsim::sim

@@ -373,7 +373,7 @@ TEST(WorldTest, ReportsHandObjectAndHumanFurnitureContacts) {
 
 // The furniture contacts a link had are kept until the link moves; moving furniture must drop
 // them, and asking for some joints gives exactly their share of the full answer.
-TEST(WorldTest, FurnitureContactsFollowMovedFurnitureAndSelectedJoints) {
+TEST(WorldTest, FurnitureContactsFollowMovedFurnitureSelectedJointsAndBounds) {
   const SceneModel& scene = SceneModel::Default();
   World world(scene);
   std::vector<Contact> contacts;
@@ -409,10 +409,20 @@ TEST(WorldTest, FurnitureContactsFollowMovedFurnitureAndSelectedJoints) {
   for (const Contact& c : contacts)
     EXPECT_TRUE(c.human_joint == some[0] || c.human_joint == some[1]);
 
+  // The deepest penetration, and a bounded query that may stop early.
+  double deepest = 0.0;
+  for (const Contact& c : all) deepest = std::max(deepest, c.penetration);
+  EXPECT_EQ(world.HumanFurniturePenetration(), deepest);
+  EXPECT_EQ(world.HumanFurniturePenetration(2.0 * deepest), deepest);
+  const double bounded = world.HumanFurniturePenetration(0.5 * deepest);
+  EXPECT_GE(bounded, 0.5 * deepest);
+  EXPECT_LE(bounded, deepest);
+
   // The table back in its place: the contacts are gone again.
   world.SetBodyPose(table, X_table);
   world.HumanFurnitureContacts(&contacts);
   EXPECT_TRUE(contacts.empty());
+  EXPECT_EQ(world.HumanFurniturePenetration(), 0.0);
 }
 
 // A small recording: a person in front of the table, swaying, looking at the table top; the table,

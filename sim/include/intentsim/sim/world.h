@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -172,6 +173,10 @@ class World {
   /// contacts are kept until it or the furniture moves, so asking again is cheap.
   void HumanFurnitureContacts(std::vector<Contact>* contacts,
                               std::span<const int> joints = {}) const;
+  /// The deepest penetration of any human link into furniture or obstacles (0 when none): the
+  /// largest HumanFurnitureContacts penetration. Once the deepest so far reaches `enough`, the
+  /// remaining links are not checked and that depth (>= enough) is returned.
+  double HumanFurniturePenetration(double enough = std::numeric_limits<double>::infinity()) const;
 
  private:
   struct Impl;
