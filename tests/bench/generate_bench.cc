@@ -44,7 +44,12 @@ void BM_SimulateAndWriteEpisode(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
   fs::remove_all(dir);
 }
-BENCHMARK(BM_SimulateAndWriteEpisode)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+// 8 actions: a short episode; 148: one recording of the MoGaze-sized default (1,628 actions / 11).
+BENCHMARK(BM_SimulateAndWriteEpisode)
+    ->Arg(8)
+    ->Arg(148)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A small data set through Generate with 1 or 2 threads (7 participants, one session each).
 void BM_GenerateDataSet(benchmark::State& state) {
