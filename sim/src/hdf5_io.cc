@@ -69,9 +69,33 @@ H5::H5File OpenRead(const std::string& path) {
 struct MemoryFile::Image {
   void* mem = nullptr;
   size_t size = 0;
-  bool closed = false;  // HDF5 has let go of `mem`
+  bool closed = false;  // HDF5 has handed `mem` over (closed the file)
 
+  ~Image() {
+    if (closed) std::free(mem);
+  }
+
+  // In-memory file access: the core driver growing by kMetadataBlock (for either block size),
+  // metadata in blocks of `metadata_block`, this Image's callbacks.
+  H5::FileAccPropList AccessProps(hsize_t metadata_block) {
+    H5::FileAccPropList props;
+    props.setCore(kMetadataBlock, /*backing_store=*/false);
+    H5FD_file_image_callbacks_t callbacks{&Malloc,    &Memcpy,    &Realloc, &Free,
+                                          &CopyUdata, &FreeUdata, this};
+    // Closing the file closes its open objects too, so it really closes (and hands the memory
+    // over).
+    if (H5Pset_meta_block_size(props.getId(), metadata_block) < 0 ||
+        H5Pset_fclose_degree(props.getId(), H5F_CLOSE_STRONG) < 0 ||
+        H5Pset_file_image_callbacks(props.getId(), &callbacks) < 0) {
+      throw std::runtime_error("HDF5 refused the in-memory file settings");
+    }
+    return props;
+  }
+
+  // A new file starts without memory and grows by Realloc; Malloc would only serve opening an
+  // existing image, which a MemoryFile never does.
   static void* Malloc(size_t size, H5FD_file_image_op_t, void* udata) {
+    if (static_cast<Image*>(udata)->mem != nullptr) return nullptr;
     return Realloc(nullptr, size, H5FD_FILE_IMAGE_OP_FILE_RESIZE, udata);
   }
   static void* Memcpy(void* dest, const void* src, size_t size, H5FD_file_image_op_t, void*) {
@@ -85,10 +109,13 @@ struct MemoryFile::Image {
     image->size = size;
     return grown;
   }
-  static herr_t Free(void* ptr, H5FD_file_image_op_t, void* udata) {
+  static herr_t Free(void* ptr, H5FD_file_image_op_t op, void* udata) {
     Image* image = static_cast<Image*>(udata);
-    if (ptr != image->mem) std::free(ptr);
-    image->closed = true;
+    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr == image->mem) {
+      image->closed = true;  // kept for WriteToDisk; ~Image frees it
+    } else {
+      std::free(ptr);
+    }
     return 0;
   }
   // One Image per file: the copies HDF5 makes of the property list share it.
@@ -97,25 +124,6 @@ struct MemoryFile::Image {
 };
 
 namespace {
-
-H5::FileAccPropList InMemory(MemoryFile::Image* image, hsize_t metadata_block) {
-  H5::FileAccPropList props;
-  props.setCore(MemoryFile::kMetadataBlock, /*backing_store=*/false);
-  H5Pset_meta_block_size(props.getId(), metadata_block);
-  // Closing the file closes its open objects too, so it really closes (and frees its memory).
-  H5Pset_fclose_degree(props.getId(), H5F_CLOSE_STRONG);
-  H5FD_file_image_callbacks_t callbacks{&MemoryFile::Image::Malloc,
-                                        &MemoryFile::Image::Memcpy,
-                                        &MemoryFile::Image::Realloc,
-                                        &MemoryFile::Image::Free,
-                                        &MemoryFile::Image::CopyUdata,
-                                        &MemoryFile::Image::FreeUdata,
-                                        image};
-  if (H5Pset_file_image_callbacks(props.getId(), &callbacks) < 0) {
-    throw std::runtime_error("HDF5 refused the file image callbacks");
-  }
-  return props;
-}
 
 // Writes `size` bytes at `offset` of `fd`; false with errno set on failure.
 bool WriteAt(int fd, const unsigned char* data, size_t size, off_t offset) {
@@ -139,7 +147,7 @@ MemoryFile::MemoryFile(std::string path, hsize_t metadata_block)
     : path_(std::move(path)), image_(new Image) {
   try {
     file_ = H5::H5File(path_, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
-                       InMemory(image_.get(), metadata_block));
+                       image_->AccessProps(metadata_block));
   } catch (const H5::Exception& e) {
     Fail(path_, "cannot create the file in memory (" + e.getDetailMsg() + ")");
   }
@@ -149,9 +157,11 @@ MemoryFile::~MemoryFile() {
   try {
     file_.close();
   } catch (const H5::Exception&) {
-    // Nothing to report from a destructor; the memory is released below once HDF5 let go.
+    // Nothing to report from a destructor.
   }
-  if (image_->closed) std::free(image_->mem);
+  // A file HDF5 failed to close may still call back into its Image (at library shutdown at the
+  // latest): that Image must outlive us, so it is left to the process.
+  if (!image_->closed) static_cast<void>(image_.release());
 }
 
 H5::DataSet MemoryFile::CreateMatrix(H5::H5Location& where, const std::string& name,
@@ -162,8 +172,10 @@ H5::DataSet MemoryFile::CreateMatrix(H5::H5Location& where, const std::string& n
   H5::DataSpace space(2, dims);
   H5::DSetCreatPropList props = UntimedDataset();
   // The values' place is reserved now and never filled by HDF5: WriteToDisk writes them.
-  H5Pset_alloc_time(props.getId(), H5D_ALLOC_TIME_EARLY);
-  H5Pset_fill_time(props.getId(), H5D_FILL_TIME_NEVER);
+  if (H5Pset_alloc_time(props.getId(), H5D_ALLOC_TIME_EARLY) < 0 ||
+      H5Pset_fill_time(props.getId(), H5D_FILL_TIME_NEVER) < 0) {
+    Fail(path_ + ", dataset " + name, "HDF5 refused the allocation settings");
+  }
   H5::DataSet ds = where.createDataSet(name, H5::PredType::IEEE_F64LE, space, props);
   const size_t bytes = static_cast<size_t>(rows * cols) * sizeof(double);
   if (bytes > 0) {
@@ -174,32 +186,40 @@ H5::DataSet MemoryFile::CreateMatrix(H5::H5Location& where, const std::string& n
   return ds;
 }
 
-size_t MemoryFile::image_bytes() const { return image_->closed ? image_->size : 0; }
-
 void MemoryFile::WriteToDisk() {
   try {
     file_.close();
   } catch (const H5::Exception& e) {
     Fail(path_, "HDF5 could not finish the file (" + e.getDetailMsg() + ")");
   }
+  if (!image_->closed) Fail(path_, "HDF5 did not release the file it built in memory");
   const auto* image = static_cast<const unsigned char*>(image_->mem);
-  // Version 0/1 superblock (what HDF5 writes by default), 8-byte addresses: the file's end
-  // address follows the consistency flags (bytes 20-23), the v1 B-tree K (v1 only) and the base
-  // and free-space addresses.
+  // Version 0/1 superblock (what HDF5 writes by default), 8-byte addresses: the consistency
+  // flags (bytes 20-23), the v1 B-tree K (v1 only), then the base, free-space and end-of-file
+  // addresses.
   static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (!image_->closed || image == nullptr || image_->size < 64 ||
+  if (image == nullptr || image_->size < 64 ||
       std::memcmp(image, kSignature, sizeof kSignature) != 0 || image[8] > 1 || image[13] != 8) {
     Fail(path_, "the HDF5 core driver's memory is not a version 0/1 superblock as expected");
   }
-  const size_t eof_at = image[8] == 0 ? 40 : 44;
-  std::uint64_t end = 0;
-  for (int i = 7; i >= 0; --i) end = (end << 8) | image[eof_at + i];
+  auto address = [&](size_t at) {
+    std::uint64_t a = 0;
+    for (int i = 7; i >= 0; --i) a = (a << 8) | image[at + i];
+    return a;
+  };
+  const size_t base_at = image[8] == 0 ? 24 : 28;
+  const std::uint64_t base = address(base_at), end = address(base_at + 16);
+  static_assert(sizeof(off_t) == 8, "file offsets of 64 bits");
+  if (base != 0 || end < 64 || end >= (std::uint64_t{1} << 62)) {
+    Fail(path_, "the HDF5 superblock gives base address " + std::to_string(base) +
+                    " and end of file " + std::to_string(end) + " (expected 0 and a length)");
+  }
   std::array<unsigned char, 24> header{};
   std::memcpy(header.data(), image, header.size());
   // The memory's superblock may still say "open for writing"; the written file says closed.
   std::fill(header.begin() + 20, header.end(), 0);
 
-  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) {
     Fail(path_, std::string("cannot create the file: ") + std::strerror(errno) +
                     " (is the folder writable?)");

@@ -47,12 +47,9 @@ class MemoryFile {
   /// partial file is removed.
   void WriteToDisk();
 
-  /// The bytes HDF5 held in memory for the file (its metadata), known after WriteToDisk.
-  size_t image_bytes() const;
-
+ private:
   struct Image;  // the core driver's memory, managed through HDF5's file image callbacks
 
- private:
   struct Values {
     haddr_t offset;  // in the file
     const double* data;

@@ -654,7 +654,7 @@ class Scripter {
       raw[k] = 1.0 - MinimumJerk(std::clamp((c - kTuckFull) / (kTuckNone - kTuckFull), 0.0, 1.0)).s;
     }
     const int lead = static_cast<int>(std::lround(kTuckLead * kFps));
-    // Ramp in and out over the lead: full at the frame itself, none `lead` frames away.
+    // Ramp in and out over the lead: full at the frame itself, none `lead` + 1 frames away.
     std::vector<double> weight(lead + 1);
     for (int d = 0; d <= lead; ++d) weight[d] = 1.0 - MinimumJerk(d / (lead + 1.0)).s;
     std::vector<double> out(bases.size(), 0.0);

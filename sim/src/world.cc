@@ -264,7 +264,6 @@ struct World::Impl {
     world->setGravity(ToBt(options.gravity_W));
     BuildSceneBodies();
     BuildHumanLinks();
-    BuildStaticAabbs();
     left_wrist = human.FindJoint("lWrist").value_or(-1);
     right_wrist = human.FindJoint("rWrist").value_or(-1);
     ResetState();
@@ -518,6 +517,7 @@ struct World::Impl {
       world->updateSingleAabb(link.object.get());
     }
     world->clearForces();
+    BuildStaticAabbs();  // the furniture's boxes where it now stands; no link contacts known
     has_human = false;
     steps = 0;
   }

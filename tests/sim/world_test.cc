@@ -405,6 +405,8 @@ TEST(WorldTest, FurnitureContactsFollowMovedFurnitureSelectedJointsAndBounds) {
   world.HumanFurnitureContacts(&contacts, some);
   size_t expected = 0;
   for (const Contact& c : all) expected += c.human_joint == some[0] || c.human_joint == some[1];
+  ASSERT_GT(expected, 0u);
+  ASSERT_LT(expected, all.size());  // other joints touch the table too: the selection shows
   EXPECT_EQ(contacts.size(), expected);
   for (const Contact& c : contacts)
     EXPECT_TRUE(c.human_joint == some[0] || c.human_joint == some[1]);

@@ -10,7 +10,8 @@
 // thin cylinders, the bowl a cylinder); human links use HumanModel's LinkShapes (spheres,
 // cylinders, boxes) at their X_JS poses.
 //
-// A World is not thread-safe; give each thread its own (they share the immutable models).
+// A World is not thread-safe, its const queries included (they keep caches); give each thread its
+// own (they share the immutable models).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
