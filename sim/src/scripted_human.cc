@@ -490,6 +490,8 @@ class Scripter {
       if (d.norm() > 1e-6) yaw_ = YawFacing(d.normalized());
     }
     hand_rel_ = composer_->neutral_hand_B();
+    // About 9 s per action: one allocation instead of a growing copy for most recordings.
+    frames.reserve(frames.size() + actions.size() * 12 * static_cast<size_t>(kFps));
     for (size_t i = 0; i < actions.size(); ++i) {
       RunAction(actions[i], choices.empty() ? ActionChoices{} : choices[i]);
     }

@@ -38,6 +38,12 @@ void BM_SimulateAndWriteEpisode(benchmark::State& state) {
     WriteRecording((dir / "p1_1").string(), rec);
     simulated += stats.seconds;
     frames += stats.frames;
+    // Generation writes new files; replacing the last iteration's (the kernel dropping their
+    // pages) is not part of it.
+    state.PauseTiming();
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    state.ResumeTiming();
   }
   state.counters["x_real_time"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   state.counters["frames_per_sec"] =
