@@ -1533,13 +1533,10 @@ constexpr int kHeadPitchSteps = 4;
 constexpr double kHeadClearance = 0.005;
 
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
-double HeadPenetration(const World& world, std::vector<Contact>* contacts) {
+double HeadPenetration(const World& world) {
   static constexpr int kHeadAndNeck[] = {static_cast<int>(HumanJoint::kHead),
                                          static_cast<int>(HumanJoint::kNeck)};
-  world.HumanFurnitureContacts(contacts, kHeadAndNeck);
-  double worst = 0.0;
-  for (const Contact& c : *contacts) worst = std::max(worst, c.penetration);
-  return worst;
+  return world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(), kHeadAndNeck);
 }
 
 Eigen::Matrix<double, 1, 7> PoseRow(const Eigen::Isometry3d& X) {
@@ -1913,7 +1910,6 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   composer.Compose(script.frames.front().cmd, row, &pose);
   p_eye = pose.X_WGoggles.translation();
 
-  std::vector<Contact> contacts;
   std::vector<Eigen::Isometry3d> last_goal_pose(scene.num_goals());
   for (int f = 0; f < n; ++f) {
     const double t = f * kDt;
@@ -2018,8 +2014,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
     // a board, the head pitches less (the eyes look down the rest).
     if (sf.motion < 0.3 && head_pitch > kHeadCheckPitch) {
-      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world, &contacts) > kHeadClearance;
-           ++k) {
+      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world) > kHeadClearance; ++k) {
         head_pitch *= kHeadPitchBack;
         sf.cmd.head_pitch = head_pitch;
         ik = composer.Compose(sf.cmd, row, &pose);

@@ -784,6 +784,13 @@ void World::HandObjectContacts(std::vector<Contact>* contacts) const {
   }
 }
 
+namespace {
+// Whether `joint` is one of `joints` (all are when that is empty).
+bool Selected(int joint, std::span<const int> joints) {
+  return joints.empty() || std::find(joints.begin(), joints.end(), joint) != joints.end();
+}
+}  // namespace
+
 const std::vector<Contact>& World::Impl::FurnitureContacts(const Link& link) const {
   const btTransform& X_WL = link.object->getWorldTransform();
   if (!link.contacts_known || !(X_WL == link.contacts_at)) {
@@ -803,18 +810,17 @@ void World::HumanFurnitureContacts(std::vector<Contact>* contacts,
   contacts->clear();
   if (!impl_->has_human) return;
   for (const Impl::Link& link : impl_->links) {
-    if (!joints.empty() && std::find(joints.begin(), joints.end(), link.joint) == joints.end()) {
-      continue;
-    }
+    if (!Selected(link.joint, joints)) continue;
     const std::vector<Contact>& found = impl_->FurnitureContacts(link);
     contacts->insert(contacts->end(), found.begin(), found.end());
   }
 }
 
-double World::HumanFurniturePenetration(double enough) const {
+double World::HumanFurniturePenetration(double enough, std::span<const int> joints) const {
   double worst = 0.0;
   if (!impl_->has_human) return worst;
   for (const Impl::Link& link : impl_->links) {
+    if (!Selected(link.joint, joints)) continue;
     for (const Contact& c : impl_->FurnitureContacts(link)) worst = std::max(worst, c.penetration);
     if (worst >= enough) break;
   }

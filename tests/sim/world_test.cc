@@ -410,6 +410,10 @@ TEST(WorldTest, FurnitureContactsFollowMovedFurnitureSelectedJointsAndBounds) {
   EXPECT_EQ(contacts.size(), expected);
   for (const Contact& c : contacts)
     EXPECT_TRUE(c.human_joint == some[0] || c.human_joint == some[1]);
+  double deepest_of_some = 0.0;
+  for (const Contact& c : contacts) deepest_of_some = std::max(deepest_of_some, c.penetration);
+  EXPECT_EQ(world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(), some),
+            deepest_of_some);
 
   // The deepest penetration, and a bounded query that may stop early.
   double deepest = 0.0;

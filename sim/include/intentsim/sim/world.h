@@ -174,10 +174,12 @@ class World {
   /// contacts are kept until it or the furniture moves, so asking again is cheap.
   void HumanFurnitureContacts(std::vector<Contact>* contacts,
                               std::span<const int> joints = {}) const;
-  /// The deepest penetration of any human link into furniture or obstacles (0 when none): the
-  /// largest HumanFurnitureContacts penetration. Once the deepest so far reaches `enough`, the
-  /// remaining links are not checked and that depth (>= enough) is returned.
-  double HumanFurniturePenetration(double enough = std::numeric_limits<double>::infinity()) const;
+  /// The deepest penetration of any human link (of `joints` when that is not empty) into
+  /// furniture or obstacles, 0 when none: the largest HumanFurnitureContacts penetration. Once
+  /// the deepest so far reaches `enough`, the remaining links are not checked and that depth
+  /// (>= enough) is returned.
+  double HumanFurniturePenetration(double enough = std::numeric_limits<double>::infinity(),
+                                   std::span<const int> joints = {}) const;
 
  private:
   struct Impl;
