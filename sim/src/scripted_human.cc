@@ -372,6 +372,11 @@ Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement) {
 const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
 // A walk begins once the turn toward the path is within this angle (degrees).
 constexpr double kWalkTurnDeg = 50.0;
+// Samples in soft margins that a straight final approach to a stand point may have (the stand
+// point's own cells).
+constexpr int kStandSoftSamples = 3;
+// Walks turn toward the stand point's facing over this last stretch, metres.
+constexpr double kFaceTurnDist = 0.6;
 // After a grasp or a release the person steps back this far from the stand point, metres.
 constexpr double kStepBack = 0.3;
 // After a grasp or a release the hand is first drawn back this far along the approach, metres.
@@ -621,24 +626,45 @@ class Scripter {
   // other way round (variant 4), whichever keeps the feet out of the furniture.
   // With `leave_deg` > 0 the turn stops that far short of the target (the walk that follows
   // turns the rest while it speeds up).
-  void Turn(double target_yaw, double leave_deg = 0.0) {
+  // With `overlap` > 0 the turn begins that many frames back, during the movement that brought
+  // the hand to its walking pose (a retract while stepping back): those frames keep their base,
+  // gait and hand path relative to the body, and the body turns under them. Variants 5-9 are
+  // variants 0-4 without the overlap.
+  void Turn(double target_yaw, double leave_deg = 0.0, int overlap = 0) {
     double delta = WrapAngle(target_yaw - yaw_);
     if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return;
     delta -= std::copysign(leave_deg * kDegToRad, delta);
-    Guarded(5, [&](int variant) {
-      static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
-      const double amp = kStep[variant];
-      const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
-      const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
-      const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
-      const double yaw0 = yaw_;
-      for (int k = 1; k <= n; ++k) {
-        yaw_ = yaw0 + d * MinimumJerk(static_cast<double>(k) / n).s;
-        phase_ += 2.0 * kPi * 0.8 * kDt;
-        Emit(WalkingHand(amp), amp, false, 0.3 * amp / 0.25);
-      }
-      yaw_ = WrapAngle(yaw_);
-    });
+    overlap = std::clamp(overlap, 0, frame());
+    Guarded(
+        overlap > 0 ? 10 : 5,
+        [&](int v) {
+          static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
+          const int variant = v % 5;
+          const double amp = kStep[variant];
+          const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
+          const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
+          const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+          const int back = v < 5 ? std::min(overlap, n - 1) : 0;
+          const double yaw0 = yaw_;
+          const size_t onset = frames.size() - back;
+          for (int k = 1; k <= n; ++k) {
+            yaw_ = yaw0 + d * MinimumJerk(static_cast<double>(k) / n).s;
+            if (k <= back) {
+              BodyCommand& c = frames[onset + k - 1].cmd;
+              const Eigen::AngleAxisd turn(yaw_ - c.yaw, Eigen::Vector3d::UnitZ());
+              const Eigen::Vector3d pivot(c.p_W_base.x(), c.p_W_base.y(), 0.0);
+              c.right_hand.p_WHand = pivot + turn * (c.right_hand.p_WHand - pivot);
+              c.right_hand.R_WHand = turn * c.right_hand.R_WHand;
+              c.right_hand.elbow_hint_W = turn * c.right_hand.elbow_hint_W;
+              c.yaw = yaw_;
+              continue;
+            }
+            phase_ += 2.0 * kPi * 0.8 * kDt;
+            Emit(WalkingHand(amp), amp, false, 0.3 * amp / 0.25);
+          }
+          yaw_ = WrapAngle(yaw_);
+        },
+        static_cast<size_t>(overlap));
   }
 
   // How much the arms are drawn in at each of the walk's frames (bases at path distances
@@ -673,8 +699,12 @@ class Scripter {
 
   // Walks along `path` (from the current base to its end), from furniture `from_body` to
   // `to_body` (-1: none).
+  // `turn_overlap`: frames of the movement before the walk that its first turn overlaps (Turn).
+  // With a `final_yaw` the person turns toward it over the last kFaceTurnDist metres (the last
+  // steps go sideways where the path arrives along the furniture).
   void Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body = -1,
-            int to_body = -1) {
+            int to_body = -1, int turn_overlap = 0,
+            std::optional<double> final_yaw = std::nullopt) {
     Polyline line(path);
     if (line.length() < 0.02) {
       base_ = path.back();
@@ -682,7 +712,7 @@ class Scripter {
     }
     // People set off while still turning: the turn on the spot leaves the last
     // kWalkTurnDeg to the heading filter of the first steps.
-    Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg);
+    Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg, turn_overlap);
     WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
     const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
     const double alpha = 1.0 - std::exp(-kDt / 0.18);
@@ -703,8 +733,15 @@ class Scripter {
         const double v = profile.Speed(t);
         base_ = bases[k - 1];
         tuck_ = tuck[k - 1];
-        const double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
-        yaw_ = WrapAngle(yaw_ + alpha * WrapAngle(heading - yaw_));
+        double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+        double follow = alpha;
+        if (final_yaw) {
+          // The heading filter stiffens as well, so that the walk ends facing final_yaw.
+          const double w = MinimumJerk(1.0 - (line.length() - d) / kFaceTurnDist).s;
+          heading += w * WrapAngle(*final_yaw - heading);
+          follow += (1.0 - alpha) * std::pow(w, 4);
+        }
+        yaw_ = WrapAngle(yaw_ + follow * WrapAngle(heading - yaw_));
         phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
         const bool near_end = d < 0.5 || d > line.length() - 0.8;
         const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
@@ -813,6 +850,12 @@ class Scripter {
         },
         overlap);
     return used;
+  }
+
+  // Frames of the second half of a retract (MoveHand with trunk_start 0.45: the trunk and feet
+  // move), which the following turn or idle may overlap.
+  int RetractTail() const {
+    return static_cast<int>(std::lround(m_.retract_sec * 1.2 * 0.5 * kFps));
   }
 
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
@@ -1048,6 +1091,13 @@ class Scripter {
         break;
       }
     }
+    // Straight to the stand point from the last point that sees it over free floor outside the
+    // soft margins (but for the stand point's own cells): a person arriving along the furniture
+    // does not walk past the stand point to come back to it.
+    while (smooth.size() >= 2 &&
+           grid.SoftCells(smooth[smooth.size() - 2], goal) <= kStandSoftSamples) {
+      smooth.pop_back();
+    }
     smooth.push_back(goal);
     return smooth;
   }
@@ -1066,15 +1116,28 @@ class Scripter {
     const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.from);
     const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.to);
 
-    // Idle.
+    // Idle. A sampled idle (the decision time) begins during the second half of the hand's
+    // return from the last placement, when the person steps back; the walk sets off (turning
+    // away) once it is over, also while the hand is still coming back. A scripted idle begins
+    // once the hand is back.
     ev.idle_start = frame();
+    int walk_overlap = 0;
     if (choices.idle_sec) {
       if (*choices.idle_sec > 0.0) Stand(*choices.idle_sec);
+    } else if (events.empty()) {
+      Stand(0.4);
     } else {
-      Stand(events.empty() ? 0.4
-                           : SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2,
-                                             m_.idle_max_sec));
+      ev.idle_start = frame() - retract_tail_;
+      const double idle =
+          SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2, m_.idle_max_sec);
+      const int idle_frames = static_cast<int>(std::lround(idle * kFps));
+      if (idle_frames > retract_tail_) {
+        Stand((idle_frames - retract_tail_) * kDt);
+      } else {
+        walk_overlap = retract_tail_ - idle_frames;
+      }
     }
+    retract_tail_ = 0;
 
     // Walk to the object.
     const Site pick = MakeSite(
@@ -1086,9 +1149,9 @@ class Scripter {
           scene_.placements()[action.from].name +
           "' is not at a pickable position (no stand point reaches it); hint: move it first");
     }
-    ev.walk_pick_start = frame();
+    ev.walk_pick_start = frame() - walk_overlap;
     Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
-         scene_.placements()[action.from].body);
+         scene_.placements()[action.from].body, walk_overlap, pick.yaw);
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
@@ -1153,9 +1216,13 @@ class Scripter {
     ev.X_WObj_place = place.X_WHand * ev.X_HandObj;
     object_pose_[action.body] = ev.X_WObj_place;
     ev.hand_place = place.X_WHand.translation();
-    ev.walk_place_start = frame();
+    // The person turns away while the hand comes out and they step back (the second part of
+    // the retract, when the trunk and feet move).
+    const int retract_turn = RetractTail();
+    ev.walk_place_start = frame() - retract_turn;
     Walk(PathTo(carry_grid_, place), m_.walk_speed * m_.carry_speed_factor * Uniform(0.92, 1.08),
-         scene_.placements()[action.from].body, scene_.placements()[action.to].body);
+         scene_.placements()[action.from].body, scene_.placements()[action.to].body, retract_turn,
+         place.yaw);
     walk_from_ = scene_.placements()[action.to].body;
     base_ = place.base;
     Turn(place.yaw);
@@ -1188,6 +1255,7 @@ class Scripter {
                v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
     });
     ev.done = frame();
+    retract_tail_ = RetractTail();
 
     // Gaze targets of this action.
     const SceneBody& pick_furniture = scene_.body(scene_.placements()[action.from].body);
@@ -1224,8 +1292,9 @@ class Scripter {
   Eigen::Vector2d base_ = Eigen::Vector2d::Zero();
   double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
   Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
-  int walk_from_ = -1;  // furniture the next walk starts at (the last placement's)
-  double tuck_ = 0.0;   // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
+  int walk_from_ = -1;    // furniture the next walk starts at (the last placement's)
+  int retract_tail_ = 0;  // frames of the last place's retract that the next idle overlaps
+  double tuck_ = 0.0;     // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
   int held_ = -1;
   Eigen::Vector3d elbow_B_ = kElbowHint_B;      // preferred elbow direction, base frame
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
@@ -1610,13 +1679,13 @@ ParticipantParams ParticipantParams::Default(int participant) {
     double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
   };
   static const Row kRows[] = {
-      {1.00, 1.00, 1.35, 0.55, 14.0, 0.80, 15.0, 0.75, 1.00, 1.00},
-      {1.05, 1.02, 1.45, 0.50, 10.0, 0.90, 12.0, 0.70, 0.80, 0.80},
-      {0.94, 0.98, 1.20, 0.65, 18.0, 0.70, 20.0, 0.85, 1.40, 1.20},
-      {1.03, 1.00, 1.40, 0.45, 12.0, 0.85, 17.0, 0.72, 0.90, 0.90},
-      {0.97, 1.03, 1.30, 0.60, 16.0, 0.75, 10.0, 0.80, 1.20, 1.10},
-      {1.08, 1.01, 1.50, 0.52, 9.0, 0.92, 14.0, 0.68, 0.70, 0.70},
-      {0.95, 0.99, 1.25, 0.70, 20.0, 0.65, 22.0, 0.88, 1.50, 1.40},
+      {1.00, 1.00, 1.35, 0.55, 16.7, 0.67, 15.0, 0.75, 1.00, 1.00},
+      {1.05, 1.02, 1.45, 0.50, 14.5, 0.71, 12.0, 0.70, 0.80, 0.80},
+      {0.94, 0.98, 1.20, 0.65, 18.9, 0.62, 20.0, 0.85, 1.40, 1.20},
+      {1.03, 1.00, 1.40, 0.45, 15.6, 0.69, 17.0, 0.72, 0.90, 0.90},
+      {0.97, 1.03, 1.30, 0.60, 17.8, 0.64, 10.0, 0.80, 1.20, 1.10},
+      {1.08, 1.01, 1.50, 0.52, 14.0, 0.72, 14.0, 0.68, 0.70, 0.70},
+      {0.95, 0.99, 1.25, 0.70, 20.0, 0.60, 22.0, 0.88, 1.50, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -1625,7 +1694,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
     std::uniform_real_distribution<double> u(0.0, 1.0);
     r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.2 + 0.3 * u(rng),   0.45 + 0.25 * u(rng),
-         8.0 + 12.0 * u(rng),  0.6 + 0.35 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
+         14.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
          0.7 + 0.8 * u(rng),   0.7 + 0.7 * u(rng)};
   }
   p.height_scale = r.height;
@@ -2133,8 +2202,9 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
 
   stats.actions = static_cast<int>(script.events.size());
   for (const ActionEvents& e : script.events) {
-    stats.action_frames.push_back({e.idle_start, e.walk_pick_start, e.reach_onset, e.contact,
-                                   e.lift, e.place_onset, e.release, e.done});
+    stats.action_frames.push_back({e.idle_start, e.walk_pick_start, e.walk_pick_end, e.reach_onset,
+                                   e.contact, e.lift, e.walk_place_start, e.walk_place_end,
+                                   e.place_onset, e.release, e.done});
   }
   stats.frames = n;
   stats.seconds = n * kDt;

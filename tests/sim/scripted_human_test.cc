@@ -272,6 +272,54 @@ TEST(ScriptedHumanTest, SegmentsAreContiguousAndLabelTheMovingObject) {
   }
 }
 
+// The person turns away from the furniture while the hand is still coming back from the
+// grasp, and a sampled idle (the decision time) begins while it comes back from the placement;
+// a scripted idle begins once the hand is back.
+TEST(ScriptedHumanTest, TurnsAndDecidesWhileTheHandComesBack) {
+  EpisodeSpec spec;
+  spec.participant = 1;
+  spec.actions = 8;
+  spec.seed = 3;
+  EpisodeStats stats;
+  const Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec, &stats);
+  const MotionParams m;
+  const int retract = static_cast<int>(std::lround(m.retract_sec * 1.2 * 120.0));
+  auto base_yaw = [&](int f) { return rec.joints(f, 5); };
+  int turned = 0;
+  for (size_t i = 0; i < stats.action_frames.size(); ++i) {
+    const ActionFrames& a = stats.action_frames[i];
+    EXPECT_LT(a.lift, a.carry_start);
+    EXPECT_LT(a.carry_start, a.carry_end);
+    const double d = std::remainder(base_yaw(a.lift + retract) - base_yaw(a.lift), 2.0 * kPi);
+    turned += std::abs(d) > 10.0 * kPi / 180.0 ? 1 : 0;
+    if (i > 0) {
+      const ActionFrames& prev = stats.action_frames[i - 1];
+      EXPECT_GT(a.idle_start, prev.release);
+      EXPECT_LT(a.idle_start, prev.done);
+    }
+  }
+  // Every pick at a shelf is followed by a turn of more than 50 degrees toward the table.
+  EXPECT_GE(turned, 3) << "of " << stats.action_frames.size() << " actions";
+
+  EpisodeSpec scripted;
+  scripted.participant = 1;
+  scripted.seed = 3;
+  ScriptedAction first;
+  first.object = "cup_red";
+  first.placement = "table_cup1";
+  ScriptedAction second;
+  second.object = "cup_green";
+  second.placement = "table_cup2";
+  second.idle_sec = 0.8;
+  scripted.script = {first, second};
+  EpisodeStats s;
+  SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), scripted, &s);
+  ASSERT_EQ(s.action_frames.size(), 2u);
+  EXPECT_EQ(s.action_frames[1].idle_start, s.action_frames[0].done);
+  EXPECT_EQ(s.action_frames[1].walk_start - s.action_frames[1].idle_start, 96);
+}
+
 TEST(ScriptedHumanTest, PlacedObjectsRestOnTheirSupport) {
   const Recording& rec = SmallEpisode();
   const SceneModel& scene = SceneModel::Default();

@@ -46,24 +46,24 @@ struct GazeParams {
   // Glances (Land & Hayhoe 2001; Mennie et al. 2007; Patla & Vickers 2003).
   double distractor_rate_hz = 0.10;       ///< glances at other objects while busy
   double idle_distractor_rate_hz = 0.50;  ///< glances at other objects while idle
-  double look_ahead_probability = 0.20;   ///< look-ahead to the next object 2-4 s early
+  double look_ahead_probability = 0.35;   ///< look-ahead to the next object 2-4 s early
   double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
   double path_lookahead_m = 1.5;          ///< path fixations this far ahead of the feet
   double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
   /// Share of destination fixations (walking and deciding) on a neighbour of the object
   /// (another object within neighbour_radius_m) instead of the object or its furniture.
-  double neighbour_share = 0.30;
+  double neighbour_share = 0.70;
   double neighbour_radius_m = 0.7;
   /// After the switch, share of fixations on the object itself (the rest: its neighbours).
   double switch_object_share = 0.45;
   /// Share of actions that re-fixate the previous placement once during the approach.
-  double previous_spot_probability = 0.30;
+  double previous_spot_probability = 0.10;
   // Head-eye coordination (Freedman & Sparks 1997; Fuller 1992; Stahl).
   double head_dead_zone_deg = 14.0;      ///< gaze shifts within this are made by the eyes alone
   double head_gain = 0.80;               ///< head share of the gaze angle beyond the dead zone
   double head_time_constant_sec = 0.15;  ///< first-order lag of the head toward its goal
   double eye_range_deg = 35.0;           ///< eye-in-head limit; the head is pulled along beyond it
-  double head_hand_weight = 0.30;        ///< head pulled toward the hand goal during reaches
+  double head_hand_weight = 0.10;        ///< head pulled toward the hand goal during reaches
   // Blinks and dropouts (Bentivoglio et al. 1997; Stern et al. 1984; Nyström et al. 2024).
   double blink_rate_per_min = 15.0;
   double blink_duration_median_sec = 0.20, blink_duration_sigma_log = 0.35;

@@ -116,9 +116,12 @@ struct EpisodeSpec {
 struct ActionFrames {
   int idle_start = 0;   ///< the idle before the action begins
   int walk_start = 0;   ///< the walk to the object begins
+  int walk_end = 0;     ///< the person stands at the object (the reach may have begun)
   int reach_onset = 0;  ///< the hand starts toward the object
   int contact = 0;      ///< the hand closes on the object
   int lift = 0;         ///< the object moves with the hand (its segment starts)
+  int carry_start = 0;  ///< the walk to the placement begins
+  int carry_end = 0;    ///< the person stands at the placement (the place may have begun)
   int place_onset = 0;  ///< the hand starts toward the placement
   int release = 0;      ///< the object is let go (its segment ends)
   int done = 0;         ///< the hand is back at the side
