@@ -375,6 +375,10 @@ constexpr double kWalkTurnDeg = 50.0;
 // Samples in soft margins that a straight final approach to a stand point may have (the stand
 // point's own cells).
 constexpr int kStandSoftSamples = 3;
+// How much a table side facing the person is preferred (metres of edge distance, ChooseSide).
+constexpr double kTowardSideWeight = 0.45;
+// The last steps of a walk, seconds: the eyes do not fixate the floor ahead in them.
+constexpr double kLastStepsSec = 0.8;
 // Walks turn toward the stand point's facing over this last stretch, metres.
 constexpr double kFaceTurnDist = 0.6;
 // After a grasp or a release the person steps back this far from the stand point, metres.
@@ -455,6 +459,7 @@ struct Site {
   Eigen::Isometry3d X_WHand = Eigen::Isometry3d::Identity();
   int elbow = 0;  // index into kElbowVariants_B of the posture that keeps the arm clear
   bool reachable = true;
+  double depth = 0.0;  // deepest penetration into furniture of the grasp posture, metres
 };
 
 class Scripter {
@@ -818,11 +823,13 @@ class Scripter {
         rewrite->hand_flight = flight;
         continue;
       }
-      if (stepping) {
+      // The feet step only while the base moves (not while the hand is drawn out first).
+      const bool feet = stepping && tau > trunk_start;
+      if (feet) {
         base_ = base0 + base_shift * st;
         phase_ += 2.0 * kPi * 0.8 * kDt;
       }
-      Emit(X, stepping ? 0.25 : 0.0, flight, stepping ? 0.2 : 0.0);
+      Emit(X, feet ? 0.25 : 0.0, flight, feet ? 0.2 : 0.0);
     }
     // The hand now rests at `target`; keep it relative to the (still) base.
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
@@ -867,7 +874,10 @@ class Scripter {
 
   // The side of furniture `body` to stand at for placement `placement` (outward unit normal)
   // and the distance from the placement point to that edge.
-  std::pair<Eigen::Vector2d, double> ChooseSide(int placement) const {
+  // With `toward` (tables only), sides facing that point score up to kTowardSideWeight (metres
+  // of edge distance) more: people reach across from the side they arrive at.
+  std::pair<Eigen::Vector2d, double> ChooseSide(
+      int placement, std::optional<Eigen::Vector2d> toward = std::nullopt) const {
     const ScenePlacement& pl = scene_.placements()[placement];
     const SceneBody& f = scene_.body(pl.body);
     // The support shape under the placement.
@@ -905,6 +915,10 @@ class Scripter {
           // The edge nearest the placement; ties (the centre) go to the room side. Sides where
           // another body (a chair) leaves no room to stand and step back are avoided.
           score = -edge + 0.05 * n.dot(to_room.normalized());
+          if (toward) {
+            const Eigen::Vector2d to_person = *toward - f.X_WB.translation().head<2>();
+            if (to_person.norm() > 1e-6) score += kTowardSideWeight * n.dot(to_person.normalized());
+          }
           const Eigen::Vector2d stand =
               pl.p_WP.head<2>() + n * (std::max(0.0, edge) + m_.stand_off);
           for (double d = 0.0; d <= kStepBack + 1e-9; d += 0.1) {
@@ -937,20 +951,39 @@ class Scripter {
   // `hand_of(approach)` without the arm or trunk entering the furniture: grasp directions turned
   // by 0, +-40 and +-80 degrees about the vertical, the stand point moved closer in steps, the
   // trunk leaning forward in steps of 5 degrees.
+  // At a table the side facing the person comes first; when no stand point there keeps the
+  // body clear of the furniture, the side nearest the placement.
   template <typename HandFn>
   Site MakeSite(int placement, HandFn hand_of) {
-    const auto [n, edge] = ChooseSide(placement);
+    if (scene_.body(scene_.placements()[placement].body).type == "table") {
+      const double drawn_lateral = DrawLateral();
+      const int unreachable_before = unreachable_sites;
+      Site toward = MakeSiteAt(placement, hand_of, ChooseSide(placement, base_), drawn_lateral);
+      if (toward.reachable && toward.depth < 0.005) return toward;
+      unreachable_sites = unreachable_before;
+      return MakeSiteAt(placement, hand_of, ChooseSide(placement), drawn_lateral);
+    }
+    return MakeSiteAt(placement, hand_of, ChooseSide(placement), DrawLateral());
+  }
+
+  // The preferred lateral offset of the stand point, as a share of the shoulder-aligned one.
+  double DrawLateral() {
+    return m_.stand_lateral_sd_m > 0.0
+               ? std::clamp(Normal(0.17 * p_.height_scale, m_.stand_lateral_sd_m), -0.25, 0.45) /
+                     (0.17 * p_.height_scale)
+               : 1.0;
+  }
+
+  template <typename HandFn>
+  Site MakeSiteAt(int placement, HandFn hand_of, const std::pair<Eigen::Vector2d, double>& side,
+                  double drawn) {
+    const auto [n, edge] = side;
     const Eigen::Vector3d p_WP = scene_.placements()[placement].p_WP;
     const Eigen::Vector2d facing = -n;
     Site best;
     double best_depth = std::numeric_limits<double>::infinity();
     // The preferred stand point: the right shoulder in line with the object, shifted by a
-    // random lateral offset (stand_lateral_sd_m); then the fixed candidates.
-    const double drawn =
-        m_.stand_lateral_sd_m > 0.0
-            ? std::clamp(Normal(0.17 * p_.height_scale, m_.stand_lateral_sd_m), -0.25, 0.45) /
-                  (0.17 * p_.height_scale)
-            : 1.0;
+    // random lateral offset (`drawn`, stand_lateral_sd_m); then the fixed candidates.
     for (const double lateral_share : {drawn, 1.0, 0.5, 0.0, 1.5})
       for (const double grasp_yaw : {0.0, 0.7, -0.7, 1.4, -1.4}) {
         const double lateral = 0.17 * lateral_share * p_.height_scale;
@@ -1017,6 +1050,7 @@ class Scripter {
                     best_depth = depth;
                     best = site;
                     best.elbow = elbow;
+                    best.depth = depth;
                   }
                   if (depth < 0.005) break;
                 }
@@ -1033,6 +1067,7 @@ class Scripter {
     best.X_WHand = hand_of(facing);
     best.lean = 60.0 * kDegToRad;
     best.reachable = false;
+    best.depth = std::numeric_limits<double>::infinity();
     ++unreachable_sites;
     return best;
   }
@@ -1367,7 +1402,7 @@ class TimelineBuilder {
       }
       if (avoid) near.clear();
       Walk(std::min(t_walk, t_obj), t_obj, avoid ? e.look_away : e.pick_destination, e.goal,
-           t_switch, near);
+           t_switch, near, e.walk_pick_end * kDt - kLastStepsSec);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
       // The gaze leaves the object shortly after grasp completion (contact) or after lift-off.
       const int exit_ref =
@@ -1434,7 +1469,8 @@ class TimelineBuilder {
       double t_spot = e.place_onset * kDt - Lead();
       t_spot = std::min(t_spot, e.release * kDt - g_.place_lead_min_sec);
       t_spot = std::max(t_spot, t_exit);
-      Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18, {});
+      Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18, {},
+           e.walk_place_end * kDt - kLastStepsSec);
       GazeTarget spot;
       spot.point = e.place_spot;
       const double t_end = e.release * kDt + g_.release_hold_sec;
@@ -1527,8 +1563,10 @@ class TimelineBuilder {
   // t_switch the object itself.
   // `near`: neighbours of the object, fixated instead of the destination (neighbour_share) and
   // instead of the object after t_switch (1 - switch_object_share).
+  // No path fixation lasts beyond `t_path_end` (into the last steps, when the floor ahead is
+  // under the furniture).
   void Walk(double t0, double t1, const Eigen::Vector3d& destination, int goal, double t_switch,
-            const std::vector<int>& near) {
+            const std::vector<int>& near, double t_path_end) {
     for (double t = t0; t < t1;) {
       const double d = Fix() * 1.6;
       GazeTarget target;
@@ -1538,7 +1576,7 @@ class TimelineBuilder {
         target.goal = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng_)];
         target.offset = Jitter(0.02);
       };
-      if (u < g_.path_fixation_share) {
+      if (u < g_.path_fixation_share && t + d <= t_path_end) {
         target.kind = GazeTarget::Kind::kPath;
       } else if (u < g_.path_fixation_share + g_.distractor_rate_hz * d) {
         target = Distractor(goal);

@@ -154,6 +154,28 @@ TEST(ScriptedActionTest, DistractorsAreGlancedAtDuringTheApproach) {
   EXPECT_GT(on_blue, 12);
 }
 
+// At the table people reach across from where they stand rather than walk round to the edge
+// nearest each object: after putting a plate at the far end of the table, the cup between it
+// and the corner is picked from the same spot (the nearest edge of each is on another side).
+TEST(ScriptedActionTest, TableObjectsAreReachedFromTheSideThePersonIsAt) {
+  EpisodeSpec spec;
+  spec.participant = 1;
+  spec.seed = 5;
+  spec.start_placements = {{"cup_red", "table_cup3"}};
+  spec.script = {{"plate_red", "table_plate1", std::nullopt, {}, true, std::nullopt},
+                 {"cup_red", "vesken_shelf_level2_a", std::nullopt, {}, true, std::nullopt}};
+  EpisodeStats stats;
+  const Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec, &stats);
+  ASSERT_EQ(stats.action_frames.size(), 2u);
+  auto base = [&](int f) { return Eigen::Vector2d(rec.joints(f, 0), rec.joints(f, 1)); };
+  const Eigen::Vector2d placed_from = base(stats.action_frames[0].release);
+  const Eigen::Vector2d picked_from = base(stats.action_frames[1].contact);
+  EXPECT_LT((picked_from - placed_from).norm(), 0.2)
+      << "plate placed from (" << placed_from.transpose() << "), cup picked from ("
+      << picked_from.transpose() << ")";
+}
+
 TEST(ScriptedActionTest, BadScriptsNameTheActionAndTheProblem) {
   const SceneModel& scene = SceneModel::Default();
   const ParticipantParams p = ParticipantParams::Default(1);

@@ -293,6 +293,15 @@ TEST(ScriptedHumanTest, TurnsAndDecidesWhileTheHandComesBack) {
     EXPECT_LT(a.carry_start, a.carry_end);
     const double d = std::remainder(base_yaw(a.lift + retract) - base_yaw(a.lift), 2.0 * kPi);
     turned += std::abs(d) > 10.0 * kPi / 180.0 ? 1 : 0;
+    // While the hand is drawn out (the first 45 % of the retract) the legs stand still.
+    const int hip = 3 + 3 * static_cast<int>(HumanJoint::kLHip);
+    const int toe = 3 + 3 * static_cast<int>(HumanJoint::kRToe) + 2;
+    for (int f = a.lift + 1; f < a.lift + retract * 2 / 5; ++f) {
+      for (int c = hip; c <= toe; ++c) {
+        ASSERT_NEAR(rec.joints(f, c), rec.joints(a.lift, c), 1e-9)
+            << "action " << i << " frame " << f << " column " << c;
+      }
+    }
     if (i > 0) {
       const ActionFrames& prev = stats.action_frames[i - 1];
       EXPECT_GT(a.idle_start, prev.release);
