@@ -40,7 +40,7 @@ const Scripted& ThreeActions() {
     a.object = "cup_red";
     a.placement = "table_cup1";
     a.gaze_lead_sec = 1.2;
-    a.idle_sec = 1.0;
+    a.idle_sec = 1.3;
     ScriptedAction b;
     b.object = "plate_red";
     b.placement = "table_plate2";

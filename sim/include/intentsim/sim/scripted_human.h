@@ -40,7 +40,7 @@ struct MotionParams {
   double reach_duration_sd_sec = 0.10;
   /// The reach (and the place) begins this long before the person has arrived: during the
   /// last steps and the final turn (at most the whole arrival).
-  double reach_overlap_sec = 0.6;
+  double reach_overlap_sec = 0.8;
   double place_duration_factor = 1.15;  ///< transport/place MT relative to reach (Valevicius 2018)
   double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
   double grasp_hold_sec = 0.15;      ///< hand on the object before lift-off
