@@ -1,28 +1,29 @@
 #!/usr/bin/env bash
 # Single-cue AUC profile of the synthetic MoGaze against the real one (docs/calibration.md).
-# Builds `intentsim` into $BUILD_DIR (default build-cal2, Release) if needed, generates the eleven MoGaze recordings
-# with 40 actions each (440 actions, ~1.1 h simulated, ~20-60 s on 2 cores; the MoGaze-sized
-# default of 148 actions per recording takes ~4x longer: --full), evaluates the test
-# participants 6 and 7 and prints the synthetic AUC (object accuracy over the last 3 s, max 360)
-# beside the paper's values, and writes the figures.
+# Builds `intentsim` into $BUILD_DIR (default build-cal2, Release) if needed, generates the
+# recordings of the test participants 6 and 7 at the MoGaze-sized default of 148 actions each
+# (5 recordings; they are the same recordings as in the whole data set, whose random streams
+# depend only on the seed, participant and session; ~5 s on 2 cores), evaluates them and prints
+# the synthetic AUC (object accuracy over the last 3 s, max 360) beside the paper's values, and
+# writes the figures.
 #   --seed N     data set seed (default 1)
-#   --full       the default data set size (148 actions per recording)
+#   --actions N  actions per recording (default 148; 40 gives the shorter runs of steps 1-7)
 #   --out DIR    work directory (default /tmp/intentsim-calibration); the data set, results.json
 #                and plots/ go there (replaced on each run)
 #   --threads N  generation threads (default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seed=1
-actions=(--actions 40)
+actions=()
 out=/tmp/intentsim-calibration
 threads=2
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seed) seed="$2"; shift 2 ;;
-    --full) actions=(); shift ;;
+    --actions) actions=(--actions "$2"); shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n 2,12p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
     *) echo "calibration.sh: unknown option '$1'; hint: --help" >&2; exit 2 ;;
   esac
 done
@@ -32,7 +33,8 @@ cmake --build "$build" -j"$threads" --target intentsim
 bin="$build/apps/intentsim"
 rm -rf "$out"
 mkdir -p "$out"
-"$bin" generate --out "$out/data" "${actions[@]}" --threads "$threads" --seed "$seed"
+"$bin" generate --out "$out/data" --participants 6,7 "${actions[@]}" --threads "$threads" \
+  --seed "$seed"
 "$bin" evaluate --data "$out/data" --participants 6,7 --json "$out/results.json" \
   --plots "$out/plots" 2>/dev/null >/dev/null
 python3 - "$out/results.json" "$seed" <<'PY'
