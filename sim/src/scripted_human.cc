@@ -372,8 +372,8 @@ Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement) {
 const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
 // A walk begins once the turn toward the path is within this angle (degrees).
 constexpr double kWalkTurnDeg = 50.0;
-// Samples in soft margins that a straight final approach to a stand point may have (the stand
-// point's own cells).
+// Samples (half a cell apart) in soft margins that a straight final approach to a stand point
+// may have: enough for the stand point's own cells, too few for a line along the furniture.
 constexpr int kStandSoftSamples = 3;
 // How much a table side facing the person is preferred (metres of edge distance, ChooseSide).
 constexpr double kTowardSideWeight = 0.45;
@@ -634,12 +634,14 @@ class Scripter {
   // With `overlap` > 0 the turn begins that many frames back, during the movement that brought
   // the hand to its walking pose (a retract while stepping back): those frames keep their base,
   // gait and hand path relative to the body, and the body turns under them. Variants 5-9 are
-  // variants 0-4 without the overlap.
-  void Turn(double target_yaw, double leave_deg = 0.0, int overlap = 0) {
+  // variants 0-4 without the overlap. Returns the number of frames the turn overlapped (0 when
+  // there was nothing to turn).
+  int Turn(double target_yaw, double leave_deg = 0.0, int overlap = 0) {
     double delta = WrapAngle(target_yaw - yaw_);
-    if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return;
+    if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return 0;
     delta -= std::copysign(leave_deg * kDegToRad, delta);
     overlap = std::clamp(overlap, 0, frame());
+    int used = 0;
     Guarded(
         overlap > 0 ? 10 : 5,
         [&](int v) {
@@ -650,6 +652,7 @@ class Scripter {
           const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
           const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
           const int back = v < 5 ? std::min(overlap, n - 1) : 0;
+          used = back;
           const double yaw0 = yaw_;
           const size_t onset = frames.size() - back;
           for (int k = 1; k <= n; ++k) {
@@ -670,6 +673,7 @@ class Scripter {
           yaw_ = WrapAngle(yaw_);
         },
         static_cast<size_t>(overlap));
+    return used;
   }
 
   // How much the arms are drawn in at each of the walk's frames (bases at path distances
@@ -706,18 +710,18 @@ class Scripter {
   // `to_body` (-1: none).
   // `turn_overlap`: frames of the movement before the walk that its first turn overlaps (Turn).
   // With a `final_yaw` the person turns toward it over the last kFaceTurnDist metres (the last
-  // steps go sideways where the path arrives along the furniture).
-  void Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body = -1,
-            int to_body = -1, int turn_overlap = 0,
-            std::optional<double> final_yaw = std::nullopt) {
+  // steps go sideways where the path arrives along the furniture). Returns the number of frames
+  // the walk began before it was called (its first turn's overlap).
+  int Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body = -1,
+           int to_body = -1, int turn_overlap = 0, std::optional<double> final_yaw = std::nullopt) {
     Polyline line(path);
     if (line.length() < 0.02) {
       base_ = path.back();
-      return;
+      return 0;
     }
     // People set off while still turning: the turn on the spot leaves the last
     // kWalkTurnDeg to the heading filter of the first steps.
-    Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg, turn_overlap);
+    const int overlapped = Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg, turn_overlap);
     WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
     const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
     const double alpha = 1.0 - std::exp(-kDt / 0.18);
@@ -756,6 +760,7 @@ class Scripter {
       tuck_ = 0.0;
     });
     base_ = path.back();
+    return overlapped;
   }
 
   // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds while
@@ -823,13 +828,16 @@ class Scripter {
         rewrite->hand_flight = flight;
         continue;
       }
-      // The feet step only while the base moves (not while the hand is drawn out first).
+      // The feet step only while the base moves (not while the hand is drawn out first); the
+      // step amplitude rises over the first fifth of the base's movement.
       const bool feet = stepping && tau > trunk_start;
+      const double step =
+          feet ? 0.25 * MinimumJerk((tau - trunk_start) / (0.2 * (1.0 - trunk_start))).s : 0.0;
       if (feet) {
         base_ = base0 + base_shift * st;
         phase_ += 2.0 * kPi * 0.8 * kDt;
       }
-      Emit(X, feet ? 0.25 : 0.0, flight, feet ? 0.2 : 0.0);
+      Emit(X, step, flight, feet ? 0.2 : 0.0);
     }
     // The hand now rests at `target`; keep it relative to the (still) base.
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
@@ -860,7 +868,7 @@ class Scripter {
   }
 
   // Frames of the second half of a retract (MoveHand with trunk_start 0.45: the trunk and feet
-  // move), which the following turn or idle may overlap.
+  // move from 45 % of it; the turn or idle that follows overlaps the last 50 %).
   int RetractTail() const {
     return static_cast<int>(std::lround(m_.retract_sec * 1.2 * 0.5 * kFps));
   }
@@ -957,11 +965,22 @@ class Scripter {
   Site MakeSite(int placement, HandFn hand_of) {
     if (scene_.body(scene_.placements()[placement].body).type == "table") {
       const double drawn_lateral = DrawLateral();
+      const auto toward_side = ChooseSide(placement, base_);
+      const auto nearest_side = ChooseSide(placement);
       const int unreachable_before = unreachable_sites;
-      Site toward = MakeSiteAt(placement, hand_of, ChooseSide(placement, base_), drawn_lateral);
-      if (toward.reachable && toward.depth < 0.005) return toward;
+      Site toward = MakeSiteAt(placement, hand_of, toward_side, drawn_lateral);
+      if ((toward.reachable && toward.depth < 0.005) ||
+          toward_side.first.isApprox(nearest_side.first)) {
+        return toward;
+      }
       unreachable_sites = unreachable_before;
-      return MakeSiteAt(placement, hand_of, ChooseSide(placement), drawn_lateral);
+      Site nearest = MakeSiteAt(placement, hand_of, nearest_side, drawn_lateral);
+      // The better of the two: reachable first, then the shallower.
+      if (toward.reachable && (!nearest.reachable || toward.depth < nearest.depth)) {
+        unreachable_sites = unreachable_before;
+        return toward;
+      }
+      return nearest;
     }
     return MakeSiteAt(placement, hand_of, ChooseSide(placement), DrawLateral());
   }
@@ -1184,9 +1203,10 @@ class Scripter {
           scene_.placements()[action.from].name +
           "' is not at a pickable position (no stand point reaches it); hint: move it first");
     }
-    ev.walk_pick_start = frame() - walk_overlap;
-    Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
-         scene_.placements()[action.from].body, walk_overlap, pick.yaw);
+    const int walk_call = frame();
+    ev.walk_pick_start =
+        walk_call - Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
+                         scene_.placements()[action.from].body, walk_overlap, pick.yaw);
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
@@ -1252,12 +1272,16 @@ class Scripter {
     object_pose_[action.body] = ev.X_WObj_place;
     ev.hand_place = place.X_WHand.translation();
     // The person turns away while the hand comes out and they step back (the second part of
-    // the retract, when the trunk and feet move).
-    const int retract_turn = RetractTail();
-    ev.walk_place_start = frame() - retract_turn;
-    Walk(PathTo(carry_grid_, place), m_.walk_speed * m_.carry_speed_factor * Uniform(0.92, 1.08),
-         scene_.placements()[action.from].body, scene_.placements()[action.to].body, retract_turn,
-         place.yaw);
+    // the retract, when the trunk and feet move). Open containers (the jug, the bowl) are
+    // carried more slowly; cups and plates at walking speed.
+    const std::string& type = scene_.body(action.body).type;
+    const double carry_factor = type == "jug" || type == "bowl" ? m_.carry_speed_factor : 1.0;
+    const int carry_call = frame();
+    ev.walk_place_start =
+        carry_call - Walk(PathTo(carry_grid_, place),
+                          m_.walk_speed * carry_factor * Uniform(0.92, 1.08),
+                          scene_.placements()[action.from].body,
+                          scene_.placements()[action.to].body, RetractTail(), place.yaw);
     walk_from_ = scene_.placements()[action.to].body;
     base_ = place.base;
     Turn(place.yaw);
@@ -1576,9 +1600,12 @@ class TimelineBuilder {
         target.goal = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng_)];
         target.offset = Jitter(0.02);
       };
-      if (u < g_.path_fixation_share && t + d <= t_path_end) {
+      // A path fixation that would last into the last steps goes to the destination, the object
+      // or a neighbour instead (not to a distractor).
+      const bool path = u < g_.path_fixation_share;
+      if (path && t + d <= t_path_end) {
         target.kind = GazeTarget::Kind::kPath;
-      } else if (u < g_.path_fixation_share + g_.distractor_rate_hz * d) {
+      } else if (!path && u < g_.path_fixation_share + g_.distractor_rate_hz * d) {
         target = Distractor(goal);
       } else if (t >= t_switch && goal >= 0) {
         if (near.empty() || Uniform() < g_.switch_object_share) {

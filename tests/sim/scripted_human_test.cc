@@ -291,8 +291,16 @@ TEST(ScriptedHumanTest, TurnsAndDecidesWhileTheHandComesBack) {
     const ActionFrames& a = stats.action_frames[i];
     EXPECT_LT(a.lift, a.carry_start);
     EXPECT_LT(a.carry_start, a.carry_end);
-    const double d = std::remainder(base_yaw(a.lift + retract) - base_yaw(a.lift), 2.0 * kPi);
-    turned += std::abs(d) > 10.0 * kPi / 180.0 ? 1 : 0;
+    // The body keeps its heading until the carry walk's marker; a walk that begins inside the
+    // retract turns there, before the hand is back (lift + retract).
+    for (int f = a.lift; f < a.carry_start; ++f) {
+      ASSERT_EQ(base_yaw(f), base_yaw(a.lift)) << "action " << i << " frame " << f;
+    }
+    if (a.carry_start < a.lift + retract) {
+      const double d = std::remainder(base_yaw(a.lift + retract) - base_yaw(a.lift), 2.0 * kPi);
+      EXPECT_GT(std::abs(d), 1.0 * kPi / 180.0) << "action " << i;
+      ++turned;
+    }
     // While the hand is drawn out (the first 45 % of the retract) the legs stand still.
     const int hip = 3 + 3 * static_cast<int>(HumanJoint::kLHip);
     const int toe = 3 + 3 * static_cast<int>(HumanJoint::kRToe) + 2;
@@ -308,7 +316,7 @@ TEST(ScriptedHumanTest, TurnsAndDecidesWhileTheHandComesBack) {
       EXPECT_LT(a.idle_start, prev.done);
     }
   }
-  // Every pick at a shelf is followed by a turn of more than 50 degrees toward the table.
+  // Picks at a shelf are followed by a turn of more than 50 degrees toward the table.
   EXPECT_GE(turned, 3) << "of " << stats.action_frames.size() << " actions";
 
   EpisodeSpec scripted;

@@ -44,7 +44,7 @@ struct GazeParams {
   double hypometric_gain = 0.93;       ///< primary saccade lands at this share (> 10 deg)
   double corrective_delay_sec = 0.15;  ///< corrective saccade after the primary
   // Glances (Land & Hayhoe 2001; Mennie et al. 2007; Patla & Vickers 2003).
-  double distractor_rate_hz = 0.10;       ///< glances at other objects while busy
+  double distractor_rate_hz = 0.20;       ///< glances at other objects while busy
   double idle_distractor_rate_hz = 0.50;  ///< glances at other objects while idle
   double look_ahead_probability = 0.35;   ///< look-ahead to the next object 2-4 s early
   double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
