@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <queue>
 #include <random>
 #include <stdexcept>
@@ -341,10 +342,18 @@ ObjectGeometry GeometryOf(const SceneModel& scene, int body) {
   return g;
 }
 
+// Supports higher than this (world z of the surface, metres) are high boards: an object picked
+// from or placed on one is side-grasped near its top, so that the forearm passes over the
+// board's front edge instead of through it.
+constexpr double kHighBoardZ = 1.40;
+// A stand point on a high board is usable when the body stays this clear of the furniture.
+constexpr double kCleanDepth = 0.02;
+
 // The natural right-hand pose for an object standing with its footprint centre at p_floor
-// (on the support surface), approached along the horizontal direction a.
+// (on the support surface), approached along the horizontal direction a. `high_grip`: a side
+// grasp takes the object up to 3 cm higher, nearer its top (kHighBoardZ).
 Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_floor,
-                              const Eigen::Vector2d& a2) {
+                              const Eigen::Vector2d& a2, bool high_grip) {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d a(a2.x(), a2.y(), 0.0);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -356,8 +365,9 @@ Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_
     // Side grasp: fingers wrap to the left, palm normal back toward the body, thumb up.
     const Eigen::Vector3d right = a.cross(up);
     X.linear() << right, up, -a;
-    X.translation() =
-        p_floor - a * (g.radius + 0.016) + up * std::clamp(0.5 * g.height, 0.045, 0.13);
+    const double usual = std::clamp(0.5 * g.height, 0.045, 0.13);
+    const double grip = high_grip ? std::max(usual, std::min(0.8 * g.height, usual + 0.03)) : usual;
+    X.translation() = p_floor - a * (g.radius + 0.016) + up * grip;
   }
   return X;
 }
@@ -398,16 +408,19 @@ const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
 // where it would sweep through the corners of shelves.
 constexpr FloorGrid::Margins kCarryMargins{.high = 0.42};
 // Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
-// the preferred one, closer to the body, further out, lower and back, forward.
-// The last two raise the elbow out to the side, as people do for high shelves.
+// the preferred one, closer to the body, further out, lower and back, forward; then two that
+// raise the elbow out to the side, as people do for high shelves, and two that raise it
+// higher still (up and out, up and back) for the top boards.
 const Eigen::Vector3d kElbowVariants_B[] = {kElbowHint_B,
                                             Eigen::Vector3d(0.0, 0.3, -1.0),
                                             Eigen::Vector3d(-0.7, 0.3, -1.0),
                                             Eigen::Vector3d(-0.15, 0.8, -1.0),
                                             Eigen::Vector3d(-0.3, -0.2, -1.0),
                                             Eigen::Vector3d(-1.0, 0.3, -0.3),
-                                            Eigen::Vector3d(-1.0, 0.2, 0.2)};
-constexpr int kNumElbowVariants = 7;
+                                            Eigen::Vector3d(-1.0, 0.2, 0.2),
+                                            Eigen::Vector3d(-0.6, 0.0, 0.8),
+                                            Eigen::Vector3d(-0.2, 0.4, 0.9)};
+constexpr int kNumElbowVariants = 9;
 // Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
 // comes in higher over the front edge of a shelf board.
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
@@ -484,6 +497,22 @@ class Scripter {
 
   std::vector<ScriptFrame> frames;
   std::vector<ActionEvents> events;
+
+  // Whether this person can put `body` on `placement` and take it from there with the body
+  // clear of the furniture (kCleanDepth): true for supports up to kHighBoardZ; above, the stand
+  // point search decides (the shoulder-aligned stand point, no random offset, so no random
+  // numbers are drawn). Task programs put nothing where this is false.
+  bool CanPlace(int body, int placement) {
+    const Eigen::Vector3d floor = FootprintCentre(scene_, placement);
+    if (floor.z() <= kHighBoardZ) return true;
+    const ObjectGeometry geo = GeometryOf(scene_, body);
+    const int unreachable_before = unreachable_sites;
+    const Site site = MakeSiteAt(
+        placement, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true); },
+        ChooseSide(placement), 1.0);
+    unreachable_sites = unreachable_before;
+    return site.reachable && site.depth <= kCleanDepth;
+  }
 
   // `choices` is empty or has one entry per action; `start_poses` is the pose of every scene
   // body at the start.
@@ -1169,6 +1198,7 @@ class Scripter {
     const Eigen::Isometry3d X_WObj_pick = object_pose_[action.body];
     const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.from);
     const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.to);
+    const bool high_grip = std::max(floor_pick.z(), floor_place.z()) > kHighBoardZ;
 
     // Idle. A sampled idle (the decision time) begins during the second half of the hand's
     // return from the last placement, when the person steps back; the walk sets off (turning
@@ -1194,8 +1224,9 @@ class Scripter {
     retract_tail_ = 0;
 
     // Walk to the object.
-    const Site pick = MakeSite(
-        action.from, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor_pick, a); });
+    const Site pick = MakeSite(action.from, [&](const Eigen::Vector2d& a) {
+      return NaturalHand(geo, floor_pick, a, high_grip);
+    });
     if (choices.scripted && !pick.reachable) {
       throw std::invalid_argument(
           "EpisodeSpec::script[" + std::to_string(choices.index) + "]: object '" +
@@ -1262,7 +1293,7 @@ class Scripter {
     const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
     Site place = MakeSite(action.to, [&](const Eigen::Vector2d& a) {
       // The hand's natural pose at the placement; the object keeps its grip in the hand.
-      Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a);
+      Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a, high_grip);
       // The object keeps its grip; move the hand so that the object's origin lands on the
       // resting pose's origin (same height and footprint).
       X_WHand.translation() += R_rest_place.translation() - (X_WHand * ev.X_HandObj).translation();
@@ -1921,18 +1952,25 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     const int b = scene.goal_bodies()[g];
     start_poses[b] = scene.PoseAtPlacement(b, start.placement_of_goal[g]);
   }
+  std::mt19937_64 motion_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kMotionStream));
+  Scripter script(scene, model, participant, &composer, &motion_rng);
   std::vector<PickPlaceAction> actions;
   std::vector<ActionChoices> choices;
   if (spec.script.empty()) {
     std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
-    RandomSessionProgram(scene, spec.actions, task_rng, &actions, &start);
+    std::map<std::pair<int, int>, bool> can_place;  // (body, placement), asked once each
+    RandomSessionProgram(scene, spec.actions, task_rng, &actions, &start,
+                         [&](int body, int placement) {
+                           const auto key = std::make_pair(body, placement);
+                           const auto it = can_place.find(key);
+                           if (it != can_place.end()) return it->second;
+                           return can_place[key] = script.CanPlace(body, placement);
+                         });
   } else {
     ResolveScript(scene, spec, start, &actions, &choices);
   }
 
   // Pass 1: the body script.
-  std::mt19937_64 motion_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kMotionStream));
-  Scripter script(scene, model, participant, &composer, &motion_rng);
   script.Run(actions, choices, start_poses);
   const int n = static_cast<int>(script.frames.size());
 

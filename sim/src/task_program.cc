@@ -30,15 +30,18 @@ const std::string& TypeOfGoal(const SceneModel& scene, int goal) {
   return scene.body(scene.goal_bodies()[goal]).type;
 }
 
-// A random free placement at `location` (or any of `locations`) accepting `type`.
+// A random free placement at `location` (or any of `locations`) accepting goal `goal` (its type,
+// and `can_place` when given).
 std::optional<int> FreePlacement(const SceneModel& scene, const SceneState& state,
-                                 const std::vector<int>& locations, const std::string& type,
-                                 std::mt19937_64& rng) {
+                                 const std::vector<int>& locations, int goal,
+                                 const PlacementFilter& can_place, std::mt19937_64& rng) {
+  const std::string& type = TypeOfGoal(scene, goal);
   std::vector<int> free;
   for (int p = 0; p < static_cast<int>(scene.placements().size()); ++p) {
     const ScenePlacement& pl = scene.placements()[p];
     if (std::find(locations.begin(), locations.end(), pl.location) == locations.end()) continue;
     if (!pl.Accepts(type) || state.Occupied(p)) continue;
+    if (can_place && !can_place(scene.goal_bodies()[goal], p)) continue;
     free.push_back(p);
   }
   if (free.empty()) return std::nullopt;
@@ -87,7 +90,8 @@ bool SceneState::Occupied(int placement) const {
 }
 
 std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgram& task,
-                                        int task_index, SceneState* state, std::mt19937_64& rng) {
+                                        int task_index, SceneState* state, std::mt19937_64& rng,
+                                        const PlacementFilter& can_place) {
   std::vector<PickPlaceAction> out;
   const int num_goals = scene.num_goals();
   if (static_cast<int>(state->placement_of_goal.size()) != num_goals) {
@@ -124,7 +128,7 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
         for (int g : order) {
           if (have >= wanted) break;
           if (TypeOfGoal(scene, g) != type || LocationOf(scene, *state, g) == table) continue;
-          const auto to = FreePlacement(scene, *state, {table}, type, rng);
+          const auto to = FreePlacement(scene, *state, {table}, g, can_place, rng);
           if (!to) break;
           Move(scene, g, *to, task_index, state, &out);
           ++have;
@@ -137,7 +141,7 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
       const std::vector<int> shelves = ShelfLocations(scene);
       for (int g : order) {
         if (LocationOf(scene, *state, g) != table) continue;
-        const auto to = FreePlacement(scene, *state, shelves, TypeOfGoal(scene, g), rng);
+        const auto to = FreePlacement(scene, *state, shelves, g, can_place, rng);
         if (to) Move(scene, g, *to, task_index, state, &out);
       }
       break;
@@ -162,7 +166,7 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
             task.objects.begin(), task.objects.end(),
             [&](const std::string& n) { return n == goal_name || n == TypeOfGoal(scene, g); });
         if (!listed || LocationOf(scene, *state, g) == *location) continue;
-        const auto to = FreePlacement(scene, *state, {*location}, TypeOfGoal(scene, g), rng);
+        const auto to = FreePlacement(scene, *state, {*location}, g, can_place, rng);
         if (to) Move(scene, g, *to, task_index, state, &out);
       }
       break;
@@ -174,7 +178,8 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
 std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_actions,
                                               std::mt19937_64& rng,
                                               std::vector<PickPlaceAction>* actions,
-                                              const SceneState* start) {
+                                              const SceneState* start,
+                                              const PlacementFilter& can_place) {
   if (min_actions < 1) {
     throw std::invalid_argument("RandomSessionProgram: min_actions = " +
                                 std::to_string(min_actions) + ". Violated constraint: >= 1");
@@ -244,7 +249,7 @@ std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_a
       }
     }
     std::vector<PickPlaceAction> expanded =
-        ExpandTask(scene, task, static_cast<int>(tasks.size()), &state, rng);
+        ExpandTask(scene, task, static_cast<int>(tasks.size()), &state, rng, can_place);
     if (expanded.empty()) {
       if (++empty_in_a_row > 200) {
         throw std::runtime_error("RandomSessionProgram: no task moves any object in scene '" +

@@ -209,6 +209,32 @@ TEST(TaskProgramTest, SetTableThenClearTableMovesEverythingBack) {
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
 }
 
+// A placement filter keeps objects off the placements it rejects; without it the same random
+// program does use them.
+TEST(TaskProgramTest, PutsNothingWhereTheFilterSaysNo) {
+  const SceneModel& scene = SceneModel::Default();
+  const int laiva = *scene.goal_set().FindLocation("laiva_shelf");
+  const auto on_laiva = [&](const std::vector<PickPlaceAction>& actions) {
+    int n = 0;
+    for (const PickPlaceAction& a : actions) n += scene.placements()[a.to].location == laiva;
+    return n;
+  };
+  std::vector<PickPlaceAction> free, filtered;
+  std::mt19937_64 rng_free(3), rng_filtered(3);
+  RandomSessionProgram(scene, 60, rng_free, &free);
+  RandomSessionProgram(scene, 60, rng_filtered, &filtered, nullptr, [&](int body, int placement) {
+    return scene.body(body).type != "cup" || scene.placements()[placement].location != laiva;
+  });
+  EXPECT_GT(on_laiva(free), 0);
+  ASSERT_EQ(filtered.size(), 60u);
+  for (const PickPlaceAction& a : filtered) {
+    if (scene.body(a.body).type == "cup") {
+      EXPECT_NE(scene.placements()[a.to].location, laiva);
+    }
+  }
+  EXPECT_GT(on_laiva(filtered), 0);  // plates, the jug and the bowl still go there
+}
+
 TEST(TaskProgramTest, RejectsUnknownObjects) {
   const SceneModel& scene = SceneModel::Default();
   std::mt19937_64 rng(5);
@@ -384,6 +410,43 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
                          << " in "
                          << SceneModel::Default().body(std::max(0, worst_contact.body)).name
                          << " at " << worst_contact.point_W.transpose();
+}
+
+// Short people (p3, p7) do not put objects on the top board where their arm or trunk would
+// go into the shelf (the jug on the laiva top board): over a long session the body
+// stays within 2 cm of the furniture while they place things up there (100 actions), and they still
+// put some objects (cups, plates) there.
+TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) {
+  const SceneModel& scene = SceneModel::Default();
+  for (const int participant : {3, 7}) {
+    EpisodeSpec spec;
+    spec.participant = participant;
+    spec.actions = 100;
+    spec.seed = 1;
+    EpisodeStats stats;
+    const Recording rec =
+        SimulateEpisode(scene, ParticipantParams::Default(participant), spec, &stats);
+    World world(scene);
+    HumanPose pose;
+    std::vector<Contact> contacts;
+    int high = 0;
+    double worst = 0.0;
+    for (const ActionFrames& a : stats.action_frames) {
+      // The hand's height at the release tells the board.
+      ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(a.release).transpose(),
+                        &pose);
+      if (pose.p_WRHand.z() < 1.45) continue;
+      ++high;
+      for (int f = a.place_onset; f <= a.done; f += 2) {
+        ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+        world.SetHumanPose(pose);
+        world.HumanFurnitureContacts(&contacts);
+        for (const Contact& c : contacts) worst = std::max(worst, c.penetration);
+      }
+    }
+    EXPECT_GT(high, 3) << "p" << participant;
+    EXPECT_LE(worst, 0.02) << "p" << participant;
+  }
 }
 
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between

@@ -3,6 +3,7 @@
 // given objects on a shelf) and their expansion into pick-and-place actions over the placements
 // of a scene.
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -44,20 +45,28 @@ struct SceneState {
   bool Occupied(int placement) const;
 };
 
+/// Which placements a person may put a goal on: (goal body index, placement index) -> allowed.
+/// Empty: every placement that accepts the goal's type.
+using PlacementFilter = std::function<bool(int body, int placement)>;
+
 /// Expands one task into actions from `state`, updating `state`. Free placements are chosen at
-/// random from `rng` among those that accept the object's type; objects already where the task
-/// wants them do not move. Throws std::invalid_argument when the task names an unknown object or
-/// location, or asks for more persons than the table has settings.
+/// random from `rng` among those that accept the object's type (and that `can_place` allows);
+/// objects already where the task wants them do not move. Throws std::invalid_argument when the
+/// task names an unknown object or location, or asks for more persons than the table has
+/// settings.
 std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgram& task,
-                                        int task_index, SceneState* state, std::mt19937_64& rng);
+                                        int task_index, SceneState* state, std::mt19937_64& rng,
+                                        const PlacementFilter& can_place = {});
 
 /// A session's instructions in MoGaze style: tasks drawn at random (set the table for 1-4, clear
 /// the table, put objects on a shelf) until at least `min_actions` actions result. Returns the
 /// tasks; `actions` receives the expanded actions (truncated to exactly `min_actions`).
-/// `start`: where the objects stand at the beginning (nullptr: SceneState::Start).
+/// `start`: where the objects stand at the beginning (nullptr: SceneState::Start); `can_place`
+/// as in ExpandTask.
 std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_actions,
                                               std::mt19937_64& rng,
                                               std::vector<PickPlaceAction>* actions,
-                                              const SceneState* start = nullptr);
+                                              const SceneState* start = nullptr,
+                                              const PlacementFilter& can_place = {});
 
 }  // namespace intentsim::sim
