@@ -762,9 +762,10 @@ class Scripter {
     }
     const std::vector<double> tuck = ArmTuck(bases, dist, line.length(), from_body, to_body);
     // Close to the furniture and chairs at either end of the walk the steps get shorter when
-    // the full stride would put a foot into a chair (variants 1, 2).
-    Guarded(3, [&](int variant) {
-      static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2};
+    // the full stride would put a foot into a chair (variants 1, 2), or all along the walk
+    // (variants 3, 4: passing a chair or a table leg on the way).
+    Guarded(5, [&](int variant) {
+      static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2};
       for (int k = 1; k <= n; ++k) {
         const double t = k * kDt;
         const double d = profile.Distance(t);
@@ -783,7 +784,7 @@ class Scripter {
         phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
         const bool near_end = d < 0.5 || d > line.length() - 0.8;
         const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
-                           (near_end ? kNearEndStep[variant] : 1.0);
+                           (near_end || variant >= 3 ? kNearEndStep[variant] : 1.0);
         Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
       }
       tuck_ = 0.0;

@@ -342,6 +342,7 @@ Stopped SignalWhen(const std::vector<std::string>& args, int sig,
                    const std::function<bool(std::chrono::duration<double>)>& ready,
                    std::chrono::milliseconds limit) {
   const fs::path err = Root() / "signal-stderr.txt";
+  fs::remove(err);  // `ready` may read it before the command has opened it
   Stopped s;
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = Spawn(args, err);
@@ -374,19 +375,27 @@ Stopped SignalWhen(const std::vector<std::string>& args, int sig,
   return s;
 }
 
-// Sends SIGINT `after` the start, waits up to `limit` for the exit.
-Stopped InterruptAfter(const std::vector<std::string>& args, std::chrono::milliseconds after,
-                       std::chrono::milliseconds limit) {
+// Sends SIGINT `after` the start once the command's stderr shows `working` (a command still
+// starting up, slow under a sanitizer on a busy machine, is not yet at its interruptible work),
+// waits up to `limit` for the exit.
+Stopped InterruptWhenWorking(const std::vector<std::string>& args, const std::string& working,
+                             std::chrono::milliseconds after, std::chrono::milliseconds limit) {
   return SignalWhen(
-      args, SIGINT, [after](std::chrono::duration<double> t) { return t >= after; }, limit);
+      args, SIGINT,
+      [&](std::chrono::duration<double> t) {
+        return t >= after &&
+               ReadText(Root() / "signal-stderr.txt").find(working) != std::string::npos;
+      },
+      limit);
 }
 
 TEST_F(FaultsTest, SigintStopsTrainingPromptlyAndLeavesNoModel) {
   const fs::path dir = OutDir("sigint_train");
   // Far more epochs than could finish: the run only ends through the interrupt.
-  const Stopped s = InterruptAfter({"train", "--data", Data(), "--participants", "1", "--epochs",
-                                    "1000000", "--out", (dir / "m.h5").string()},
-                                   std::chrono::milliseconds(500), std::chrono::seconds(2));
+  const Stopped s = InterruptWhenWorking({"train", "--data", Data(), "--participants", "1",
+                                          "--epochs", "1000000", "--out", (dir / "m.h5").string()},
+                                         "intentsim train: ", std::chrono::milliseconds(500),
+                                         std::chrono::seconds(2));
   ASSERT_TRUE(s.exited_in_time) << s.err;
   EXPECT_EQ(s.exit_code, 130) << s.err;
   EXPECT_THAT(s.err, HasSubstr("intentsim train: interrupted"));
@@ -401,10 +410,10 @@ TEST(InterruptTest, SigintStopsEvaluationPromptlyAndLeavesNoResults) {
   const fs::path dir = OutDir("sigint_evaluate");
   // Within 5 s of the signal: half the run that ignoring it would take, with room for a machine
   // busy with other jobs (2 s failed there now and then).
-  const Stopped s = InterruptAfter(
+  const Stopped s = InterruptWhenWorking(
       {"evaluate", "--data", data.string(), "--participants", "1", "--models", model.string(),
        "--json", (dir / "e.json").string(), "--plots", (dir / "plots").string()},
-      std::chrono::milliseconds(500), std::chrono::seconds(5));
+      "intentsim evaluate: ", std::chrono::milliseconds(500), std::chrono::seconds(5));
   ASSERT_TRUE(s.exited_in_time) << s.err;
   EXPECT_EQ(s.exit_code, 130) << s.err;
   EXPECT_THAT(s.err, HasSubstr("intentsim evaluate: interrupted"));
