@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <queue>
@@ -421,6 +422,7 @@ const Eigen::Vector3d kElbowVariants_B[] = {kElbowHint_B,
                                             Eigen::Vector3d(-0.6, 0.0, 0.8),
                                             Eigen::Vector3d(-0.2, 0.4, 0.9)};
 constexpr int kNumElbowVariants = 9;
+static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 // Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
 // comes in higher over the front edge of a shelf board.
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
@@ -500,8 +502,8 @@ class Scripter {
 
   // Whether this person can put `body` on `placement` and take it from there with the body
   // clear of the furniture (kCleanDepth): true for supports up to kHighBoardZ; above, the stand
-  // point search decides (the shoulder-aligned stand point, no random offset, so no random
-  // numbers are drawn). Task programs put nothing where this is false.
+  // point search decides (with the shoulder-aligned lateral offset in place of the random one,
+  // so no random numbers are drawn). Task programs put nothing where this is false.
   bool CanPlace(int body, int placement) {
     const Eigen::Vector3d floor = FootprintCentre(scene_, placement);
     if (floor.z() <= kHighBoardZ) return true;
@@ -588,9 +590,10 @@ class Scripter {
   // of the furniture surfaces; when none does, the variant that penetrates least. The variants
   // use no random numbers, so retrying does not shift the random stream.
   // A phase that rewrites the last `rewrites` frames before it (an overlapping movement) gets
-  // them back before each attempt, and they are checked too.
+  // them back before each attempt, and they are checked too. With `fallbacks` >= 0 only the
+  // first `fallbacks` variants may be taken as the least bad; the others only when clear.
   template <typename PhaseFn>
-  void Guarded(int variants, PhaseFn phase, size_t rewrites = 0) {
+  void Guarded(int variants, PhaseFn phase, size_t rewrites = 0, int fallbacks = -1) {
     const State saved = Save();
     const size_t first = saved.frames - std::min(rewrites, saved.frames);
     const std::vector<ScriptFrame> before(frames.begin() + first, frames.end());
@@ -603,10 +606,11 @@ class Scripter {
     };
     for (int v = 0; v < variants; ++v) {
       attempt(v);
+      const bool fallback = fallbacks < 0 || v < fallbacks;
       // A variant no better than the best so far is not taken: its check may stop there.
-      const double depth = PhasePenetration(first, best);
+      const double depth = PhasePenetration(first, fallback ? best : kClearance);
       if (depth <= kClearance) return;
-      if (depth < best) {
+      if (fallback && depth < best) {
         best = depth;
         best_variant = v;
       }
@@ -763,32 +767,36 @@ class Scripter {
     const std::vector<double> tuck = ArmTuck(bases, dist, line.length(), from_body, to_body);
     // Close to the furniture and chairs at either end of the walk the steps get shorter when
     // the full stride would put a foot into a chair (variants 1, 2), or all along the walk
-    // (variants 3, 4: passing a chair or a table leg on the way).
-    Guarded(5, [&](int variant) {
-      static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2};
-      for (int k = 1; k <= n; ++k) {
-        const double t = k * kDt;
-        const double d = profile.Distance(t);
-        const double v = profile.Speed(t);
-        base_ = bases[k - 1];
-        tuck_ = tuck[k - 1];
-        double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
-        double follow = alpha;
-        if (final_yaw) {
-          // The heading filter stiffens as well, so that the walk ends facing final_yaw.
-          const double w = MinimumJerk(1.0 - (line.length() - d) / kFaceTurnDist).s;
-          heading += w * WrapAngle(*final_yaw - heading);
-          follow += (1.0 - alpha) * std::pow(w, 4);
-        }
-        yaw_ = WrapAngle(yaw_ + follow * WrapAngle(heading - yaw_));
-        phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
-        const bool near_end = d < 0.5 || d > line.length() - 0.8;
-        const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
-                           (near_end || variant >= 3 ? kNearEndStep[variant] : 1.0);
-        Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
-      }
-      tuck_ = 0.0;
-    });
+    // (variants 3, 4: passing a chair or a table leg on the way; taken only when they clear
+    // everything, not as the least bad, so a contact they cannot fix keeps the full steps).
+    Guarded(
+        5,
+        [&](int variant) {
+          static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2};
+          for (int k = 1; k <= n; ++k) {
+            const double t = k * kDt;
+            const double d = profile.Distance(t);
+            const double v = profile.Speed(t);
+            base_ = bases[k - 1];
+            tuck_ = tuck[k - 1];
+            double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+            double follow = alpha;
+            if (final_yaw) {
+              // The heading filter stiffens as well, so that the walk ends facing final_yaw.
+              const double w = MinimumJerk(1.0 - (line.length() - d) / kFaceTurnDist).s;
+              heading += w * WrapAngle(*final_yaw - heading);
+              follow += (1.0 - alpha) * std::pow(w, 4);
+            }
+            yaw_ = WrapAngle(yaw_ + follow * WrapAngle(heading - yaw_));
+            phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
+            const bool near_end = d < 0.5 || d > line.length() - 0.8;
+            const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
+                               (near_end || variant >= 3 ? kNearEndStep[variant] : 1.0);
+            Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
+          }
+          tuck_ = 0.0;
+        },
+        0, 3);
     base_ = path.back();
     return overlapped;
   }
@@ -990,7 +998,8 @@ class Scripter {
   // by 0, +-40 and +-80 degrees about the vertical, the stand point moved closer in steps, the
   // trunk leaning forward in steps of 5 degrees.
   // At a table the side facing the person comes first; when no stand point there keeps the
-  // body clear of the furniture, the side nearest the placement.
+  // body within 5 mm of the furniture, the side nearest the placement is tried too (if it is
+  // another side) and the better of the two kept: a reachable one first, then the shallower.
   template <typename HandFn>
   Site MakeSite(int placement, HandFn hand_of) {
     if (scene_.body(scene_.placements()[placement].body).type == "table") {

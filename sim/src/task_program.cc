@@ -129,7 +129,7 @@ std::vector<PickPlaceAction> ExpandTask(const SceneModel& scene, const TaskProgr
           if (have >= wanted) break;
           if (TypeOfGoal(scene, g) != type || LocationOf(scene, *state, g) == table) continue;
           const auto to = FreePlacement(scene, *state, {table}, g, can_place, rng);
-          if (!to) break;
+          if (!to) continue;  // none free for this one (a filter may still allow the next)
           Move(scene, g, *to, task_index, state, &out);
           ++have;
         }

@@ -342,7 +342,7 @@ Stopped SignalWhen(const std::vector<std::string>& args, int sig,
                    const std::function<bool(std::chrono::duration<double>)>& ready,
                    std::chrono::milliseconds limit) {
   const fs::path err = Root() / "signal-stderr.txt";
-  fs::remove(err);  // `ready` may read it before the command has opened it
+  fs::remove(err);  // an earlier call's text must not satisfy `ready`
   Stopped s;
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = Spawn(args, err);
@@ -377,12 +377,14 @@ Stopped SignalWhen(const std::vector<std::string>& args, int sig,
 
 // Sends SIGINT `after` the start once the command's stderr shows `working` (a command still
 // starting up, slow under a sanitizer on a busy machine, is not yet at its interruptible work),
+// or after 60 s without it (the test then fails on the missing message instead of hanging),
 // waits up to `limit` for the exit.
 Stopped InterruptWhenWorking(const std::vector<std::string>& args, const std::string& working,
                              std::chrono::milliseconds after, std::chrono::milliseconds limit) {
   return SignalWhen(
       args, SIGINT,
       [&](std::chrono::duration<double> t) {
+        if (t >= std::chrono::seconds(60)) return true;
         return t >= after &&
                ReadText(Root() / "signal-stderr.txt").find(working) != std::string::npos;
       },

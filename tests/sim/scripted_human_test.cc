@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
@@ -214,9 +215,11 @@ TEST(TaskProgramTest, SetTableThenClearTableMovesEverythingBack) {
 TEST(TaskProgramTest, PutsNothingWhereTheFilterSaysNo) {
   const SceneModel& scene = SceneModel::Default();
   const int laiva = *scene.goal_set().FindLocation("laiva_shelf");
-  const auto on_laiva = [&](const std::vector<PickPlaceAction>& actions) {
+  const auto on_laiva = [&](const std::vector<PickPlaceAction>& actions, bool cups) {
     int n = 0;
-    for (const PickPlaceAction& a : actions) n += scene.placements()[a.to].location == laiva;
+    for (const PickPlaceAction& a : actions) {
+      n += scene.placements()[a.to].location == laiva && (scene.body(a.body).type == "cup") == cups;
+    }
     return n;
   };
   std::vector<PickPlaceAction> free, filtered;
@@ -225,14 +228,10 @@ TEST(TaskProgramTest, PutsNothingWhereTheFilterSaysNo) {
   RandomSessionProgram(scene, 60, rng_filtered, &filtered, nullptr, [&](int body, int placement) {
     return scene.body(body).type != "cup" || scene.placements()[placement].location != laiva;
   });
-  EXPECT_GT(on_laiva(free), 0);
+  EXPECT_GT(on_laiva(free, true), 0);
   ASSERT_EQ(filtered.size(), 60u);
-  for (const PickPlaceAction& a : filtered) {
-    if (scene.body(a.body).type == "cup") {
-      EXPECT_NE(scene.placements()[a.to].location, laiva);
-    }
-  }
-  EXPECT_GT(on_laiva(filtered), 0);  // plates, the jug and the bowl still go there
+  EXPECT_EQ(on_laiva(filtered, true), 0);
+  EXPECT_GT(on_laiva(filtered, false), 0);  // plates, the jug and the bowl still go there
 }
 
 TEST(TaskProgramTest, RejectsUnknownObjects) {
@@ -413,9 +412,9 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
 }
 
 // Short people (p3, p7) do not put objects on the top board where their arm or trunk would
-// go into the shelf (the jug on the laiva top board): over a long session the body
-// stays within 2 cm of the furniture while they place things up there (100 actions), and they still
-// put some objects (cups, plates) there.
+// go into the shelf (the jug on the laiva top board): over a long session (100 actions) the
+// body stays within 2 cm of the furniture while they place things up there and while they
+// take them back from there, they still put some objects (cups, plates) there, never the jug.
 TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) {
   const SceneModel& scene = SceneModel::Default();
   for (const int participant : {3, 7}) {
@@ -429,23 +428,47 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
     World world(scene);
     HumanPose pose;
     std::vector<Contact> contacts;
-    int high = 0;
-    double worst = 0.0;
-    for (const ActionFrames& a : stats.action_frames) {
-      // The hand's height at the release tells the board.
-      ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(a.release).transpose(),
-                        &pose);
-      if (pose.p_WRHand.z() < 1.45) continue;
-      ++high;
-      for (int f = a.place_onset; f <= a.done; f += 2) {
+    // The object of the action whose segment starts at `lift`.
+    const auto object_of = [&](int lift) {
+      for (const predictor::Segment& s : rec.segments) {
+        if (s.start == lift) return s.label;
+      }
+      return std::string();
+    };
+    const auto hand_height = [&](int f) {
+      ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+      return pose.p_WRHand.z();
+    };
+    const auto deepest = [&](int from, int to) {
+      double worst = 0.0;
+      for (int f = from; f <= to; f += 2) {
         ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
         world.SetHumanPose(pose);
         world.HumanFurnitureContacts(&contacts);
         for (const Contact& c : contacts) worst = std::max(worst, c.penetration);
       }
+      return worst;
+    };
+    std::set<std::string> put_high;  // objects this person has put on the top board
+    int high = 0, taken_back = 0;
+    for (const ActionFrames& a : stats.action_frames) {
+      const std::string object = object_of(a.lift);
+      ASSERT_FALSE(object.empty()) << "no segment starts at frame " << a.lift;
+      // The hand's height at the grasp and the release tells the board.
+      if (put_high.count(object) && hand_height(a.contact) > 1.45) {
+        ++taken_back;
+        EXPECT_LE(deepest(a.reach_onset, a.carry_start), 0.02)
+            << "p" << participant << " taking " << object << " back from the top board";
+      }
+      if (hand_height(a.release) < 1.45) continue;
+      ++high;
+      put_high.insert(object);
+      EXPECT_NE(object, "jug") << "p" << participant;
+      EXPECT_LE(deepest(a.place_onset, a.done), 0.02)
+          << "p" << participant << " putting " << object << " on the top board";
     }
     EXPECT_GT(high, 3) << "p" << participant;
-    EXPECT_LE(worst, 0.02) << "p" << participant;
+    EXPECT_GT(taken_back, 0) << "p" << participant;
   }
 }
 
