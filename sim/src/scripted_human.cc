@@ -867,10 +867,11 @@ class Scripter {
         continue;
       }
       // The feet step only while the base moves (not while the hand is drawn out first); the
-      // step amplitude rises over the first fifth of the base's movement.
+      // step amplitude rises over the first two fifths of the base's movement, so the foot
+      // that swings forward in a step back does so once the body is on its way back.
       const bool feet = stepping && tau > trunk_start;
       const double step =
-          feet ? 0.25 * MinimumJerk((tau - trunk_start) / (0.2 * (1.0 - trunk_start))).s : 0.0;
+          feet ? 0.25 * MinimumJerk((tau - trunk_start) / (0.4 * (1.0 - trunk_start))).s : 0.0;
       if (feet) {
         base_ = base0 + base_shift * st;
         phase_ += 2.0 * kPi * 0.8 * kDt;
