@@ -6,44 +6,23 @@
 #include <thread>
 
 #include "command.h"
+#include "intentsim/predictor/evaluation.h"
 #include "intentsim/sim/generator.h"
 #include "output.h"
 
 namespace intentsim::apps {
 namespace {
 
-// "1,3" or "1-7" or "1-3,6" into participant numbers.
-std::vector<int> ParseParticipants(const std::string& text) {
-  std::vector<int> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    const auto dash = item.find('-');
-    try {
-      if (dash == std::string::npos) {
-        out.push_back(std::stoi(item));
-      } else {
-        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
-        if (a > b) throw std::invalid_argument("range");
-        for (int p = a; p <= b; ++p) out.push_back(p);
-      }
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--participants '" + text + "': '" + item +
-                                  "' is not a number or a range a-b; hint: --participants 1,3 "
-                                  "or --participants 1-7");
-    }
-  }
-  return out;
-}
-
 std::pair<int, int> ParseShard(const std::string& text) {
   const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    return {std::stoi(text.substr(0, slash)), std::stoi(text.substr(slash + 1))};
-  } catch (const std::exception&) {
+  const auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (slash == std::string::npos || !digits(text.substr(0, slash)) ||
+      !digits(text.substr(slash + 1))) {
     throw std::invalid_argument("--shard '" + text + "' is not K/N; hint: --shard 2/8");
   }
+  return {std::stoi(text.substr(0, slash)), std::stoi(text.substr(slash + 1))};
 }
 
 struct GenerateArgs {
@@ -55,7 +34,11 @@ struct GenerateArgs {
 
 int RunGenerate(GenerateArgs& args) {
   sim::GenerateOptions& o = args.options;
-  o.participants = ParseParticipants(args.participants);
+  try {
+    o.participants = predictor::ParseParticipants(args.participants);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--participants: ") + e.what());
+  }
   std::tie(o.shard_index, o.shard_count) = ParseShard(args.shard);
   o.mogaze_sessions = !args.one_session;
   // Interrupted, it stops taking recordings and abandons those being simulated: the complete

@@ -12,8 +12,8 @@ namespace intentsim::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using test::RunIntentsim;
+using ::testing::HasSubstr;
 
 TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
   const fs::path out = fs::path(INTENTSIM_TEST_TMPDIR) / "demo_test";
@@ -38,11 +38,27 @@ TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["objects"]["lstm-buff"]["accuracy"].size(), 360u);
   EXPECT_GT(j["segments"]["total"].get<int>(), 0);
-  for (const char* p : {"objects.png", "objects.csv", "macro.png", "baselines.png",
-                        "nogaze.png", "feature_correlation.png"}) {
+  for (const char* p : {"objects.png", "objects.csv", "macro.png", "baselines.png", "nogaze.png",
+                        "feature_correlation.png"}) {
     EXPECT_TRUE(fs::exists(out / "plots" / p)) << p;
   }
   EXPECT_TRUE(fs::exists(out / "snapshots" / "contact_sheet.png"));
+}
+
+// Participant lists and shards are read whole: "9x" is not participant 9.
+TEST(GenerateCommandTest, RejectsMalformedParticipantsAndShards) {
+  for (const char* bad : {"9x", "1-", "0", "3-1", ""}) {
+    const auto r = RunIntentsim(
+        std::string("generate --out /tmp/intentsim-never --participants '") + bad + "'");
+    EXPECT_EQ(r.exit_code, 1) << bad;  // kExitUserError
+    EXPECT_THAT(r.err, HasSubstr("--participants")) << bad;
+  }
+  for (const char* bad : {"2x/8", "1/", "/2", "1-2"}) {
+    const auto r = RunIntentsim(std::string("generate --out /tmp/intentsim-never --shard ") + bad);
+    EXPECT_EQ(r.exit_code, 1) << bad;  // kExitUserError
+    EXPECT_THAT(r.err, HasSubstr("is not K/N")) << bad;
+  }
+  EXPECT_FALSE(fs::exists("/tmp/intentsim-never"));
 }
 
 TEST(DemoCommandTest, RejectsBadOptions) {
