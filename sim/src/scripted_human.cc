@@ -396,6 +396,8 @@ constexpr double kFaceTurnDist = 0.6;
 constexpr double kStepBack = 0.3;
 // After a grasp or a release the hand is first drawn back this far along the approach, metres.
 constexpr double kDrawBack = 0.28;
+// A retract lasts retract_sec times this; its trunk and feet move from this share of it on.
+constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
 // Reaches, retracts and turns are replanned when a link would go deeper than this into the
 // furniture (checked in the planning world), metres.
 constexpr double kClearance = 0.01;
@@ -508,11 +510,9 @@ class Scripter {
     const Eigen::Vector3d floor = FootprintCentre(scene_, placement);
     if (floor.z() <= kHighBoardZ) return true;
     const ObjectGeometry geo = GeometryOf(scene_, body);
-    const int unreachable_before = unreachable_sites;
     const Site site = MakeSiteAt(
         placement, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true); },
         ChooseSide(placement), 1.0);
-    unreachable_sites = unreachable_before;
     return site.reachable && site.depth <= kCleanDepth;
   }
 
@@ -538,8 +538,6 @@ class Scripter {
     }
     Stand(0.5 + Uniform(0.0, 0.5));
   }
-
-  int unreachable_sites = 0;
 
  private:
   double Uniform(double lo, double hi) {
@@ -906,11 +904,22 @@ class Scripter {
     return used;
   }
 
-  // Frames of the second half of a retract (MoveHand with trunk_start 0.45: the trunk and feet
-  // move from 45 % of it; the turn or idle that follows overlaps the last 50 %).
-  int RetractTail() const {
-    return static_cast<int>(std::lround(m_.retract_sec * 1.2 * 0.5 * kFps));
+  // After a grasp or a release: the hand drawn out to `out` (clear of the furniture) and on to
+  // `to` while the person steps by `step`, with the grasp's elbow posture or another one,
+  // higher if need be. The trunk and feet move from kRetractTrunkStart of it on.
+  void Retract(const Eigen::Isometry3d& out, const Eigen::Isometry3d& to,
+               const Eigen::Vector2d& step) {
+    Guarded(2 * kNumElbowVariants, [&](int v) {
+      Eigen::Isometry3d higher = out;
+      higher.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
+      MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, kRetractTrunkStart,
+               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
+    });
   }
+  double RetractSec() const { return m_.retract_sec * kRetractFactor; }
+
+  // Frames of the second half of a retract (the turn or idle that follows overlaps it).
+  int RetractTail() const { return static_cast<int>(std::lround(RetractSec() * 0.5 * kFps)); }
 
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
   // movement overlaps.
@@ -1007,19 +1016,14 @@ class Scripter {
       const double drawn_lateral = DrawLateral();
       const auto toward_side = ChooseSide(placement, base_);
       const auto nearest_side = ChooseSide(placement);
-      const int unreachable_before = unreachable_sites;
       Site toward = MakeSiteAt(placement, hand_of, toward_side, drawn_lateral);
       if ((toward.reachable && toward.depth < 0.005) ||
           toward_side.first.isApprox(nearest_side.first)) {
         return toward;
       }
-      unreachable_sites = unreachable_before;
       Site nearest = MakeSiteAt(placement, hand_of, nearest_side, drawn_lateral);
       // The better of the two: reachable first, then the shallower.
-      if (toward.reachable && (!nearest.reachable || toward.depth < nearest.depth)) {
-        unreachable_sites = unreachable_before;
-        return toward;
-      }
+      if (toward.reachable && (!nearest.reachable || toward.depth < nearest.depth)) return toward;
       return nearest;
     }
     return MakeSiteAt(placement, hand_of, ChooseSide(placement), DrawLateral());
@@ -1127,7 +1131,6 @@ class Scripter {
     best.lean = 60.0 * kDegToRad;
     best.reachable = false;
     best.depth = std::numeric_limits<double>::infinity();
-    ++unreachable_sites;
     return best;
   }
 
@@ -1292,13 +1295,7 @@ class Scripter {
     const Eigen::Isometry3d carry_W =
         BaseFrame(base_ + step_back, yaw_) * composer_->carry_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * pick.X_WHand;
-    // Drawn out with the grasp's elbow posture or another one, higher if need be.
-    Guarded(2 * kNumElbowVariants, [&](int v) {
-      Eigen::Isometry3d out = lift;
-      out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
-      MoveHand(out, carry_W, m_.retract_sec * 1.2, 0.0, 0.0, false, step_back, 0.45,
-               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
-    });
+    Retract(lift, carry_W, step_back);
 
     // Carry to the placement.
     const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
@@ -1349,12 +1346,7 @@ class Scripter {
     const Eigen::Isometry3d neutral_W =
         BaseFrame(base_ + step_back_place, yaw_) * composer_->neutral_hand_B();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * place.X_WHand;
-    Guarded(2 * kNumElbowVariants, [&](int v) {
-      Eigen::Isometry3d out = back;
-      out.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
-      MoveHand(out, neutral_W, m_.retract_sec * 1.2, 0.0, 0.0, false, step_back_place, 0.45,
-               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
-    });
+    Retract(back, neutral_W, step_back_place);
     ev.done = frame();
     retract_tail_ = RetractTail();
 
