@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "intentsim/sim/huge_pages.h"
+
 namespace intentsim::sim::h5 {
 namespace {
 
@@ -249,8 +251,9 @@ void MemoryFile::WriteToDisk() {
   }
 }
 
-MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const std::string& name,
-                    int cols, int min_cols) {
+H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
+                       const std::string& name, int cols, int min_cols, hsize_t* rows_out,
+                       hsize_t* cols_out) {
   const std::string where = file_name + ", dataset " + name;
   if (!file.nameExists(name)) Fail(where, "dataset missing");
   H5::DataSet ds;
@@ -276,9 +279,14 @@ MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const 
                     std::to_string(dims[1]));
   }
   if (dims[0] == 0) Fail(where, "dataset has no rows");
-  MatrixRM m(dims[0], dims[1]);
-  ds.read(m.data(), H5::PredType::NATIVE_DOUBLE);
-  return m;
+  *rows_out = dims[0];
+  *cols_out = dims[1];
+  return ds;
+}
+
+void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count) {
+  AdviseHugePages(data, count * sizeof(double));
+  dataset.read(data, H5::PredType::NATIVE_DOUBLE);
 }
 
 H5::DSetCreatPropList UntimedDataset() {

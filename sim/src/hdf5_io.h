@@ -5,6 +5,7 @@
 #include <H5Cpp.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,10 +62,26 @@ class MemoryFile {
   std::vector<Values> values_;
 };
 
-/// Reads a 2-D floating-point dataset as doubles. `cols` = required column count, or -1 for any;
-/// `min_cols` the minimum when cols is -1.
-MatrixRM ReadMatrix(const H5::H5File& file, const std::string& file_name, const std::string& name,
-                    int cols, int min_cols = 1);
+/// Opens a 2-D floating-point dataset with at least one row and returns its shape. `cols` =
+/// required column count, or -1 for any; `min_cols` the minimum when cols is -1.
+H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
+                       const std::string& name, int cols, int min_cols, hsize_t* rows_out,
+                       hsize_t* cols_out);
+/// Reads all of `dataset` as doubles into `data` (`count` values, on huge pages where offered).
+void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count);
+
+/// Reads a 2-D floating-point dataset (OpenMatrix's checks) as doubles into a row-major Eigen
+/// matrix of type `Matrix` (fixed column counts must match `cols`), without an intermediate copy.
+template <typename Matrix = MatrixRM>
+Matrix ReadMatrix(const H5::H5File& file, const std::string& file_name, const std::string& name,
+                  int cols, int min_cols = 1) {
+  static_assert(Matrix::IsRowMajor || Matrix::ColsAtCompileTime == 1, "row-major storage");
+  hsize_t rows = 0, columns = 0;
+  const H5::DataSet ds = OpenMatrix(file, file_name, name, cols, min_cols, &rows, &columns);
+  Matrix m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(columns));
+  ReadValues(ds, m.data(), static_cast<std::size_t>(m.size()));
+  return m;
+}
 /// Dataset creation properties without object modification times, so the same content gives the
 /// same bytes (HDF5 stamps datasets and groups with the time by default).
 H5::DSetCreatPropList UntimedDataset();

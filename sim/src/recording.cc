@@ -15,6 +15,7 @@
 
 #include "atomic_file.h"
 #include "hdf5_io.h"
+#include "intentsim/sim/huge_pages.h"
 
 namespace intentsim::sim {
 namespace fs = std::filesystem;
@@ -163,8 +164,12 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
       seen[m] = true;
       to_model[c] = m;
     }
+    // Row by row: both matrices are row-major, a column at a time would stride through them.
     rec->joints.resize(data.rows(), kNumJointColumns);
-    for (int c = 0; c < kNumJointColumns; ++c) rec->joints.col(to_model[c]) = data.col(c);
+    AdviseHugePagesFor(&rec->joints);
+    for (Eigen::Index r = 0; r < data.rows(); ++r) {
+      for (int c = 0; c < kNumJointColumns; ++c) rec->joints(r, to_model[c]) = data(r, c);
+    }
     try {
       rec->offsets = model.OffsetsFromFixed(h5::ReadStringsAttr(ds, where, "keys_fixed"),
                                             h5::ReadDoublesAttr(ds, where, "values_fixed"));
@@ -293,10 +298,10 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
       }
       body.rgba = it->rgba;
       body.mesh = it->mesh;
-      h5::MatrixRM poses = h5::ReadMatrix(f, file, "bodies/" + key, 7);
-      body.poses = poses;
+      body.poses = h5::ReadMatrix<BodyTrajectory>(f, file, "bodies/" + key, 7);
       rec->report.nan_body_frames += FillNonFiniteRows(&body.poses, where);
-      rec->report.frames_objects = std::max<int>(rec->report.frames_objects, poses.rows());
+      rec->report.frames_objects =
+          std::max<int>(rec->report.frames_objects, static_cast<int>(body.poses.rows()));
       rec->bodies.push_back(std::move(body));
     }
   } catch (const H5::Exception& e) {

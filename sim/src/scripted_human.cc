@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "intentsim/sim/huge_pages.h"
 #include "intentsim/sim/world.h"
 
 namespace intentsim::sim {
@@ -533,6 +534,7 @@ class Scripter {
     hand_rel_ = composer_->neutral_hand_B();
     // About 9 s per action: one allocation instead of a growing copy for most recordings.
     frames.reserve(frames.size() + actions.size() * 12 * static_cast<size_t>(kFps));
+    AdviseHugePages(frames.data(), frames.capacity() * sizeof(ScriptFrame));
     for (size_t i = 0; i < actions.size(); ++i) {
       RunAction(actions[i], choices.empty() ? ActionChoices{} : choices[i]);
     }
@@ -1989,6 +1991,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   rec.name = "p" + std::to_string(spec.participant) + "_" + std::to_string(spec.session);
   rec.offsets = offsets;
   rec.joints.resize(n, kNumJointColumns);
+  AdviseHugePagesFor(&rec.joints);
   std::vector<int> body_of_scene(scene.num_bodies());
   for (int b = 0; b < scene.num_bodies(); ++b) {
     RecordedBody rb;
@@ -2020,9 +2023,11 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   int goggles_body = 0;
   for (size_t k = 0; k < rec.bodies.size(); ++k) {
     rec.bodies[k].poses.resize(n, 7);
+    AdviseHugePagesFor(&rec.bodies[k].poses);
     if (rec.bodies[k].kind == BodyKind::kTracker) goggles_body = static_cast<int>(k);
   }
   GazeSamples gaze_samples(n, 6);
+  AdviseHugePagesFor(&gaze_samples);
   const Eigen::Quaterniond calibration = [&] {
     std::mt19937_64 rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream + 10));
     std::normal_distribution<double> nd(0.0, 3.0 * kDegToRad);
