@@ -368,7 +368,7 @@ Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_
     const Eigen::Vector3d right = a.cross(up);
     X.linear() << right, up, -a;
     const double usual = std::clamp(0.5 * g.height, 0.045, 0.13);
-    const double grip = high_grip ? std::max(usual, std::min(0.8 * g.height, usual + 0.03)) : usual;
+    const double grip = high_grip ? std::max(usual, std::min(0.9 * g.height, usual + 0.03)) : usual;
     X.translation() = p_floor - a * (g.radius + 0.016) + up * grip;
   }
   return X;

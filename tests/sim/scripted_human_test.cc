@@ -474,6 +474,45 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
 
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
 // them with their arms drawn in rather than around them, without touching them.
+// What the scene starts on the laiva top board (a cup and two plates), the short participants
+// take from there with the arm clear of the board: the high side grasp nears the cup's rim.
+TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
+  const SceneModel& scene = SceneModel::Default();
+  for (const int participant : {3, 7}) {
+    EpisodeSpec spec;
+    spec.participant = participant;
+    for (const auto& [object, placement] :
+         {std::pair<std::string, std::string>{"cup_red", "table_cup1"},
+          {"plate_green", "table_plate1"},
+          {"plate_blue", "table_plate2"}}) {
+      const int start = SceneState::Start(scene).placement_of_goal[*scene.goal_set().Find(object)];
+      ASSERT_EQ(scene.placements()[start].name.rfind("laiva_shelf_level4", 0), 0u) << object;
+      ScriptedAction action;
+      action.object = object;
+      action.placement = placement;
+      spec.script.push_back(action);
+    }
+    const Recording rec = SimulateEpisode(scene, ParticipantParams::Default(participant), spec);
+    World world(scene);
+    HumanPose pose;
+    std::vector<Contact> contacts;
+    double worst = 0.0;
+    std::string where;
+    for (int f = 0; f < rec.num_frames(); ++f) {
+      ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+      world.SetHumanPose(pose);
+      world.HumanFurnitureContacts(&contacts);
+      for (const Contact& c : contacts) {
+        if (c.penetration <= worst) continue;
+        worst = c.penetration;
+        where = HumanModel::MoGaze().joint(c.human_joint).name + " in " + scene.body(c.body).name +
+                " at frame " + std::to_string(f);
+      }
+    }
+    EXPECT_LE(worst, 0.02) << "p" << participant << ": " << where;
+  }
+}
+
 TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
   EpisodeSpec spec;
   spec.seed = 3;
