@@ -26,14 +26,17 @@ while [[ $# -gt 0 ]]; do
     --actions) actions=(--actions "$2"); shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
     *) echo "calibration.sh: unknown option '$1'; hint: --help" >&2; exit 2 ;;
   esac
 done
+[[ ${#seeds[@]} -gt 0 ]] || { echo "calibration.sh: --seeds needs at least one seed" >&2; exit 2; }
+declare -A seen=()
 for s in "${seeds[@]}"; do
   [[ "$s" =~ ^[0-9]+$ ]] || { echo "calibration.sh: seed '$s' is not a number" >&2; exit 2; }
+  [[ -z "${seen[$s]:-}" ]] || { echo "calibration.sh: seed $s given twice" >&2; exit 2; }
+  seen[$s]=1
 done
-[[ ${#seeds[@]} -gt 0 ]] || { echo "calibration.sh: --seeds needs at least one seed" >&2; exit 2; }
 build="${BUILD_DIR:-build-cal2}"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j"$threads" --target intentsim
@@ -47,8 +50,12 @@ for s in "${seeds[@]}"; do
   mkdir -p "$dir"
   "$bin" generate --out "$dir/data" --participants 6,7 "${actions[@]}" --threads "$threads" \
     --seed "$s"
-  "$bin" evaluate --data "$dir/data" --participants 6,7 --json "$dir/results.json" \
-    --plots "$dir/plots" 2>/dev/null >/dev/null
+  # evaluate's progress goes to a log; its errors are printed when it fails.
+  if ! "$bin" evaluate --data "$dir/data" --participants 6,7 --json "$dir/results.json" \
+    --plots "$dir/plots" >/dev/null 2>"$dir/evaluate.log"; then
+    cat "$dir/evaluate.log" >&2
+    exit 1
+  fi
   results+=("$s=$dir/results.json")
 done
 python3 - "${results[@]}" <<'PY'

@@ -284,9 +284,19 @@ H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
   return ds;
 }
 
-void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count) {
-  AdviseHugePages(data, count * sizeof(double));
-  dataset.read(data, H5::PredType::NATIVE_DOUBLE);
+void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count,
+                const std::string& where) {
+  try {
+    const hssize_t values = dataset.getSpace().getSimpleExtentNpoints();
+    if (values < 0 || static_cast<std::size_t>(values) != count) {
+      Fail(where,
+           "holds " + std::to_string(values) + " values, the buffer " + std::to_string(count));
+    }
+    AdviseHugePages(data, count * sizeof(double));
+    dataset.read(data, H5::PredType::NATIVE_DOUBLE);
+  } catch (const H5::Exception& e) {
+    Fail(where, "HDF5 cannot read the values (" + e.getDetailMsg() + ")");
+  }
 }
 
 H5::DSetCreatPropList UntimedDataset() {

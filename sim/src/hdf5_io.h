@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -67,21 +68,33 @@ class MemoryFile {
 H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
                        const std::string& name, int cols, int min_cols, hsize_t* rows_out,
                        hsize_t* cols_out);
-/// Reads all of `dataset` as doubles into `data` (`count` values, on huge pages where offered).
-void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count);
+/// Reads all of `dataset` as doubles into `data`, which holds `count` values (on huge pages where
+/// the kernel offers them). Throws std::runtime_error naming `where` when the dataset holds
+/// another number of values or HDF5 cannot read them.
+void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count,
+                const std::string& where);
 
 /// Reads a 2-D floating-point dataset (OpenMatrix's checks) as doubles into a row-major Eigen
-/// matrix of type `Matrix` (fixed column counts must match `cols`), without an intermediate copy.
+/// matrix of type `Matrix`, without an intermediate copy. A matrix type with a fixed column
+/// count requires `cols` to be that count.
 template <typename Matrix = MatrixRM>
 Matrix ReadMatrix(const H5::H5File& file, const std::string& file_name, const std::string& name,
                   int cols, int min_cols = 1) {
-  static_assert(Matrix::IsRowMajor || Matrix::ColsAtCompileTime == 1, "row-major storage");
+  static_assert(Matrix::IsRowMajor && Matrix::ColsAtCompileTime != 1, "a row-major matrix");
+  if constexpr (Matrix::ColsAtCompileTime != Eigen::Dynamic) {
+    if (cols != Matrix::ColsAtCompileTime) {
+      throw std::invalid_argument("h5::ReadMatrix: cols = " + std::to_string(cols) +
+                                  " for a matrix type of " +
+                                  std::to_string(Matrix::ColsAtCompileTime) + " columns");
+    }
+  }
   hsize_t rows = 0, columns = 0;
   const H5::DataSet ds = OpenMatrix(file, file_name, name, cols, min_cols, &rows, &columns);
   Matrix m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(columns));
-  ReadValues(ds, m.data(), static_cast<std::size_t>(m.size()));
+  ReadValues(ds, m.data(), static_cast<std::size_t>(m.size()), file_name + ", dataset " + name);
   return m;
 }
+
 /// Dataset creation properties without object modification times, so the same content gives the
 /// same bytes (HDF5 stamps datasets and groups with the time by default).
 H5::DSetCreatPropList UntimedDataset();

@@ -79,9 +79,14 @@ TEST(HugePagesTest, MarksTheWholeHugePagesInsideTheBufferOnly) {
 
   AdviseHugePages(map.data() + 4096, bytes - 4096);
   EXPECT_NE((" " + VmFlagsAt(first)).find(" hg "), std::string::npos) << VmFlagsAt(first);
-  // The partial huge page before the first whole one keeps its small pages.
+  // The partial huge pages before the first whole one and after the last keep small pages.
+  const std::uintptr_t end = (begin + bytes) & ~(kHugePage - 1);
+  EXPECT_NE((" " + VmFlagsAt(end - 1)).find(" hg "), std::string::npos) << "last whole page";
   if (first - begin > 4096) {
     EXPECT_EQ((" " + VmFlagsAt(begin)).find(" hg "), std::string::npos);
+  }
+  if (end < begin + bytes) {
+    EXPECT_EQ((" " + VmFlagsAt(end)).find(" hg "), std::string::npos) << "the tail";
   }
 
   // Contents written after the advice read back.

@@ -472,8 +472,6 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
   }
 }
 
-// The two chairs stand 0.56 m apart between the table and the shelves: people walk between
-// them with their arms drawn in rather than around them, without touching them.
 // What the scene starts on the laiva top board (a cup and two plates), the short participants
 // take from there with the arm clear of the board: the high side grasp nears the cup's rim.
 TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
@@ -513,6 +511,8 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
   }
 }
 
+// The two chairs stand 0.56 m apart between the table and the shelves: people walk between
+// them with their arms drawn in rather than around them, without touching them.
 TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
   EpisodeSpec spec;
   spec.seed = 3;

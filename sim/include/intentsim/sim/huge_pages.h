@@ -15,7 +15,7 @@ namespace intentsim::sim {
 /// Only advice: never fails, and a buffer smaller than one huge page is left alone.
 void AdviseHugePages(void* data, std::size_t bytes);
 
-/// The same for an Eigen matrix or a std::vector's reserved storage.
+/// The same for all values of an Eigen matrix (its size, rows x cols).
 template <typename Dense>
 void AdviseHugePagesFor(Dense* m) {
   AdviseHugePages(m->data(), static_cast<std::size_t>(m->size()) * sizeof(*m->data()));
