@@ -82,6 +82,8 @@ struct RawRecording {
   double yaw = kPi / 2;  // base yaw: the person faces world +X
   int nan_joint_row = -1;
   int low_confidence_row = -1;
+  /// The file's column c holds the model's column column_order[c] (empty: the model's order).
+  std::vector<int> column_order;
 
   Eigen::Vector3d base() const { return {0.2, 0.5, 0.9}; }
 
@@ -97,11 +99,19 @@ struct RawRecording {
         data[i * 66 + 5] = yaw;
       }
       if (nan_joint_row >= 0) data[nan_joint_row * 66 + 20] = std::nan("");
+      std::vector<std::string> names = columns;
+      if (!column_order.empty()) {
+        const std::vector<double> model_order = data;
+        for (int i = 0; i < human_rows; ++i) {
+          for (int c = 0; c < 66; ++c) data[i * 66 + c] = model_order[i * 66 + column_order[c]];
+        }
+        for (int c = 0; c < 66; ++c) names[c] = columns[column_order[c]];
+      }
       H5::DataSet ds = Matrix(f, "data", data, human_rows, 66);
       if (fixed_length_description) {
-        FixedStringsAttr(ds, "description", columns);
+        FixedStringsAttr(ds, "description", names);
       } else {
-        VarStringsAttr(ds, "description", columns);
+        VarStringsAttr(ds, "description", names);
       }
       long long start = 0;
       ds.createAttribute("startframe", H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR))
@@ -216,6 +226,22 @@ TEST(RecordingTest, ReadsTheMoGazeLayout) {
   EXPECT_EQ(rec.bodies[3].kind, BodyKind::kTracker);
   EXPECT_NEAR(rec.bodies[1].rgba[0], 0.9, 1e-12);  // scene.xml colour text is A R G B
   EXPECT_TRUE(rec.offsets.isApprox(HumanModel::MoGaze().default_offsets(), 0));
+}
+
+// The description attribute names each column: columns in another order read as the same joints.
+TEST(RecordingTest, JointColumnsInAnyOrderReadTheSame) {
+  const fs::path dir = FreshDir("column_order");
+  RawRecording raw;
+  raw.Write(dir, "p1_1");
+  raw.column_order.resize(66);
+  for (int c = 0; c < 66; ++c) raw.column_order[c] = (c * 7 + 3) % 66;  // 7 and 66 coprime
+  raw.Write(dir, "p1_2");
+  const Recording in_order = ReadRecording((dir / "p1_1").string());
+  const Recording shuffled = ReadRecording((dir / "p1_2").string());
+  ASSERT_EQ(shuffled.joints.rows(), in_order.joints.rows());
+  EXPECT_TRUE(shuffled.joints.isApprox(in_order.joints, 0)) << shuffled.joints.row(5);
+  EXPECT_NEAR(shuffled.joints(3, 0), 0.2 + 0.003, 1e-12);  // base x drifts along +X
+  EXPECT_NEAR(shuffled.joints(3, 5), kPi / 2, 1e-12);      // base yaw
 }
 
 TEST(RecordingTest, FramesCarryJointsGazeAndObjects) {

@@ -30,6 +30,41 @@ const Recording& SmallEpisode() {
   return rec;
 }
 
+// The human's contacts with the furniture of the default scene in the frames of a recording.
+class ContactProbe {
+ public:
+  explicit ContactProbe(const Recording& rec) : rec_(rec), world_(SceneModel::Default()) {}
+
+  // The deepest penetration over frames from, from + step, ... up to `to` (inclusive); `where`
+  // (when given) tells the link, the body and the frame of the deepest.
+  double Deepest(int from, int to, int step = 1, std::string* where = nullptr) {
+    double worst = 0.0;
+    for (int f = from; f <= to; f += step) {
+      ForwardKinematics(HumanModel::MoGaze(), rec_.offsets, rec_.joints.row(f).transpose(), &pose_);
+      world_.SetHumanPose(pose_);
+      world_.HumanFurnitureContacts(&contacts_);
+      for (const Contact& c : contacts_) {
+        if (c.penetration <= worst) continue;
+        worst = c.penetration;
+        if (where != nullptr) {
+          *where = HumanModel::MoGaze().joint(c.human_joint).name + " in " +
+                   SceneModel::Default().body(c.body).name + " at frame " + std::to_string(f);
+        }
+      }
+    }
+    return worst;
+  }
+  double Deepest(std::string* where = nullptr, int step = 1) {
+    return Deepest(0, rec_.num_frames() - 1, step, where);
+  }
+
+ private:
+  const Recording& rec_;
+  World world_;
+  HumanPose pose_;
+  std::vector<Contact> contacts_;
+};
+
 TEST(MinimumJerkTest, EndpointsHaveZeroVelocityAndAcceleration) {
   const MinimumJerkSample a = MinimumJerk(0.0), b = MinimumJerk(1.0);
   EXPECT_DOUBLE_EQ(a.s, 0.0);
@@ -385,30 +420,9 @@ TEST(ScriptedHumanTest, PlacedObjectsRestOnTheirSupport) {
 }
 
 TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
-  const Recording& rec = SmallEpisode();
-  World world(SceneModel::Default());
-  HumanPose pose;
-  std::vector<Contact> contacts;
-  double worst = 0.0;
-  int worst_frame = -1;
-  Contact worst_contact;
-  for (int f = 0; f < rec.num_frames(); f += 3) {
-    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
-    world.SetHumanPose(pose);
-    world.HumanFurnitureContacts(&contacts);
-    for (const Contact& c : contacts) {
-      if (c.penetration > worst) {
-        worst = c.penetration;
-        worst_frame = f;
-        worst_contact = c;
-      }
-    }
-  }
-  EXPECT_LE(worst, 0.02) << "frame " << worst_frame << ": "
-                         << HumanModel::MoGaze().joint(std::max(0, worst_contact.human_joint)).name
-                         << " in "
-                         << SceneModel::Default().body(std::max(0, worst_contact.body)).name
-                         << " at " << worst_contact.point_W.transpose();
+  ContactProbe probe(SmallEpisode());
+  std::string where;
+  EXPECT_LE(probe.Deepest(&where, 3), 0.02) << where;
 }
 
 // Short people (p3, p7) do not put objects on the top board where their arm or trunk would
@@ -425,9 +439,8 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
     EpisodeStats stats;
     const Recording rec =
         SimulateEpisode(scene, ParticipantParams::Default(participant), spec, &stats);
-    World world(scene);
+    ContactProbe probe(rec);
     HumanPose pose;
-    std::vector<Contact> contacts;
     // The object of the action whose segment starts at `lift`.
     const auto object_of = [&](int lift) {
       for (const predictor::Segment& s : rec.segments) {
@@ -439,16 +452,6 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
       ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
       return pose.p_WRHand.z();
     };
-    const auto deepest = [&](int from, int to) {
-      double worst = 0.0;
-      for (int f = from; f <= to; f += 2) {
-        ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
-        world.SetHumanPose(pose);
-        world.HumanFurnitureContacts(&contacts);
-        for (const Contact& c : contacts) worst = std::max(worst, c.penetration);
-      }
-      return worst;
-    };
     std::set<std::string> put_high;  // objects this person has put on the top board
     int high = 0, taken_back = 0;
     for (const ActionFrames& a : stats.action_frames) {
@@ -457,14 +460,14 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
       // The hand's height at the grasp and the release tells the board.
       if (put_high.count(object) && hand_height(a.contact) > 1.45) {
         ++taken_back;
-        EXPECT_LE(deepest(a.reach_onset, a.carry_start), 0.02)
+        EXPECT_LE(probe.Deepest(a.reach_onset, a.carry_start, 2), 0.02)
             << "p" << participant << " taking " << object << " back from the top board";
       }
       if (hand_height(a.release) < 1.45) continue;
       ++high;
       put_high.insert(object);
       EXPECT_NE(object, "jug") << "p" << participant;
-      EXPECT_LE(deepest(a.place_onset, a.done), 0.02)
+      EXPECT_LE(probe.Deepest(a.place_onset, a.done, 2), 0.02)
           << "p" << participant << " putting " << object << " on the top board";
     }
     EXPECT_GT(high, 3) << "p" << participant;
@@ -491,23 +494,8 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
       spec.script.push_back(action);
     }
     const Recording rec = SimulateEpisode(scene, ParticipantParams::Default(participant), spec);
-    World world(scene);
-    HumanPose pose;
-    std::vector<Contact> contacts;
-    double worst = 0.0;
     std::string where;
-    for (int f = 0; f < rec.num_frames(); ++f) {
-      ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
-      world.SetHumanPose(pose);
-      world.HumanFurnitureContacts(&contacts);
-      for (const Contact& c : contacts) {
-        if (c.penetration <= worst) continue;
-        worst = c.penetration;
-        where = HumanModel::MoGaze().joint(c.human_joint).name + " in " + scene.body(c.body).name +
-                " at frame " + std::to_string(f);
-      }
-    }
-    EXPECT_LE(worst, 0.02) << "p" << participant << ": " << where;
+    EXPECT_LE(ContactProbe(rec).Deepest(&where), 0.02) << "p" << participant << ": " << where;
   }
 }
 
@@ -530,9 +518,7 @@ TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
   const Eigen::Vector2d red = scene.body(*scene.FindBody("red_chair")).X_WB.translation().head<2>();
   const Eigen::Vector2d blue =
       scene.body(*scene.FindBody("blue_chair")).X_WB.translation().head<2>();
-  World world(scene);
-  HumanPose pose;
-  std::vector<Contact> contacts;
+  ContactProbe probe(rec);
   int between = 0;
   double worst = 0.0;
   for (int f = 0; f < rec.num_frames(); ++f) {
@@ -542,10 +528,7 @@ TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
                         std::abs(base.y() - 0.5 * (red.y() + blue.y()) - 0.2) < 0.3;
     if (!in_gap) continue;
     ++between;
-    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
-    world.SetHumanPose(pose);
-    world.HumanFurnitureContacts(&contacts);
-    for (const Contact& c : contacts) worst = std::max(worst, c.penetration);
+    worst = std::max(worst, probe.Deepest(f, f));
   }
   EXPECT_GT(between, 20) << "the walks go around the chairs";
   EXPECT_LE(worst, 0.02);
