@@ -7,6 +7,7 @@
 #include <map>
 #include <queue>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -402,6 +403,17 @@ constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
 // Reaches, retracts and turns are replanned when a link would go deeper than this into the
 // furniture (checked in the planning world), metres.
 constexpr double kClearance = 0.01;
+// Joint sets for the planning checks: every link (empty); the legs and the left arm (what a
+// reach or place that overlaps the end of a walk leaves as the walk made it, but for the trunk
+// lean's share of the left arm's swing).
+constexpr std::span<const int> kAllJoints;
+constexpr int kWalkTailJoints[] = {
+    static_cast<int>(HumanJoint::kLInnerShoulder), static_cast<int>(HumanJoint::kLShoulder),
+    static_cast<int>(HumanJoint::kLElbow),         static_cast<int>(HumanJoint::kLWrist),
+    static_cast<int>(HumanJoint::kLHip),           static_cast<int>(HumanJoint::kLKnee),
+    static_cast<int>(HumanJoint::kLAnkle),         static_cast<int>(HumanJoint::kLToe),
+    static_cast<int>(HumanJoint::kRHip),           static_cast<int>(HumanJoint::kRKnee),
+    static_cast<int>(HumanJoint::kRAnkle),         static_cast<int>(HumanJoint::kRToe)};
 // Arm tuck while walking past obstacles (Scripter::ArmTuck): full within kTuckFull of the base
 // centre, none beyond kTuckNone (metres), drawn in kTuckLead seconds ahead, not for the
 // furniture at either end within kTuckFreeEnds (metres) of the path's ends; the right hand
@@ -429,6 +441,8 @@ static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 // Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
 // comes in higher over the front edge of a shelf board.
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
+// Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
+constexpr double kShortArrivalStep = 0.3;
 
 // ----------------------------------------------------------------------------------------------
 // The script: per-frame body commands and the events of each action.
@@ -575,14 +589,17 @@ class Scripter {
 
   // Deepest penetration into furniture over the frames from `first` on (every second frame
   // and the last), checked in the planning world; the check stops once it reaches `enough`.
-  double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity()) {
+  // Frames from `tail_from` on are checked for kWalkTailJoints only.
+  double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity(),
+                          size_t tail_from = std::numeric_limits<size_t>::max()) {
+    auto at = [&](size_t i) {
+      return Penetration(frames[i].cmd, enough, i >= tail_from ? kWalkTailJoints : kAllJoints);
+    };
     double worst = 0.0;
     for (size_t i = first; i < frames.size() && worst < enough; i += 2) {
-      worst = std::max(worst, Penetration(frames[i].cmd, enough));
+      worst = std::max(worst, at(i));
     }
-    if (frames.size() > first && worst < enough) {
-      worst = std::max(worst, Penetration(frames.back().cmd, enough));
-    }
+    if (frames.size() > first && worst < enough) worst = std::max(worst, at(frames.size() - 1));
     return worst;
   }
 
@@ -592,8 +609,11 @@ class Scripter {
   // A phase that rewrites the last `rewrites` frames before it (an overlapping movement) gets
   // them back before each attempt, and they are checked too. With `fallbacks` >= 0 only the
   // first `fallbacks` variants may be taken as the least bad; the others only when clear.
+  // The last `tail` frames of the phase are checked for kWalkTailJoints only: the movement
+  // that follows rewrites the rest of the body there (and checks it).
   template <typename PhaseFn>
-  void Guarded(int variants, PhaseFn phase, size_t rewrites = 0, int fallbacks = -1) {
+  void Guarded(int variants, PhaseFn phase, size_t rewrites = 0, int fallbacks = -1,
+               size_t tail = 0) {
     const State saved = Save();
     const size_t first = saved.frames - std::min(rewrites, saved.frames);
     const std::vector<ScriptFrame> before(frames.begin() + first, frames.end());
@@ -608,7 +628,8 @@ class Scripter {
       attempt(v);
       const bool fallback = fallbacks < 0 || v < fallbacks;
       // A variant no better than the best so far is not taken: its check may stop there.
-      const double depth = PhasePenetration(first, fallback ? best : kClearance);
+      const size_t tail_from = frames.size() - std::min(tail, frames.size());
+      const double depth = PhasePenetration(first, fallback ? best : kClearance, tail_from);
       if (depth <= kClearance) return;
       if (fallback && depth < best) {
         best = depth;
@@ -743,10 +764,13 @@ class Scripter {
   // `to_body` (-1: none).
   // `turn_overlap`: frames of the movement before the walk that its first turn overlaps (Turn).
   // With a `final_yaw` the person turns toward it over the last kFaceTurnDist metres (the last
-  // steps go sideways where the path arrives along the furniture). Returns the number of frames
-  // the walk began before it was called (its first turn's overlap).
+  // steps go sideways where the path arrives along the furniture). `arrival_rewrite`: frames at
+  // the end that the next hand movement rewrites but for the legs and the left arm (a reach or
+  // place that begins while the person arrives); the walk checks only those there. Returns the
+  // number of frames the walk began before it was called (its first turn's overlap).
   int Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body = -1,
-           int to_body = -1, int turn_overlap = 0, std::optional<double> final_yaw = std::nullopt) {
+           int to_body = -1, int turn_overlap = 0, std::optional<double> final_yaw = std::nullopt,
+           int arrival_rewrite = 0) {
     Polyline line(path);
     if (line.length() < 0.02) {
       base_ = path.back();
@@ -796,7 +820,7 @@ class Scripter {
           }
           tuck_ = 0.0;
         },
-        0, 3);
+        0, 3, static_cast<size_t>(std::clamp(arrival_rewrite, 0, n)));
     base_ = path.back();
     return overlapped;
   }
@@ -891,19 +915,32 @@ class Scripter {
     constexpr int kPostures = 3 * kNumElbowVariants;
     int used = overlap;
     Guarded(
-        kPostures + 2,
+        kPostures + 3,
         [&](int v) {
           const int posture = v < kPostures ? v : 0;
-          used = v < kPostures ? overlap : (v == kPostures ? overlap / 2 : 0);
+          used = v <= kPostures ? overlap : (v == kPostures + 1 ? overlap / 2 : 0);
           const Eigen::Vector3d& elbow =
               kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
           Eigen::Isometry3d p = pre;
           p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
+          const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
           MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
                    0.0, elbow, elbow, used);
+          // Variant kPostures: the last steps of the arrival get short while the trunk bends
+          // (the crouch moves the thighs forward, into a table edge next to the stand point).
+          if (v == kPostures) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);
         },
         overlap);
     return used;
+  }
+
+  // Scales the gait amplitude of frames [first, first + count) down to `scale`, smoothly over
+  // the first half of them.
+  void ShortenSteps(size_t first, size_t count, double scale) {
+    for (size_t k = 0; k < count && first + k < frames.size(); ++k) {
+      const double w = MinimumJerk(2.0 * static_cast<double>(k + 1) / count).s;
+      frames[first + k].cmd.gait_amplitude *= 1.0 - (1.0 - scale) * w;
+    }
   }
 
   // After a grasp or a release: the hand drawn out to `out` (clear of the furniture) and on to
@@ -926,8 +963,10 @@ class Scripter {
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
   // movement overlaps.
   int ArrivalOverlap(int walk_start) const {
-    return std::min(static_cast<int>(std::lround(m_.reach_overlap_sec * kFps)),
-                    frame() - walk_start);
+    return std::min(ReachOverlapFrames(), frame() - walk_start);
+  }
+  int ReachOverlapFrames() const {
+    return static_cast<int>(std::lround(m_.reach_overlap_sec * kFps));
   }
 
   // The side of furniture `body` to stand at for placement `placement` (outward unit normal)
@@ -997,12 +1036,12 @@ class Scripter {
 
   // Deepest penetration of the body into furniture in the posture of `c` (a depth >= `enough`
   // once it reaches that).
-  double Penetration(const BodyCommand& c,
-                     double enough = std::numeric_limits<double>::infinity()) {
+  double Penetration(const BodyCommand& c, double enough = std::numeric_limits<double>::infinity(),
+                     std::span<const int> joints = {}) {
     HumanPose pose;
     composer_->Compose(c, values_, &pose);
     plan_world_.SetHumanPose(pose);
-    return plan_world_.HumanFurniturePenetration(enough);
+    return plan_world_.HumanFurniturePenetration(enough, joints);
   }
 
   // Finds the standing pose, grasp direction and trunk posture from which the hand reaches
@@ -1250,17 +1289,19 @@ class Scripter {
           scene_.placements()[action.from].name +
           "' is not at a pickable position (no stand point reaches it); hint: move it first");
     }
+    const bool decides = !choices.scripted && m_.decide_max_sec > 0.0;
     const int walk_call = frame();
     ev.walk_pick_start =
         walk_call - Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
-                         scene_.placements()[action.from].body, walk_overlap, pick.yaw);
+                         scene_.placements()[action.from].body, walk_overlap, pick.yaw,
+                         decides ? 0 : ReachOverlapFrames());
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
     // The reach begins while the person is still arriving, unless they stand and decide first.
     int reach_overlap = ArrivalOverlap(ev.walk_pick_start);
     // Deciding in front of the object, hand at the side (unscripted actions only).
-    if (!choices.scripted && m_.decide_max_sec > 0.0) {
+    if (decides) {
       reach_overlap = 0;
       Stand(
           SampleLogNormal(rng_, m_.decide_median_sec, m_.decide_sigma_log, 0.0, m_.decide_max_sec));
@@ -1318,11 +1359,11 @@ class Scripter {
     const std::string& type = scene_.body(action.body).type;
     const double carry_factor = type == "jug" || type == "bowl" ? m_.carry_speed_factor : 1.0;
     const int carry_call = frame();
-    ev.walk_place_start =
-        carry_call - Walk(PathTo(carry_grid_, place),
-                          m_.walk_speed * carry_factor * Uniform(0.92, 1.08),
-                          scene_.placements()[action.from].body,
-                          scene_.placements()[action.to].body, RetractTail(), place.yaw);
+    ev.walk_place_start = carry_call - Walk(PathTo(carry_grid_, place),
+                                            m_.walk_speed * carry_factor * Uniform(0.92, 1.08),
+                                            scene_.placements()[action.from].body,
+                                            scene_.placements()[action.to].body, RetractTail(),
+                                            place.yaw, ReachOverlapFrames());
     walk_from_ = scene_.placements()[action.to].body;
     base_ = place.base;
     Turn(place.yaw);

@@ -33,7 +33,9 @@ const Recording& SmallEpisode() {
 // The human's contacts with the furniture of the default scene in the frames of a recording.
 class ContactProbe {
  public:
-  explicit ContactProbe(const Recording& rec) : rec_(rec), world_(SceneModel::Default()) {}
+  // With `joints`, only the links of those joints count.
+  explicit ContactProbe(const Recording& rec, std::vector<int> joints = {})
+      : rec_(rec), world_(SceneModel::Default()), joints_(std::move(joints)) {}
 
   // The deepest penetration over frames from, from + step, ... up to `to` (inclusive); `where`
   // (when given) tells the link, the body and the frame of the deepest.
@@ -42,7 +44,7 @@ class ContactProbe {
     for (int f = from; f <= to; f += step) {
       ForwardKinematics(HumanModel::MoGaze(), rec_.offsets, rec_.joints.row(f).transpose(), &pose_);
       world_.SetHumanPose(pose_);
-      world_.HumanFurnitureContacts(&contacts_);
+      world_.HumanFurnitureContacts(&contacts_, joints_);
       for (const Contact& c : contacts_) {
         if (c.penetration <= worst) continue;
         worst = c.penetration;
@@ -61,6 +63,7 @@ class ContactProbe {
  private:
   const Recording& rec_;
   World world_;
+  std::vector<int> joints_;
   HumanPose pose_;
   std::vector<Contact> contacts_;
 };
@@ -497,6 +500,33 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
     std::string where;
     EXPECT_LE(ContactProbe(rec).Deepest(&where), 0.02) << "p" << participant << ": " << where;
   }
+}
+
+// In p5's 146th action of seed 2 the person arrives at the table's corner while the reach is
+// already under way. The walk's own check used to see the hanging right hand in the table top
+// (the reach rewrites the hand there), found no variant clear and kept the full steps, which put
+// the right toe 4.9 cm into the corner leg; now the walk checks only the legs and the left arm
+// where the reach takes over, and shortens the last steps.
+TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
+  EpisodeSpec spec;
+  spec.participant = 5;
+  spec.actions = 148;
+  spec.seed = 2;
+  EpisodeStats stats;
+  const Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(5), spec, &stats);
+  ASSERT_EQ(stats.action_frames.size(), 148u);
+  std::vector<int> legs;
+  for (const HumanJoint j :
+       {HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, HumanJoint::kLToe,
+        HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, HumanJoint::kRToe}) {
+    legs.push_back(static_cast<int>(j));
+  }
+  ContactProbe probe(rec, legs);
+  std::string where;
+  EXPECT_LE(probe.Deepest(stats.action_frames[140].idle_start, rec.num_frames() - 1, 1, &where),
+            0.02)
+      << where;
 }
 
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
