@@ -2233,8 +2233,9 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
     world.SetHumanPose(pose);
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
-    // a board, the head pitches less (the eyes look down the rest).
-    if (sf.motion < 0.3 && head_pitch > kHeadCheckPitch) {
+    // a board, the head pitches less (the eyes look down the rest). Checked while standing and
+    // while the hand moves to a grasp or place, also in the last steps of the arrival.
+    if ((sf.motion < 0.3 || sf.hand_flight) && head_pitch > kHeadCheckPitch) {
       for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world) > kHeadClearance; ++k) {
         head_pitch *= kHeadPitchBack;
         sf.cmd.head_pitch = head_pitch;

@@ -529,6 +529,21 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
       << where;
 }
 
+// In p2's recording of seed 2 the person looks down into the laiva shelf while the reach begins
+// during the last steps toward it: the head pitch limit used to be checked only once the person
+// stood, and the head went 2.9 cm into the board above.
+TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenTheReachBeginsOnTheWay) {
+  EpisodeSpec spec;
+  spec.participant = 2;
+  spec.actions = 148;
+  spec.seed = 2;
+  const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(2), spec);
+  ContactProbe probe(rec,
+                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
+  std::string where;
+  EXPECT_LE(probe.Deepest(&where), 0.02) << where;
+}
+
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
 // them with their arms drawn in rather than around them, without touching them.
 TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
