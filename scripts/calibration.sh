@@ -15,6 +15,7 @@
 #   --threads N  generation threads (default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/seeds.sh
 seeds=(1)
 actions=()
 out=/tmp/intentsim-calibration
@@ -30,17 +31,8 @@ while [[ $# -gt 0 ]]; do
     *) echo "calibration.sh: unknown option '$1'; hint: --help" >&2; exit 2 ;;
   esac
 done
-[[ ${#seeds[@]} -gt 0 ]] || { echo "calibration.sh: --seeds needs at least one seed" >&2; exit 2; }
-declare -A seen=()
-for s in "${seeds[@]}"; do
-  [[ "$s" =~ ^[0-9]+$ ]] || { echo "calibration.sh: seed '$s' is not a number" >&2; exit 2; }
-  [[ -z "${seen[$s]:-}" ]] || { echo "calibration.sh: seed $s given twice" >&2; exit 2; }
-  seen[$s]=1
-done
-build="${BUILD_DIR:-build-cal2}"
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" -j"$threads" --target intentsim
-bin="$build/apps/intentsim"
+check_seeds calibration.sh "${seeds[@]}"
+bin="$(release_intentsim "$threads")"
 rm -rf "$out"
 mkdir -p "$out"
 results=()
