@@ -443,6 +443,8 @@ static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
 // Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
 constexpr double kShortArrivalStep = 0.3;
+// Share of a reach or place by which the trunk's lean lags its crouch, in their ducking variant.
+constexpr double kDuckLeanLag = 0.6;
 
 // ----------------------------------------------------------------------------------------------
 // The script: per-frame body commands and the events of each action.
@@ -835,7 +837,8 @@ class Scripter {
                 double lean, double crouch, bool flight,
                 const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
                 double trunk_start = 0.0, const Eigen::Vector3d& elbow_mid_B = kElbowHint_B,
-                const Eigen::Vector3d& elbow_end_B = kElbowHint_B, int overlap = 0) {
+                const Eigen::Vector3d& elbow_end_B = kElbowHint_B, int overlap = 0,
+                double lean_lag = 0.0) {
     const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
     overlap = std::clamp(overlap, 0, std::min(n - 1, frame()));
     const size_t onset = frames.size() - overlap;
@@ -875,7 +878,13 @@ class Scripter {
       X.linear() = Eigen::Quaterniond(X_WB.linear() * Eigen::Matrix3d(q0))
                        .slerp(flight ? s1 : s2, q1)
                        .toRotationMatrix();
-      lean_ = lean0 + (lean - lean0) * st;
+      // With a `lean_lag` the lean begins that share of the movement after the crouch (the
+      // head goes down before it goes forward, under a board above).
+      const double sl =
+          lean_lag > 0.0
+              ? MinimumJerk((tau - trunk_start - lean_lag) / (1.0 - trunk_start - lean_lag)).s
+              : st;
+      lean_ = lean0 + (lean - lean0) * sl;
       crouch_ = crouch0 + (crouch - crouch0) * st;
       // The elbow posture follows the hand: toward elbow_mid_B with the first sub-movement,
       // then to elbow_end_B.
@@ -915,17 +924,17 @@ class Scripter {
     constexpr int kPostures = 3 * kNumElbowVariants;
     int used = overlap;
     Guarded(
-        kPostures + 3,
+        kPostures + 4,
         [&](int v) {
           const int posture = v < kPostures ? v : 0;
-          used = v <= kPostures ? overlap : (v == kPostures + 1 ? overlap / 2 : 0);
+          used = v <= kPostures + 1 ? overlap : (v == kPostures + 2 ? overlap / 2 : 0);
           const Eigen::Vector3d& elbow =
               kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
           Eigen::Isometry3d p = pre;
           p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
           const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
           MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
-                   0.0, elbow, elbow, used);
+                   0.0, elbow, elbow, used, v == kPostures + 1 ? kDuckLeanLag : 0.0);
           // Variant kPostures: the last steps of the arrival get short while the trunk bends
           // (the crouch moves the thighs forward, into a table edge next to the stand point).
           if (v == kPostures) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);

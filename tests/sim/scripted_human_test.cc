@@ -544,6 +544,22 @@ TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenTheReachBeginsOnTheWay) {
   EXPECT_LE(probe.Deepest(&where), 0.02) << where;
 }
 
+// In p3's recording of seed 2 the shortest participant places an object on the laiva shelf's
+// second board leaning in about 60°: with the lean and the crouch together the head went 3.2 cm
+// into the front of the board above on its way in; the place now has a variant in which the
+// lean lags the crouch (the head goes down, then forward).
+TEST(ScriptedHumanTest, HeadDucksUnderTheBoardAboveWhenPlacingLow) {
+  EpisodeSpec spec;
+  spec.participant = 3;
+  spec.actions = 148;
+  spec.seed = 2;
+  const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(3), spec);
+  ContactProbe probe(rec,
+                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
+  std::string where;
+  EXPECT_LE(probe.Deepest(&where), 0.02) << where;
+}
+
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
 // them with their arms drawn in rather than around them, without touching them.
 TEST(ScriptedHumanTest, WalksBetweenTheChairsWithoutTouchingThem) {
