@@ -529,35 +529,27 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
       << where;
 }
 
-// In p2's recording of seed 2 the person looks down into the laiva shelf while the reach begins
-// during the last steps toward it: the head pitch limit used to be checked only once the person
-// stood, and the head went 2.9 cm into the board above.
-TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenTheReachBeginsOnTheWay) {
-  EpisodeSpec spec;
-  spec.participant = 2;
-  spec.actions = 148;
-  spec.seed = 2;
-  const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(2), spec);
-  ContactProbe probe(rec,
-                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
-  std::string where;
-  EXPECT_LE(probe.Deepest(&where), 0.02) << where;
-}
-
-// In p3's recording of seed 2 the shortest participant places an object on the laiva shelf's
-// second board leaning in about 60°: with the lean and the crouch together the head went 3.2 cm
-// into the front of the board above on its way in; the place now has a variant in which the
-// lean lags the crouch (the head goes down, then forward).
-TEST(ScriptedHumanTest, HeadDucksUnderTheBoardAboveWhenPlacingLow) {
-  EpisodeSpec spec;
-  spec.participant = 3;
-  spec.actions = 148;
-  spec.seed = 2;
-  const Recording rec = SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(3), spec);
-  ContactProbe probe(rec,
-                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
-  std::string where;
-  EXPECT_LE(probe.Deepest(&where), 0.02) << where;
+// The head and the board above it, two recordings of seed 2 (each failed before its change):
+// - p2 looks down into the laiva shelf while the reach begins during the last steps toward it:
+//   the head pitch limit used to be checked only once the person stood, and the head went
+//   2.9 cm into the board above;
+// - p3, the shortest participant, places an object on the laiva shelf's second board leaning in
+//   about 60°: with the lean and the crouch together the head went 3.2 cm into the front of the
+//   board above on its way in; the place now has a variant in which the lean lags the crouch
+//   (the head goes down, then forward).
+TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
+  for (const int participant : {2, 3}) {
+    EpisodeSpec spec;
+    spec.participant = participant;
+    spec.actions = 148;
+    spec.seed = 2;
+    const Recording rec =
+        SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(participant), spec);
+    ContactProbe probe(rec,
+                       {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
+    std::string where;
+    EXPECT_LE(probe.Deepest(&where), 0.02) << "p" << participant << ": " << where;
+  }
 }
 
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
