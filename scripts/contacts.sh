@@ -3,9 +3,9 @@
 # (docs/synthetic-humans.md, contacts). Builds `intentsim` into $BUILD_DIR (default build-cal2,
 # Release) unless --bin is given, generates the data set of each seed (the MoGaze-sized default:
 # 11 recordings of 148 actions, ~8 s on 2 cores), checks every frame of every recording with
-# `intentsim inspect PREFIX --contacts` and prints, per seed, the link-frames deeper than 2 cm
-# (one link in one piece of furniture in one frame), the frames with any, and the deepest contact, then the
-# link-furniture pairs with the most such frames over all seeds.
+# `intentsim inspect PREFIX --contacts` and prints, per seed, the frames in which some link is
+# deeper than 2 cm in the furniture and the deepest contact, then, over all seeds, such frames
+# by the deepest link and piece of furniture of each.
 #   --seed N            data set seed (default 1)
 #   --seeds LIST        several seeds, e.g. "1 2 3"
 #   --participants LIST participants to generate (default: all seven)
@@ -15,16 +15,18 @@
 #   --threads N         generation threads (default 2)
 #   --bin PATH          an `intentsim` to use instead of building one
 set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/seeds.sh
+here="$(cd "$(dirname "$0")/.." && pwd)"
+source "$here/scripts/seeds.sh"
 seeds=(1)
 extra=()
 out=/tmp/intentsim-contacts
 threads=2
 bin=
 while [[ $# -gt 0 ]]; do
-  [[ $# -ge 2 || "$1" == -h || "$1" == --help ]] ||
-    { echo "contacts.sh: option '$1' needs a value; hint: --help" >&2; exit 2; }
+  case "$1" in
+    --seed|--seeds|--participants|--actions|--out|--threads|--bin)
+      [[ $# -ge 2 ]] || { echo "contacts.sh: option '$1' needs a value; hint: --help" >&2; exit 2; } ;;
+  esac
   case "$1" in
     --seed) seeds=("$2"); shift 2 ;;
     --seeds) read -r -a seeds <<< "$2"; shift 2 ;;
@@ -33,11 +35,15 @@ while [[ $# -gt 0 ]]; do
     --out) out="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     *) echo "contacts.sh: unknown option '$1'; hint: --help" >&2; exit 2 ;;
   esac
 done
 check_seeds contacts.sh "${seeds[@]}"
+# Paths given relative to where the script was called from.
+out="$(realpath -m "$out")"
+[[ -z "$bin" ]] || bin="$(realpath -m "$bin")"
+cd "$here"
 [[ -n "$bin" ]] || bin="$(release_intentsim "$threads")"
 [[ -x "$bin" ]] || { echo "contacts.sh: '$bin' is not an executable" >&2; exit 2; }
 rm -rf "$out"
@@ -62,10 +68,9 @@ import collections, glob, json, os, sys
 out, seeds = sys.argv[1], sys.argv[2:]
 pairs = collections.Counter()
 for seed in seeds:
-    over, frames_over, frames, deepest = 0, 0, 0, None
+    frames_over, frames, deepest = 0, 0, None
     for path in sorted(glob.glob(os.path.join(out, f"seed{seed}", "contacts", "*.json"))):
         c = json.load(open(path))["contacts"]
-        over += sum(p["frames_over_2cm"] for p in c["pairs"])
         frames_over += c["frames_over_2cm"]
         frames += c["frames_checked"]
         d = c.get("deepest")
@@ -75,10 +80,9 @@ for seed in seeds:
             if p["frames_over_2cm"]:
                 pairs[f'{p["link"]} in {p["body"]}'] += p["frames_over_2cm"]
     where = f"{100 * deepest[0]:.1f} cm ({deepest[1]})" if deepest else "none"
-    print(f"seed {seed}: {over} link-frames deeper than 2 cm ({frames_over} of {frames} frames); "
-          f"deepest {where}")
+    print(f"seed {seed}: {frames_over} of {frames} frames deeper than 2 cm; deepest {where}")
 if pairs:
-    print("link-frames deeper than 2 cm by link and furniture, all seeds:")
+    print("frames deeper than 2 cm by their deepest link and furniture, all seeds:")
     for pair, n in pairs.most_common(10):
         print(f"  {n:6d}  {pair}")
 PY

@@ -39,17 +39,19 @@ if(TARGET intentsim)
   file(GLOB episode_files CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/scenes/episodes/*.json")
   add_test(NAME episode_suite COMMAND intentsim check --quiet ${episode_files})
   # The contact survey script on a tiny data set (two seeds, one participant, three actions):
-  # one line per seed; a repeated seed is a usage error.
+  # one line per seed and no error; a repeated seed is a usage error that says so.
   add_test(NAME contacts_script
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/contacts.sh --bin $<TARGET_FILE:intentsim>
                    --seeds "1 2" --participants 1 --actions 3 --threads 1
                    --out ${CMAKE_CURRENT_BINARY_DIR}/contacts_script)
-  set_tests_properties(contacts_script PROPERTIES PASS_REGULAR_EXPRESSION
-    "seed 1: [0-9]+ link-frames deeper than 2 cm \\([0-9]+ of [1-9][0-9]* frames\\)[^\n]*\nseed 2: ")
+  set_tests_properties(contacts_script PROPERTIES
+    PASS_REGULAR_EXPRESSION "seed 1: [0-9]+ of [1-9][0-9]* frames deeper than 2 cm[^\n]*\nseed 2: "
+    FAIL_REGULAR_EXPRESSION "Traceback|contacts.sh:|intentsim [a-z]+:")
   add_test(NAME contacts_script_repeated_seed
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/contacts.sh --bin $<TARGET_FILE:intentsim>
                    --seeds "1 1" --out ${CMAKE_CURRENT_BINARY_DIR}/contacts_script_bad)
-  set_tests_properties(contacts_script_repeated_seed PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(contacts_script_repeated_seed PROPERTIES
+    PASS_REGULAR_EXPRESSION "contacts.sh: seed 1 given twice")
 endif()
 
 if(INTENTSIM_BUILD_BENCHMARKS)

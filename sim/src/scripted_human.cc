@@ -404,8 +404,8 @@ constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
 // furniture (checked in the planning world), metres.
 constexpr double kClearance = 0.01;
 // Joint sets for the planning checks: every link (empty); the legs and the left arm (what a
-// reach or place that overlaps the end of a walk leaves as the walk made it, but for the trunk
-// lean's share of the left arm's swing).
+// reach or place that overlaps the end of a walk leaves as the walk made them, but for its
+// crouch's bend of the legs and its lean's share of the left arm's swing; it checks those).
 constexpr std::span<const int> kAllJoints;
 constexpr int kWalkTailJoints[] = {
     static_cast<int>(HumanJoint::kLInnerShoulder), static_cast<int>(HumanJoint::kLShoulder),
@@ -443,6 +443,8 @@ static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
 // Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
 constexpr double kShortArrivalStep = 0.3;
+// Shortest reach or place, seconds (the sampled durations are clamped to it).
+constexpr double kMinReachSec = 0.45;
 // Share of a reach or place by which the trunk's lean lags its crouch, in their ducking variant.
 constexpr double kDuckLeanLag = 0.6;
 
@@ -917,9 +919,9 @@ class Scripter {
 
   // The guarded hand movement via `pre` to the site's grasp or place pose, beginning `overlap`
   // frames before the arrival: the site's elbow posture first, then the others, then higher
-  // pre-grasp points; last, with half and no overlap (a reach that would sweep through the
-  // furniture the person is still walking round waits until they are there). Returns the
-  // overlap used.
+  // pre-grasp points; then with the arrival's last steps shortened, then with the lean lagging
+  // the crouch; last, with half and no overlap (a reach that would sweep through the furniture
+  // the person is still walking round waits until they are there). Returns the overlap used.
   int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
     constexpr int kPostures = 3 * kNumElbowVariants;
     int used = overlap;
@@ -976,6 +978,11 @@ class Scripter {
   }
   int ReachOverlapFrames() const {
     return static_cast<int>(std::lround(m_.reach_overlap_sec * kFps));
+  }
+  // Frames at the end of a walk that the reach or place after it rewrites whatever its sampled
+  // duration (a movement of n frames rewrites at most n - 1 frames before it).
+  int ArrivalRewriteFrames() const {
+    return std::min(ReachOverlapFrames(), static_cast<int>(std::lround(kMinReachSec * kFps)) - 1);
   }
 
   // The side of furniture `body` to stand at for placement `placement` (outward unit normal)
@@ -1303,7 +1310,7 @@ class Scripter {
     ev.walk_pick_start =
         walk_call - Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08), walk_from_,
                          scene_.placements()[action.from].body, walk_overlap, pick.yaw,
-                         decides ? 0 : ReachOverlapFrames());
+                         decides ? 0 : ArrivalRewriteFrames());
     base_ = pick.base;
     Turn(pick.yaw);
     ev.walk_pick_end = frame();
@@ -1329,7 +1336,7 @@ class Scripter {
     // The hand comes in slightly from above (clear of support edges), then descends.
     pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
     const double reach_sec =
-        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3);
+        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3);
     const int reach_start = frame();
     ev.reach_onset = reach_start - HandToSite(pick, pre, reach_sec, reach_overlap);
     ev.contact = frame();
@@ -1372,7 +1379,7 @@ class Scripter {
                                             m_.walk_speed * carry_factor * Uniform(0.92, 1.08),
                                             scene_.placements()[action.from].body,
                                             scene_.placements()[action.to].body, RetractTail(),
-                                            place.yaw, ReachOverlapFrames());
+                                            place.yaw, ArrivalRewriteFrames());
     walk_from_ = scene_.placements()[action.to].body;
     base_ = place.base;
     Turn(place.yaw);
@@ -1384,7 +1391,7 @@ class Scripter {
     pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
     const int place_overlap = ArrivalOverlap(ev.walk_place_start);
     const double place_sec =
-        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), 0.45, 1.3) *
+        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3) *
         m_.place_duration_factor;
     const int place_start = frame();
     ev.place_onset = place_start - HandToSite(place, pre_place, place_sec, place_overlap);
