@@ -924,22 +924,25 @@ class Scripter {
   // the person is still walking round waits until they are there). Returns the overlap used.
   int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
     constexpr int kPostures = 3 * kNumElbowVariants;
+    // The variants after the postures (each with the site's own posture).
+    constexpr int kShortSteps = kPostures, kDuck = kPostures + 1, kHalfOverlap = kPostures + 2,
+                  kNoOverlap = kPostures + 3;
     int used = overlap;
     Guarded(
-        kPostures + 4,
+        kNoOverlap + 1,
         [&](int v) {
           const int posture = v < kPostures ? v : 0;
-          used = v <= kPostures + 1 ? overlap : (v == kPostures + 2 ? overlap / 2 : 0);
+          used = v < kHalfOverlap ? overlap : (v == kHalfOverlap ? overlap / 2 : 0);
           const Eigen::Vector3d& elbow =
               kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
           Eigen::Isometry3d p = pre;
           p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
           const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
           MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
-                   0.0, elbow, elbow, used, v == kPostures + 1 ? kDuckLeanLag : 0.0);
-          // Variant kPostures: the last steps of the arrival get short while the trunk bends
-          // (the crouch moves the thighs forward, into a table edge next to the stand point).
-          if (v == kPostures) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);
+                   0.0, elbow, elbow, used, v == kDuck ? kDuckLeanLag : 0.0);
+          // kShortSteps: the last steps of the arrival get short while the trunk bends (the
+          // crouch moves the thighs forward, into a table edge next to the stand point).
+          if (v == kShortSteps) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);
         },
         overlap);
     return used;
@@ -975,6 +978,10 @@ class Scripter {
   // movement overlaps.
   int ArrivalOverlap(int walk_start) const {
     return std::min(ReachOverlapFrames(), frame() - walk_start);
+  }
+  // A reach's or place's base duration, sampled and clamped to [kMinReachSec, 1.3] s.
+  double SampleReachSec() {
+    return std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3);
   }
   int ReachOverlapFrames() const {
     return static_cast<int>(std::lround(m_.reach_overlap_sec * kFps));
@@ -1335,8 +1342,7 @@ class Scripter {
     pre.translation() -= a3 * m_.pre_grasp_distance;
     // The hand comes in slightly from above (clear of support edges), then descends.
     pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
-    const double reach_sec =
-        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3);
+    const double reach_sec = SampleReachSec();
     const int reach_start = frame();
     ev.reach_onset = reach_start - HandToSite(pick, pre, reach_sec, reach_overlap);
     ev.contact = frame();
@@ -1390,9 +1396,7 @@ class Scripter {
     Eigen::Isometry3d pre_place = place.X_WHand;
     pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
     const int place_overlap = ArrivalOverlap(ev.walk_place_start);
-    const double place_sec =
-        std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3) *
-        m_.place_duration_factor;
+    const double place_sec = SampleReachSec() * m_.place_duration_factor;
     const int place_start = frame();
     ev.place_onset = place_start - HandToSite(place, pre_place, place_sec, place_overlap);
     ev.release = frame() - 1;
