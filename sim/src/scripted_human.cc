@@ -384,7 +384,7 @@ Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement) {
 // Preferred elbow direction in the base frame: down, a little back and out to the right.
 const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
 // A walk begins once the turn toward the path is within this angle (degrees).
-constexpr double kWalkTurnDeg = 50.0;
+constexpr double kWalkTurnDeg = 80.0;
 // Samples (half a cell apart) in soft margins that a straight final approach to a stand point
 // may have: enough for the stand point's own cells, too few for a line along the furniture.
 constexpr int kStandSoftSamples = 3;
@@ -1757,8 +1757,12 @@ class TimelineBuilder {
 
 // The head pitch limit where the head meets furniture: checked when standing or reaching with
 // the head pitched down by more than kHeadCheckPitch; the pitch shrinks by kHeadPitchBack up to
-// kHeadPitchSteps times while the head or neck is deeper than kHeadClearance (metres).
+// kHeadPitchSteps times while the head or neck is deeper than kHeadClearance (metres). A head
+// turned by more than kHeadCheckTurn (yaw or pitch) that those steps did not leave clear, or
+// that was not pitched down that far, is checked as well: yaw and pitch shrink together in the
+// same steps, back toward the trunk's facing (the head pose the planner checked).
 constexpr double kHeadCheckPitch = 10.0 * kDegToRad;
+constexpr double kHeadCheckTurn = 10.0 * kDegToRad;
 constexpr double kHeadPitchBack = 0.7;
 constexpr int kHeadPitchSteps = 4;
 constexpr double kHeadClearance = 0.005;
@@ -1842,12 +1846,12 @@ ParticipantParams ParticipantParams::Default(int participant) {
   };
   static const Row kRows[] = {
       {1.00, 1.00, 1.35, 0.55, 16.7, 0.67, 15.0, 0.75, 1.00, 1.00},
-      {1.05, 1.02, 1.45, 0.50, 14.5, 0.71, 12.0, 0.70, 0.80, 0.80},
-      {0.94, 0.98, 1.20, 0.65, 18.9, 0.62, 20.0, 0.85, 1.40, 1.20},
-      {1.03, 1.00, 1.40, 0.45, 15.6, 0.69, 17.0, 0.72, 0.90, 0.90},
-      {0.97, 1.03, 1.30, 0.60, 17.8, 0.64, 10.0, 0.80, 1.20, 1.10},
-      {1.08, 1.01, 1.50, 0.52, 14.0, 0.72, 14.0, 0.68, 0.70, 0.70},
-      {0.95, 0.99, 1.25, 0.70, 20.0, 0.60, 22.0, 0.88, 1.50, 1.40},
+      {1.05, 1.02, 1.55, 0.50, 14.5, 0.71, 12.0, 0.70, 0.70, 0.80},
+      {0.94, 0.98, 1.35, 0.65, 18.9, 0.62, 20.0, 0.85, 1.10, 1.20},
+      {1.03, 1.00, 1.50, 0.45, 15.6, 0.69, 17.0, 0.72, 0.80, 0.90},
+      {0.97, 1.03, 1.45, 0.60, 17.8, 0.64, 10.0, 0.80, 0.90, 1.10},
+      {1.08, 1.01, 1.60, 0.52, 14.0, 0.72, 14.0, 0.68, 0.60, 0.70},
+      {0.95, 0.99, 1.40, 0.70, 20.0, 0.60, 22.0, 0.88, 1.10, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -1855,9 +1859,9 @@ ParticipantParams ParticipantParams::Default(int participant) {
   } else {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.2 + 0.3 * u(rng),   0.45 + 0.25 * u(rng),
+    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.35 + 0.25 * u(rng), 0.45 + 0.25 * u(rng),
          14.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
-         0.7 + 0.8 * u(rng),   0.7 + 0.7 * u(rng)};
+         0.6 + 0.5 * u(rng),   0.7 + 0.7 * u(rng)};
   }
   p.height_scale = r.height;
   p.arm_scale = r.arm;
@@ -2246,8 +2250,11 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     head_pitch = std::clamp(head_pitch, g_ang.y() - eye_range, g_ang.y() + eye_range);
     head_yaw = std::clamp(head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
     head_pitch = std::clamp(head_pitch, -40.0 * kDegToRad, 60.0 * kDegToRad);
-    sf.cmd.head_yaw = head_yaw + 0.03 * sf.cmd.gait_amplitude * std::sin(sf.cmd.gait_phase);
-    sf.cmd.head_pitch = head_pitch;
+    auto command_head = [&] {
+      sf.cmd.head_yaw = head_yaw + 0.03 * sf.cmd.gait_amplitude * std::sin(sf.cmd.gait_phase);
+      sf.cmd.head_pitch = head_pitch;
+    };
+    command_head();
 
     // Body.
     ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
@@ -2255,10 +2262,27 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
     // a board, the head pitches less (the eyes look down the rest). Checked while standing and
     // while the hand moves to a grasp or place, also in the last steps of the arrival.
-    if ((sf.motion < 0.3 || sf.hand_flight) && head_pitch > kHeadCheckPitch) {
-      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world) > kHeadClearance; ++k) {
+    // A head turned toward the gaze (sideways, or up and down by less than that) can meet a
+    // board too: then it turns back toward the trunk's facing.
+    const bool head_checked = sf.motion < 0.3 || sf.hand_flight;
+    double head_depth = -1.0;  // of the head pose as it is now; < 0: not checked
+    if (head_checked && head_pitch > kHeadCheckPitch) {
+      for (int k = 0; k < kHeadPitchSteps && (head_depth = HeadPenetration(world)) > kHeadClearance;
+           ++k) {
         head_pitch *= kHeadPitchBack;
-        sf.cmd.head_pitch = head_pitch;
+        command_head();
+        ik = composer.Compose(sf.cmd, row, &pose);
+        world.SetHumanPose(pose);
+        head_depth = -1.0;
+      }
+    }
+    // Unless the pose as it is now was found clear above.
+    if (head_checked && head_depth < 0.0 &&
+        std::max(std::abs(head_yaw), std::abs(head_pitch)) > kHeadCheckTurn) {
+      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world) > kHeadClearance; ++k) {
+        head_yaw *= kHeadPitchBack;
+        head_pitch *= kHeadPitchBack;
+        command_head();
         ik = composer.Compose(sf.cmd, row, &pose);
         world.SetHumanPose(pose);
       }

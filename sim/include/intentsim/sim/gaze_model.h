@@ -52,7 +52,7 @@ struct GazeParams {
   double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
   /// Share of destination fixations (walking and deciding) on a neighbour of the object
   /// (another object within neighbour_radius_m) instead of the object or its furniture.
-  double neighbour_share = 0.70;
+  double neighbour_share = 0.60;
   double neighbour_radius_m = 0.7;
   /// After the switch, share of fixations on the object itself (the rest: its neighbours).
   double switch_object_share = 0.45;
