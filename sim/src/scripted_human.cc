@@ -398,6 +398,8 @@ constexpr double kFaceTurnDist = 0.6;
 constexpr double kStepBack = 0.3;
 // After a grasp or a release the hand is first drawn back this far along the approach, metres.
 constexpr double kDrawBack = 0.28;
+// A retract's last variants draw the hand this much further back and this much higher, metres.
+constexpr double kFarDrawBack = 0.15, kFarDrawUp = 0.05;
 // A retract lasts retract_sec times this; its trunk and feet move from this share of it on.
 constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
 // Reaches, retracts and turns are replanned when a link would go deeper than this into the
@@ -441,6 +443,8 @@ static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 // Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
 // comes in higher over the front edge of a shelf board.
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
+// A reach that rises first does so this far in front of the stand point, metres.
+constexpr double kRiseFront = 0.10;
 // Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
 constexpr double kShortArrivalStep = 0.3;
 // Shortest reach or place, seconds (the sampled durations are clamped to it).
@@ -921,22 +925,33 @@ class Scripter {
   // frames before the arrival: the site's elbow posture first, then the others, then higher
   // pre-grasp points; then with the arrival's last steps shortened, then with the lean lagging
   // the crouch; last, with half and no overlap (a reach that would sweep through the furniture
-  // the person is still walking round waits until they are there). Returns the overlap used.
+  // the person is still walking round waits until they are there); then rising first in front
+  // of the body. Returns the overlap used.
   int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
     constexpr int kPostures = 3 * kNumElbowVariants;
-    // The variants after the postures (each with the site's own posture).
+    // The variants after the postures (each with the site's own elbow posture).
+    // The last two: the hand first rises in front of the body to above the highest pre-grasp
+    // point, then goes in and down (over a table edge at the height of the hanging hand, which
+    // the straight way to the pre-grasp point meets), with the whole and with no overlap.
     constexpr int kShortSteps = kPostures, kDuck = kPostures + 1, kHalfOverlap = kPostures + 2,
-                  kNoOverlap = kPostures + 3;
+                  kNoOverlap = kPostures + 3, kRiseFirst = kPostures + 4,
+                  kRiseFirstNoOverlap = kPostures + 5;
     int used = overlap;
     Guarded(
-        kNoOverlap + 1,
+        kRiseFirstNoOverlap + 1,
         [&](int v) {
           const int posture = v < kPostures ? v : 0;
-          used = v < kHalfOverlap ? overlap : (v == kHalfOverlap ? overlap / 2 : 0);
+          used = v == kHalfOverlap                             ? overlap / 2
+                 : v == kNoOverlap || v == kRiseFirstNoOverlap ? 0
+                                                               : overlap;
           const Eigen::Vector3d& elbow =
               kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
           Eigen::Isometry3d p = pre;
           p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
+          if (v >= kRiseFirst) {
+            p.translation().head<2>() = site.base - kRiseFront * site.outward;
+            p.translation().z() = pre.translation().z() + kPreLiftVariants[2];
+          }
           const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
           MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
                    0.0, elbow, elbow, used, v == kDuck ? kDuckLeanLag : 0.0);
@@ -959,12 +974,18 @@ class Scripter {
 
   // After a grasp or a release: the hand drawn out to `out` (clear of the furniture) and on to
   // `to` while the person steps by `step`, with the grasp's elbow posture or another one,
-  // higher if need be. The trunk and feet move from kRetractTrunkStart of it on.
+  // higher if need be, then drawn out further and higher (a hand that put something down far
+  // across a table is still over it after the usual draw-back, and would come down through
+  // its edge). The trunk and feet move from kRetractTrunkStart of it on.
   void Retract(const Eigen::Isometry3d& out, const Eigen::Isometry3d& to,
                const Eigen::Vector2d& step) {
-    Guarded(2 * kNumElbowVariants, [&](int v) {
+    Eigen::Vector2d draw = out.translation().head<2>() - HandWorld().translation().head<2>();
+    if (draw.norm() > 1e-6) draw.normalize();
+    Guarded(3 * kNumElbowVariants, [&](int v) {
+      const int lift = v / kNumElbowVariants;
       Eigen::Isometry3d higher = out;
-      higher.translation().z() += v >= kNumElbowVariants ? 0.03 : 0.0;
+      higher.translation().z() += lift == 0 ? 0.0 : (lift == 1 ? 0.03 : kFarDrawUp);
+      if (lift == 2) higher.translation().head<2>() += kFarDrawBack * draw;
       MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, kRetractTrunkStart,
                v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
     });

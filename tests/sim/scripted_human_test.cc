@@ -529,6 +529,49 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
       << where;
 }
 
+// After putting something down far across the table, the hand is still over the table once
+// drawn back the usual 0.28 m and would come down through its edge: the retract's last variants
+// draw it back further and higher (p5, seed 1, the return after the 84th placement: the wrist
+// 2.1 cm in the table before).
+TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
+  EpisodeSpec spec;
+  spec.participant = 5;
+  spec.actions = 148;
+  spec.seed = 1;
+  EpisodeStats stats;
+  const Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(5), spec, &stats);
+  ASSERT_EQ(stats.action_frames.size(), 148u);
+  ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
+  std::string where;
+  EXPECT_LE(
+      probe.Deepest(stats.action_frames[83].release, stats.action_frames[84].walk_start, 1, &where),
+      0.02)
+      << where;
+}
+
+// A short person's hanging hand is at the height of the table top: the straight way to the
+// pre-grasp point meets the table's edge, whatever the elbow and however high that point. The
+// reach's last variants rise in front of the body first (p7, session 3, seed 3, the 25th reach:
+// the wrist 2.7 cm in the table's edge before).
+TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
+  EpisodeSpec spec;
+  spec.participant = 7;
+  spec.session = 3;
+  spec.actions = 148;
+  spec.seed = 3;
+  EpisodeStats stats;
+  const Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(7), spec, &stats);
+  ASSERT_EQ(stats.action_frames.size(), 148u);
+  ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
+  std::string where;
+  EXPECT_LE(
+      probe.Deepest(stats.action_frames[24].walk_start, stats.action_frames[24].lift, 1, &where),
+      0.02)
+      << where;
+}
+
 // The head and the board above it, two recordings of seed 2 (each failed before its change):
 // - p2 looks down into the laiva shelf while the reach begins during the last steps toward it:
 //   the head pitch limit used to be checked only once the person stood, and the head went
