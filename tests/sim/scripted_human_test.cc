@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
@@ -27,6 +28,20 @@ const Recording& SmallEpisode() {
     spec.seed = 7;
     return SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(1), spec);
   }();
+  return rec;
+}
+
+// A recording of the MoGaze-sized default (148 actions) of the default participant.
+Recording DefaultRecording(int participant, int session, std::uint64_t seed, EpisodeStats* stats) {
+  EpisodeSpec spec;
+  spec.participant = participant;
+  spec.session = session;
+  spec.actions = 148;
+  spec.seed = seed;
+  Recording rec =
+      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(participant), spec, stats);
+  // The tests index its actions: a shorter recording fails them here, not out of range.
+  if (stats->action_frames.size() != 148u) throw std::runtime_error("not 148 actions");
   return rec;
 }
 
@@ -508,14 +523,8 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
 // the right toe 4.9 cm into the corner leg; now the walk checks only the legs and the left arm
 // where the reach takes over, and shortens the last steps.
 TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
-  EpisodeSpec spec;
-  spec.participant = 5;
-  spec.actions = 148;
-  spec.seed = 2;
   EpisodeStats stats;
-  const Recording rec =
-      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(5), spec, &stats);
-  ASSERT_EQ(stats.action_frames.size(), 148u);
+  const Recording rec = DefaultRecording(5, 1, 2, &stats);
   std::vector<int> legs;
   for (const HumanJoint j :
        {HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, HumanJoint::kLToe,
@@ -534,14 +543,8 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
 // draw it back further and higher (p5, seed 1, the return after the 84th placement: the wrist
 // 2.1 cm in the table before).
 TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
-  EpisodeSpec spec;
-  spec.participant = 5;
-  spec.actions = 148;
-  spec.seed = 1;
   EpisodeStats stats;
-  const Recording rec =
-      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(5), spec, &stats);
-  ASSERT_EQ(stats.action_frames.size(), 148u);
+  const Recording rec = DefaultRecording(5, 1, 1, &stats);
   ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
   std::string where;
   EXPECT_LE(
@@ -555,15 +558,8 @@ TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
 // reach's last variants rise in front of the body first (p7, session 3, seed 3, the 25th reach:
 // the wrist 2.7 cm in the table's edge before).
 TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
-  EpisodeSpec spec;
-  spec.participant = 7;
-  spec.session = 3;
-  spec.actions = 148;
-  spec.seed = 3;
   EpisodeStats stats;
-  const Recording rec =
-      SimulateEpisode(SceneModel::Default(), ParticipantParams::Default(7), spec, &stats);
-  ASSERT_EQ(stats.action_frames.size(), 148u);
+  const Recording rec = DefaultRecording(7, 3, 3, &stats);
   ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
   std::string where;
   EXPECT_LE(
