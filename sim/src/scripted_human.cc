@@ -1140,8 +1140,9 @@ class Scripter {
         site.outward = n;
         site.yaw = YawFacing(facing);
         // Low targets under a shelf board (MoGaze's lowest laiva level) need a squat: the last
-        // candidate crouches deep instead of bending the trunk into the board above.
-        for (const double crouch_share : {1.0, 0.5, 0.0, -1.0}) {
+        // candidates crouch deep instead of bending the trunk into the board above (the very
+        // last one deeper still: a short person reaching deep into the second board).
+        for (const double crouch_share : {1.0, 0.5, 0.0, -1.0, -2.0}) {
           for (int closer = crouch_share < 0.0 ? -4 : -2, found = 0; closer < 6 && !found;
                ++closer) {
             const double dist = edge + m_.stand_off - 0.04 * closer;
@@ -1150,7 +1151,7 @@ class Scripter {
             const double h = site.X_WHand.translation().z();
             site.crouch = crouch_share >= 0.0
                               ? crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22)
-                              : std::clamp((1.05 - h) * 0.9, 0.0, 0.45);
+                              : std::clamp((crouch_share < -1.5 ? 1.25 : 1.05) - h, 0.0, 0.5) * 0.9;
             for (double lean_deg = 0.0; lean_deg <= 70.0 && !found; lean_deg += 5.0) {
               BodyCommand c;
               c.p_W_base = site.base;

@@ -568,6 +568,22 @@ TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
       << where;
 }
 
+// p3, the shortest, takes a cup from 12 cm deep in the laiva shelf's second board: the squat
+// that avoids the board above for the lowest board's objects was too shallow here (the hand at
+// 0.9 m), and leaning 57° in put the head 3.0 cm into the board above (seed 1, 136th action).
+// The stand point search has a deeper squat last.
+TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(3, 1, 1, &stats);
+  ContactProbe probe(rec,
+                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
+  std::string where;
+  EXPECT_LE(probe.Deepest(stats.action_frames[135].walk_start, stats.action_frames[135].carry_end,
+                          1, &where),
+            0.02)
+      << where;
+}
+
 // The head and the board above it, two recordings of seed 2 (each failed before its change):
 // - p2 looks down into the laiva shelf while the reach begins during the last steps toward it:
 //   the head pitch limit used to be checked only once the person stood, and the head went
