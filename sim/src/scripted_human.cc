@@ -595,9 +595,11 @@ class Scripter {
     frames.resize(s.frames);
   }
 
-  // Deepest penetration into furniture over the frames from `first` on (every second frame
-  // and the last), checked in the planning world; the check stops once it reaches `enough`.
-  // Frames from `tail_from` on are checked for kWalkTailJoints only.
+  // Deepest penetration into furniture over the frames from `first` on (every second frame,
+  // both neighbours of a frame in contact, and the last), checked in the planning world; the
+  // check stops once it reaches `enough`. A swinging foot moves up to 3 cm a frame: a contact
+  // in one frame can be a deep one in the next. Frames from `tail_from` on are checked for
+  // kWalkTailJoints only.
   double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity(),
                           size_t tail_from = std::numeric_limits<size_t>::max()) {
     auto at = [&](size_t i) {
@@ -605,7 +607,12 @@ class Scripter {
     };
     double worst = 0.0;
     for (size_t i = first; i < frames.size() && worst < enough; i += 2) {
-      worst = std::max(worst, at(i));
+      const double depth = at(i);
+      worst = std::max(worst, depth);
+      if (depth > 0.0 && worst < enough) {
+        if (i > first) worst = std::max(worst, at(i - 1));
+        if (i + 1 < frames.size() && worst < enough) worst = std::max(worst, at(i + 1));
+      }
     }
     if (frames.size() > first && worst < enough) worst = std::max(worst, at(frames.size() - 1));
     return worst;

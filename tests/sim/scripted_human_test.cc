@@ -45,6 +45,17 @@ Recording DefaultRecording(int participant, int session, std::uint64_t seed, Epi
   return rec;
 }
 
+// The joints of both legs' links, for ContactProbe.
+std::vector<int> LegJoints() {
+  std::vector<int> legs;
+  for (const HumanJoint j :
+       {HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, HumanJoint::kLToe,
+        HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, HumanJoint::kRToe}) {
+    legs.push_back(static_cast<int>(j));
+  }
+  return legs;
+}
+
 // The human's contacts with the furniture of the default scene in the frames of a recording.
 class ContactProbe {
  public:
@@ -525,16 +536,25 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
 TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 2, &stats);
-  std::vector<int> legs;
-  for (const HumanJoint j :
-       {HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, HumanJoint::kLToe,
-        HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, HumanJoint::kRToe}) {
-    legs.push_back(static_cast<int>(j));
-  }
-  ContactProbe probe(rec, legs);
+  ContactProbe probe(rec, LegJoints());
   std::string where;
   EXPECT_LE(probe.Deepest(stats.action_frames[140].idle_start, rec.num_frames() - 1, 1, &where),
             0.02)
+      << where;
+}
+
+// The planner checks every second frame of a movement, but a swinging foot moves up to 3 cm a
+// frame: p1 (seed 2, the 8th carry) arrived at the vesken shelf past the blue chair with the
+// right toe in its corner leg, 0.8 cm in one checked frame and 4.0 cm in the next, unchecked.
+// Both neighbours of a checked frame in contact are checked too.
+TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(1, 1, 2, &stats);
+  ContactProbe probe(rec, LegJoints());
+  std::string where;
+  EXPECT_LE(
+      probe.Deepest(stats.action_frames[7].carry_start, stats.action_frames[7].release, 1, &where),
+      0.02)
       << where;
 }
 
