@@ -443,7 +443,13 @@ static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 // Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
 // comes in higher over the front edge of a shelf board.
 constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
-// A reach that rises first does so this far in front of the stand point, metres.
+// The right shoulder is this far right of the base centre (MoGaze p1_1 skeleton), metres.
+constexpr double kShoulderOffset = 0.17;
+// The squat candidates of the stand point search crouch 0.9 × (top − hand height), at most
+// 0.45 m, with top = kSquatTop for the first and kSquatStep higher for the second (metres).
+constexpr double kSquatTop = 1.05, kSquatStep = 0.2;
+// A reach that rises first does so in front of the right shoulder, this far in front of the
+// stand point, metres.
 constexpr double kRiseFront = 0.10;
 // Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
 constexpr double kShortArrivalStep = 0.3;
@@ -931,15 +937,16 @@ class Scripter {
   // The guarded hand movement via `pre` to the site's grasp or place pose, beginning `overlap`
   // frames before the arrival: the site's elbow posture first, then the others, then higher
   // pre-grasp points; then with the arrival's last steps shortened, then with the lean lagging
-  // the crouch; last, with half and no overlap (a reach that would sweep through the furniture
-  // the person is still walking round waits until they are there); then rising first in front
-  // of the body. Returns the overlap used.
+  // the crouch; then with half and no overlap (a reach that would sweep through the furniture
+  // the person is still walking round waits until they are there); last, rising first in
+  // front of the right shoulder. Returns the overlap used.
   int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap) {
     constexpr int kPostures = 3 * kNumElbowVariants;
     // The variants after the postures (each with the site's own elbow posture).
-    // The last two: the hand first rises in front of the body to above the highest pre-grasp
-    // point, then goes in and down (over a table edge at the height of the hanging hand, which
-    // the straight way to the pre-grasp point meets), with the whole and with no overlap.
+    // The last two: the hand first rises in front of the right shoulder to the height of the
+    // highest pre-grasp point, then goes in and down (over a table edge at the height of the
+    // hanging hand, which the straight way to the pre-grasp point meets), with the whole and with
+    // no overlap.
     constexpr int kShortSteps = kPostures, kDuck = kPostures + 1, kHalfOverlap = kPostures + 2,
                   kNoOverlap = kPostures + 3, kRiseFirst = kPostures + 4,
                   kRiseFirstNoOverlap = kPostures + 5;
@@ -956,7 +963,9 @@ class Scripter {
           Eigen::Isometry3d p = pre;
           p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
           if (v >= kRiseFirst) {
-            p.translation().head<2>() = site.base - kRiseFront * site.outward;
+            const Eigen::Vector2d facing = -site.outward;
+            p.translation().head<2>() = site.base + kRiseFront * facing -
+                                        kShoulderOffset * p_.height_scale * LeftOf(facing);
             p.translation().z() = pre.translation().z() + kPreLiftVariants[2];
           }
           const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
@@ -994,7 +1003,7 @@ class Scripter {
       higher.translation().z() += lift == 0 ? 0.0 : (lift == 1 ? 0.03 : kFarDrawUp);
       if (lift == 2) higher.translation().head<2>() += kFarDrawBack * draw;
       MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, kRetractTrunkStart,
-               v == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
+               v % kNumElbowVariants == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
     });
   }
   double RetractSec() const { return m_.retract_sec * kRetractFactor; }
@@ -1141,7 +1150,7 @@ class Scripter {
     // random lateral offset (`drawn`, stand_lateral_sd_m); then the fixed candidates.
     for (const double lateral_share : {drawn, 1.0, 0.5, 0.0, 1.5})
       for (const double grasp_yaw : {0.0, 0.7, -0.7, 1.4, -1.4}) {
-        const double lateral = 0.17 * lateral_share * p_.height_scale;
+        const double lateral = kShoulderOffset * lateral_share * p_.height_scale;
         const Eigen::Vector2d a = Eigen::Rotation2Dd(grasp_yaw) * facing;
         Site site;
         site.outward = n;
@@ -1149,16 +1158,20 @@ class Scripter {
         // Low targets under a shelf board (MoGaze's lowest laiva level) need a squat: the last
         // candidates crouch deep instead of bending the trunk into the board above (the very
         // last one deeper still: a short person reaching deep into the second board).
+        // A squat no deeper than the one before (the lowest boards) is not tried again.
         for (const double crouch_share : {1.0, 0.5, 0.0, -1.0, -2.0}) {
+          site.X_WHand = hand_of(a);
+          const double h = site.X_WHand.translation().z();
+          const double crouch =
+              crouch_share >= 0.0
+                  ? crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22)
+                  : 0.9 * std::clamp(kSquatTop - kSquatStep * (crouch_share + 1.0) - h, 0.0, 0.5);
+          if (crouch_share < -1.0 && crouch <= site.crouch) continue;
+          site.crouch = crouch;
           for (int closer = crouch_share < 0.0 ? -4 : -2, found = 0; closer < 6 && !found;
                ++closer) {
             const double dist = edge + m_.stand_off - 0.04 * closer;
             site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
-            site.X_WHand = hand_of(a);
-            const double h = site.X_WHand.translation().z();
-            site.crouch = crouch_share >= 0.0
-                              ? crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22)
-                              : std::clamp((crouch_share < -1.5 ? 1.25 : 1.05) - h, 0.0, 0.5) * 0.9;
             for (double lean_deg = 0.0; lean_deg <= 70.0 && !found; lean_deg += 5.0) {
               BodyCommand c;
               c.p_W_base = site.base;
@@ -1219,7 +1232,7 @@ class Scripter {
     if (std::isfinite(best_depth)) return best;
     best.outward = n;
     best.yaw = YawFacing(facing);
-    best.base = p_WP.head<2>() + n * (edge + m_.stand_off) + LeftOf(facing) * 0.17;
+    best.base = p_WP.head<2>() + n * (edge + m_.stand_off) + LeftOf(facing) * kShoulderOffset;
     best.X_WHand = hand_of(facing);
     best.lean = 60.0 * kDegToRad;
     best.reachable = false;
@@ -2294,27 +2307,23 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     // A head turned toward the gaze (sideways, or up and down by less than that) can meet a
     // board too: then it turns back toward the trunk's facing.
     const bool head_checked = sf.motion < 0.3 || sf.hand_flight;
-    double head_depth = -1.0;  // of the head pose as it is now; < 0: not checked
-    if (head_checked && head_pitch > kHeadCheckPitch) {
-      for (int k = 0; k < kHeadPitchSteps && (head_depth = HeadPenetration(world)) > kHeadClearance;
-           ++k) {
+    // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
+    // the head or neck is deeper than kHeadClearance; true when the head ends clear.
+    auto head_back = [&](bool turn) {
+      for (int k = 0;; ++k) {
+        if (HeadPenetration(world) <= kHeadClearance) return true;
+        if (k == kHeadPitchSteps) return false;
+        if (turn) head_yaw *= kHeadPitchBack;
         head_pitch *= kHeadPitchBack;
         command_head();
         ik = composer.Compose(sf.cmd, row, &pose);
         world.SetHumanPose(pose);
-        head_depth = -1.0;
       }
-    }
-    // Unless the pose as it is now was found clear above.
-    if (head_checked && head_depth < 0.0 &&
+    };
+    const bool clear = head_checked && head_pitch > kHeadCheckPitch && head_back(false);
+    if (head_checked && !clear &&
         std::max(std::abs(head_yaw), std::abs(head_pitch)) > kHeadCheckTurn) {
-      for (int k = 0; k < kHeadPitchSteps && HeadPenetration(world) > kHeadClearance; ++k) {
-        head_yaw *= kHeadPitchBack;
-        head_pitch *= kHeadPitchBack;
-        command_head();
-        ik = composer.Compose(sf.cmd, row, &pose);
-        world.SetHumanPose(pose);
-      }
+      head_back(true);
     }
     rec.joints.row(f) = row.transpose();
     const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();

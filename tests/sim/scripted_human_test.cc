@@ -31,7 +31,17 @@ const Recording& SmallEpisode() {
   return rec;
 }
 
-// A recording of the MoGaze-sized default (148 actions) of the default participant.
+// The object whose segment begins at `action`'s lift-off ("" when none does). The tests of one
+// action of a long recording check it first: a change of the random streams that moves the
+// scene they test then fails them instead of leaving them passing without testing it.
+std::string Lifted(const Recording& rec, const ActionFrames& action) {
+  for (const auto& segment : rec.segments) {
+    if (segment.start == action.lift && segment.label != "null") return segment.label;
+  }
+  return "";
+}
+
+// A recording of the MoGaze-sized default (148 actions) of default participant `participant`.
 Recording DefaultRecording(int participant, int session, std::uint64_t seed, EpisodeStats* stats) {
   EpisodeSpec spec;
   spec.participant = participant;
@@ -405,7 +415,8 @@ TEST(ScriptedHumanTest, TurnsAndDecidesWhileTheHandComesBack) {
       EXPECT_LT(a.idle_start, prev.done);
     }
   }
-  // Picks at a shelf are followed by a turn of more than 50 degrees toward the table.
+  // Picks at a shelf are followed by a turn of more than 80 degrees toward the table (a walk
+  // leaves less than that to its first steps; more is turned on the spot).
   EXPECT_GE(turned, 3) << "of " << stats.action_frames.size() << " actions";
 
   EpisodeSpec scripted;
@@ -536,6 +547,7 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
 TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 2, &stats);
+  ASSERT_EQ(Lifted(rec, stats.action_frames[140]), "plate_red");
   ContactProbe probe(rec, LegJoints());
   std::string where;
   EXPECT_LE(probe.Deepest(stats.action_frames[140].idle_start, rec.num_frames() - 1, 1, &where),
@@ -550,6 +562,7 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
 TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(1, 1, 2, &stats);
+  ASSERT_EQ(Lifted(rec, stats.action_frames[7]), "cup_green");
   ContactProbe probe(rec, LegJoints());
   std::string where;
   EXPECT_LE(
@@ -565,6 +578,7 @@ TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
 TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 1, &stats);
+  ASSERT_EQ(Lifted(rec, stats.action_frames[83]), "cup_green");
   ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
   std::string where;
   EXPECT_LE(
@@ -580,6 +594,7 @@ TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
 TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(7, 3, 3, &stats);
+  ASSERT_EQ(Lifted(rec, stats.action_frames[24]), "cup_pink");
   ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
   std::string where;
   EXPECT_LE(
@@ -595,6 +610,7 @@ TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
 TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(3, 1, 1, &stats);
+  ASSERT_EQ(Lifted(rec, stats.action_frames[135]), "cup_pink");
   ContactProbe probe(rec,
                      {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
   std::string where;
@@ -604,14 +620,17 @@ TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
       << where;
 }
 
-// The head and the board above it, two recordings of seed 2 (each failed before its change):
+// The head and the board above it, two recordings of seed 2 (each case failed before its change):
 // - p2 looks down into the laiva shelf while the reach begins during the last steps toward it:
 //   the head pitch limit used to be checked only once the person stood, and the head went
 //   2.9 cm into the board above;
 // - p3, the shortest participant, places an object on the laiva shelf's second board leaning in
 //   about 60°: with the lean and the crouch together the head went 3.2 cm into the front of the
 //   board above on its way in; the place now has a variant in which the lean lags the crouch
-//   (the head goes down, then forward).
+//   (the head goes down, then forward);
+// - later, p3 placing on that board with the head turned 20-25° toward the gaze (and pitched
+//   down less than the 10° from which the pitch limit applied) put it 2.2 cm into the board
+//   above; a turned head now turns back toward the trunk's facing there.
 TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
   for (const int participant : {2, 3}) {
     EpisodeSpec spec;
