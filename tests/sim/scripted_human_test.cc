@@ -104,6 +104,17 @@ class ContactProbe {
   std::vector<Contact> contacts_;
 };
 
+// Whether the links of `joints` (all when empty) stay within 2 cm of the furniture over frames
+// [from, to] of `rec`; the failure names the deepest contact.
+testing::AssertionResult StaysWithin2cm(const Recording& rec, std::vector<int> joints, int from,
+                                        int to) {
+  ContactProbe probe(rec, std::move(joints));
+  std::string where;
+  const double depth = probe.Deepest(from, to, 1, &where);
+  if (depth <= 0.02) return testing::AssertionSuccess();
+  return testing::AssertionFailure() << depth << " m deep, " << where;
+}
+
 TEST(MinimumJerkTest, EndpointsHaveZeroVelocityAndAcceleration) {
   const MinimumJerkSample a = MinimumJerk(0.0), b = MinimumJerk(1.0);
   EXPECT_DOUBLE_EQ(a.s, 0.0);
@@ -548,11 +559,8 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 2, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[140]), "plate_red");
-  ContactProbe probe(rec, LegJoints());
-  std::string where;
-  EXPECT_LE(probe.Deepest(stats.action_frames[140].idle_start, rec.num_frames() - 1, 1, &where),
-            0.02)
-      << where;
+  EXPECT_TRUE(
+      StaysWithin2cm(rec, LegJoints(), stats.action_frames[140].idle_start, rec.num_frames() - 1));
 }
 
 // The planner checks every second frame of a movement, but a swinging foot moves up to 3 cm a
@@ -563,12 +571,8 @@ TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(1, 1, 2, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[7]), "cup_green");
-  ContactProbe probe(rec, LegJoints());
-  std::string where;
-  EXPECT_LE(
-      probe.Deepest(stats.action_frames[7].carry_start, stats.action_frames[7].release, 1, &where),
-      0.02)
-      << where;
+  EXPECT_TRUE(StaysWithin2cm(rec, LegJoints(), stats.action_frames[7].carry_start,
+                             stats.action_frames[7].release));
 }
 
 // After putting something down far across the table, the hand is still over the table once
@@ -579,12 +583,8 @@ TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 1, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[83]), "cup_green");
-  ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
-  std::string where;
-  EXPECT_LE(
-      probe.Deepest(stats.action_frames[83].release, stats.action_frames[84].walk_start, 1, &where),
-      0.02)
-      << where;
+  EXPECT_TRUE(StaysWithin2cm(rec, {static_cast<int>(HumanJoint::kRWrist)},
+                             stats.action_frames[83].release, stats.action_frames[84].walk_start));
 }
 
 // A short person's hanging hand is at the height of the table top: the straight way to the
@@ -595,12 +595,8 @@ TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(7, 3, 3, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[24]), "cup_pink");
-  ContactProbe probe(rec, {static_cast<int>(HumanJoint::kRWrist)});
-  std::string where;
-  EXPECT_LE(
-      probe.Deepest(stats.action_frames[24].walk_start, stats.action_frames[24].lift, 1, &where),
-      0.02)
-      << where;
+  EXPECT_TRUE(StaysWithin2cm(rec, {static_cast<int>(HumanJoint::kRWrist)},
+                             stats.action_frames[24].walk_start, stats.action_frames[24].lift));
 }
 
 // p3, the shortest, takes a cup from 12 cm deep in the laiva shelf's second board: the squat
@@ -611,13 +607,9 @@ TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(3, 1, 1, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[135]), "cup_pink");
-  ContactProbe probe(rec,
-                     {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)});
-  std::string where;
-  EXPECT_LE(probe.Deepest(stats.action_frames[135].walk_start, stats.action_frames[135].carry_end,
-                          1, &where),
-            0.02)
-      << where;
+  EXPECT_TRUE(StaysWithin2cm(
+      rec, {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)},
+      stats.action_frames[135].walk_start, stats.action_frames[135].carry_end));
 }
 
 // The head and the board above it, two recordings of seed 2 (each case failed before its change):
