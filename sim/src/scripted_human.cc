@@ -405,6 +405,12 @@ constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
 // Reaches, retracts and turns are replanned when a link would go deeper than this into the
 // furniture (checked in the planning world), metres.
 constexpr double kClearance = 0.01;
+// The gait amplitude changes by at most this much a frame (from full to none in 0.25 s): a
+// foot in mid-swing moves with it, by up to ~30 cm from full to none.
+constexpr double kGaitAmpRate = 1.0 / 30.0;
+// A walk's shorter steps near its ends: within this far of the start and of the end, easing
+// to full steps over kNearEndBlend beyond, metres.
+constexpr double kNearEndStart = 0.5, kNearEndStop = 0.8, kNearEndBlend = 0.3;
 // Joint sets for the planning checks: every link (empty); the legs and the left arm (what a
 // reach or place that overlaps the end of a walk leaves as the walk made them, but for its
 // crouch's bend of the legs and its lean's share of the left arm's swing; it checks those).
@@ -665,7 +671,7 @@ class Scripter {
     f.cmd.p_W_base = base_;
     f.cmd.yaw = yaw_;
     f.cmd.gait_phase = phase_;
-    f.cmd.gait_amplitude = gait_amp;
+    f.cmd.gait_amplitude = GaitAmp(gait_amp);
     f.cmd.arm_tuck = tuck_;
     f.cmd.lean = lean_;
     f.cmd.crouch = crouch_;
@@ -676,6 +682,12 @@ class Scripter {
     f.hand_flight = flight;
     f.motion = motion;
     frames.push_back(f);
+  }
+
+  // `wanted` as the next frame's gait amplitude: within kGaitAmpRate of the last frame's.
+  double GaitAmp(double wanted) const {
+    const double last = frames.empty() ? 0.0 : frames.back().cmd.gait_amplitude;
+    return std::clamp(wanted, last - kGaitAmpRate, last + kGaitAmpRate);
   }
 
   // The relative hand pose while walking: neutral with swing, or the carrying pose.
@@ -743,7 +755,8 @@ class Scripter {
               continue;
             }
             phase_ += 2.0 * kPi * 0.8 * kDt;
-            Emit(WalkingHand(amp), amp, false, 0.3 * amp / 0.25);
+            const double a = GaitAmp(amp);
+            Emit(WalkingHand(a), a, false, 0.3 * amp / 0.25);
           }
           yaw_ = WrapAngle(yaw_);
         },
@@ -834,9 +847,14 @@ class Scripter {
             }
             yaw_ = WrapAngle(yaw_ + follow * WrapAngle(heading - yaw_));
             phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
-            const bool near_end = d < 0.5 || d > line.length() - 0.8;
-            const double amp = std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
-                               (near_end || variant >= 3 ? kNearEndStep[variant] : 1.0);
+            // Near the ends: within kNearEndStart of the start and kNearEndStop of the end,
+            // easing to full steps over kNearEndBlend beyond.
+            const double outside =
+                std::min(d - kNearEndStart, line.length() - kNearEndStop - d) / kNearEndBlend;
+            const double near_end =
+                variant >= 3 ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
+            const double amp = GaitAmp(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
+                                       (1.0 - near_end * (1.0 - kNearEndStep[variant])));
             Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
           }
           tuck_ = 0.0;
@@ -876,10 +894,11 @@ class Scripter {
     const Eigen::Vector3d elbow0_B = elbow_B_;
     const Eigen::Vector2d base0 = base_;
     const bool stepping = base_shift.norm() > 1e-9;
-    const Eigen::Quaterniond q0(start_rel.linear()), q1(target.linear());
     // Once the person stands, the start pose stays where it is in the world (also while
     // stepping: the hand is drawn out of the shelf first).
     const Eigen::Isometry3d X_WB0 = BaseFrame(base0, yaw_);
+    const Eigen::Quaterniond q0(start_rel.linear()),
+        q1_B(X_WB0.linear().transpose() * target.linear());
     for (int k = 1; k <= n; ++k) {
       const double tau = static_cast<double>(k) / n;
       ScriptFrame* rewrite = k <= overlap ? &frames[onset + k - 1] : nullptr;
@@ -894,9 +913,11 @@ class Scripter {
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.translation() = start.translation() + (pre.translation() - start.translation()) * s1 +
                         (target.translation() - pre.translation()) * s2;
-      X.linear() = Eigen::Quaterniond(X_WB.linear() * Eigen::Matrix3d(q0))
-                       .slerp(flight ? s1 : s2, q1)
-                       .toRotationMatrix();
+      // The orientation turns from the start's (relative to the body) to the target's
+      // (relative to the body where it stands once there): with the body still turning in an
+      // overlap, a slerp between the moving start and the fixed target could flip to the
+      // other way round as their angle passes 180 degrees.
+      X.linear() = X_WB.linear() * q0.slerp(flight ? s1 : s2, q1_B).toRotationMatrix();
       // With a `lean_lag` the lean begins that share of the movement after the crouch (the
       // head goes down before it goes forward, under a board above).
       const double sl =

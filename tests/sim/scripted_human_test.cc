@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -573,6 +574,60 @@ TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
   ASSERT_EQ(Lifted(rec, stats.action_frames[7]), "cup_green");
   EXPECT_TRUE(StaysWithin2cm(rec, LegJoints(), stats.action_frames[7].carry_start,
                              stats.action_frames[7].release));
+}
+
+// How fast the origin of `joint` moves from each frame of `rec` to the next over the frames
+// with `keep(f)`, m/s, sorted.
+template <typename Keep>
+std::vector<double> JointSpeeds(const Recording& rec, HumanJoint joint, Keep keep) {
+  std::vector<double> speeds;
+  HumanPose a, b;
+  ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(0).transpose(), &a);
+  for (int f = 1; f < rec.num_frames(); ++f) {
+    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &b);
+    if (keep(f)) speeds.push_back((b[joint].translation() - a[joint].translation()).norm() * 120.0);
+    std::swap(a, b);
+  }
+  std::sort(speeds.begin(), speeds.end());
+  return speeds;
+}
+
+// A swinging foot moves with the gait amplitude: where the amplitude stepped from one frame to
+// the next (the shorter steps near a walk's ends, a turn's small steps after a walk), the feet
+// jumped by up to 35 cm in a frame (42 m/s; p6, seed 1: a thousandth of the frames above 11 m/s).
+// Now the amplitude changes by at most 1/30 a frame and the shorter steps ease in: a swinging
+// foot moves ~6 m/s at most at these walking speeds. (Left: the rare frames where the body turns
+// at up to ~1,600 deg/s on a path's corner near the walk's end swing a foot at up to ~12 m/s.)
+TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(6, 1, 1, &stats);
+  for (const HumanJoint joint :
+       {HumanJoint::kLAnkle, HumanJoint::kLToe, HumanJoint::kRAnkle, HumanJoint::kRToe}) {
+    const std::vector<double> v = JointSpeeds(rec, joint, [](int) { return true; });
+    const std::string name = HumanModel::MoGaze().joint(static_cast<int>(joint)).name;
+    EXPECT_LT(v[static_cast<size_t>(0.999 * static_cast<double>(v.size() - 1))], 7.5) << name;
+    EXPECT_LT(v.back(), 15.0) << name;
+  }
+}
+
+// A reach that begins while the person is still arriving and turning: the hand's orientation
+// turned from the start (carried with the body) to the grasp's by the shorter way, and flipped
+// to the other way round where their angle passed 180 degrees, putting the wrist 10 cm away in
+// one frame (p6, seed 1: 33 such frames in the arrivals). Now it turns in the body's frame.
+TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(6, 1, 1, &stats);
+  const auto arriving = [&](int f) {
+    for (const ActionFrames& a : stats.action_frames) {
+      if (f >= a.reach_onset && f < a.walk_end) return true;
+    }
+    return false;
+  };
+  const std::vector<double> v = JointSpeeds(rec, HumanJoint::kRWrist, arriving);
+  const auto fast = std::count_if(v.begin(), v.end(), [](double s) { return s > 8.0; });
+  ASSERT_GT(v.size(), 5000u);
+  EXPECT_LT(static_cast<double>(fast), 0.001 * static_cast<double>(v.size()))
+      << fast << " of " << v.size() << " frames";
 }
 
 // After putting something down far across the table, the hand is still over the table once
