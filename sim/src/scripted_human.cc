@@ -408,6 +408,11 @@ constexpr double kClearance = 0.01;
 // The gait amplitude changes by at most this much a frame (from full to none in 0.25 s): a
 // foot in mid-swing moves with it, by up to ~30 cm from full to none.
 constexpr double kGaitAmpRate = 1.0 / 30.0;
+// Over a walk's last kFaceTurnDist, where the heading filter stiffens, the body turns at most
+// this fast, degrees per second: a corner of the path there turned it at up to ~1,600 deg/s,
+// swinging a foot 10 cm a frame. (Turning at most 360 deg/s all along the walk put hips and
+// elbows into the shelves during arrivals; the walks still end facing their final heading.)
+constexpr double kFinalTurnRate = 720.0;
 // A walk's shorter steps near its ends: within this far of the start and of the end, easing
 // to full steps over kNearEndBlend beyond, metres.
 constexpr double kNearEndStart = 0.5, kNearEndStop = 0.8, kNearEndBlend = 0.3;
@@ -845,7 +850,13 @@ class Scripter {
               heading += w * WrapAngle(*final_yaw - heading);
               follow += (1.0 - alpha) * std::pow(w, 4);
             }
-            yaw_ = WrapAngle(yaw_ + follow * WrapAngle(heading - yaw_));
+            double turn = follow * WrapAngle(heading - yaw_);
+            if (follow > alpha) {
+              // The stiffened filter would pass a corner of the path straight on.
+              const double max_turn = kFinalTurnRate * kDegToRad * kDt;
+              turn = std::clamp(turn, -max_turn, max_turn);
+            }
+            yaw_ = WrapAngle(yaw_ + turn);
             phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
             // Near the ends: within kNearEndStart of the start and kNearEndStop of the end,
             // easing to full steps over kNearEndBlend beyond.

@@ -596,8 +596,9 @@ std::vector<double> JointSpeeds(const Recording& rec, HumanJoint joint, Keep kee
 // the next (the shorter steps near a walk's ends, a turn's small steps after a walk), the feet
 // jumped by up to 35 cm in a frame (42 m/s; p6, seed 1: a thousandth of the frames above 11 m/s).
 // Now the amplitude changes by at most 1/30 a frame and the shorter steps ease in: a swinging
-// foot moves ~6 m/s at most at these walking speeds. (Left: the rare frames where the body turns
-// at up to ~1,600 deg/s on a path's corner near the walk's end swing a foot at up to ~12 m/s.)
+// foot moves ~6 m/s at most at these walking speeds. And where a corner of the path came within
+// the walk's last 0.6 m, the body turned at up to ~1,600 deg/s and swung a foot at up to 12 m/s:
+// it now turns at 720 deg/s at most there.
 TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
@@ -606,7 +607,7 @@ TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
     const std::vector<double> v = JointSpeeds(rec, joint, [](int) { return true; });
     const std::string name = HumanModel::MoGaze().joint(static_cast<int>(joint)).name;
     EXPECT_LT(v[static_cast<size_t>(0.999 * static_cast<double>(v.size() - 1))], 7.5) << name;
-    EXPECT_LT(v.back(), 15.0) << name;
+    EXPECT_LT(v.back(), 9.0) << name;
   }
 }
 
