@@ -831,11 +831,14 @@ class Scripter {
     // Close to the furniture and chairs at either end of the walk the steps get shorter when
     // the full stride would put a foot into a chair (variants 1, 2), or all along the walk
     // (variants 3, 4: passing a chair or a table leg on the way; taken only when they clear
-    // everything, not as the least bad, so a contact they cannot fix keeps the full steps).
+    // everything, not as the least bad, so a contact they cannot fix keeps the full steps);
+    // last, shuffling steps near the ends (variant 5, a twentieth of the stride, as a turn's
+    // smallest steps; also only when it clears everything).
     Guarded(
-        5,
+        6,
         [&](int variant) {
-          static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2};
+          static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2, 0.05};
+          const bool all_along = variant == 3 || variant == 4;
           for (int k = 1; k <= n; ++k) {
             const double t = k * kDt;
             const double d = profile.Distance(t);
@@ -863,7 +866,7 @@ class Scripter {
             const double outside =
                 std::min(d - kNearEndStart, line.length() - kNearEndStop - d) / kNearEndBlend;
             const double near_end =
-                variant >= 3 ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
+                all_along ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
             const double amp = GaitAmp(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
                                        (1.0 - near_end * (1.0 - kNearEndStep[variant])));
             Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
@@ -1840,6 +1843,10 @@ constexpr double kHeadCheckTurn = 10.0 * kDegToRad;
 constexpr double kHeadPitchBack = 0.7;
 constexpr int kHeadPitchSteps = 4;
 constexpr double kHeadClearance = 0.005;
+// The head's pitch relative to the trunk goes from 40 degrees up to this far down, radians.
+constexpr double kHeadPitchMax = 60.0 * kDegToRad;
+// The head pitches down out of a board above only with the trunk leaning more than this, radians.
+constexpr double kHeadDownLean = 20.0 * kDegToRad;
 
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
 double HeadPenetration(const World& world) {
@@ -2323,7 +2330,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     head_yaw = std::clamp(head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
     head_pitch = std::clamp(head_pitch, g_ang.y() - eye_range, g_ang.y() + eye_range);
     head_yaw = std::clamp(head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
-    head_pitch = std::clamp(head_pitch, -40.0 * kDegToRad, 60.0 * kDegToRad);
+    head_pitch = std::clamp(head_pitch, -40.0 * kDegToRad, kHeadPitchMax);
     auto command_head = [&] {
       sf.cmd.head_yaw = head_yaw + 0.03 * sf.cmd.gait_amplitude * std::sin(sf.cmd.gait_phase);
       sf.cmd.head_pitch = head_pitch;
@@ -2341,21 +2348,47 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     const bool head_checked = sf.motion < 0.3 || sf.hand_flight;
     // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
     // the head or neck is deeper than kHeadClearance; true when the head ends clear.
+    auto recompose = [&] {
+      command_head();
+      ik = composer.Compose(sf.cmd, row, &pose);
+      world.SetHumanPose(pose);
+    };
     auto head_back = [&](bool turn) {
       for (int k = 0;; ++k) {
         if (HeadPenetration(world) <= kHeadClearance) return true;
         if (k == kHeadPitchSteps) return false;
         if (turn) head_yaw *= kHeadPitchBack;
         head_pitch *= kHeadPitchBack;
-        command_head();
-        ik = composer.Compose(sf.cmd, row, &pose);
-        world.SetHumanPose(pose);
+        recompose();
       }
     };
-    const bool clear = head_checked && head_pitch > kHeadCheckPitch && head_back(false);
+    bool clear = head_checked && head_pitch > kHeadCheckPitch && head_back(false);
     if (head_checked && !clear &&
         std::max(std::abs(head_yaw), std::abs(head_pitch)) > kHeadCheckTurn) {
-      head_back(true);
+      clear = head_back(true);
+    }
+    // A head still in a board above a trunk that leans far forward under it (more than
+    // kHeadDownLean) goes down from under the board when it pitches down: toward the lowest
+    // pitch the eyes' range allows, in kHeadPitchSteps steps, until clear; the shallowest of
+    // these if none is.
+    if (head_checked && !clear && sf.cmd.lean > kHeadDownLean) {
+      double depth = HeadPenetration(world);
+      const double from = head_pitch;
+      const double down = std::min(kHeadPitchMax, g_ang.y() + eye_range);
+      double best = from;
+      for (int k = 1; k <= kHeadPitchSteps && depth > kHeadClearance && down > from; ++k) {
+        head_pitch = from + (down - from) * k / kHeadPitchSteps;
+        recompose();
+        const double d = HeadPenetration(world);
+        if (d < depth) {
+          depth = d;
+          best = head_pitch;
+        }
+      }
+      if (head_pitch != best) {
+        head_pitch = best;
+        recompose();
+      }
     }
     rec.joints.row(f) = row.transpose();
     const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();

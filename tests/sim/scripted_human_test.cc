@@ -631,6 +631,17 @@ TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
       << fast << " of " << v.size() << " frames";
 }
 
+// Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th
+// carry), even a fifth of the stride put the right toe 2.1 cm into a chair leg: the walk's last
+// variant shuffles near its ends (a twentieth of the stride).
+TEST(ScriptedHumanTest, FeetShuffleAwayFromAChairLegRightNextToThem) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(6, 2, 6, &stats);
+  const ActionFrames& a = stats.action_frames[77];
+  ASSERT_EQ(Lifted(rec, a), "cup_pink");
+  EXPECT_TRUE(StaysWithin2cm(rec, LegJoints(), a.carry_start, a.release));
+}
+
 // After putting something down far across the table, the hand is still over the table once
 // drawn back the usual 0.28 m and would come down through its edge: the retract's last variants
 // draw it back further and higher (p5, seed 1, the return after the 84th placement: the wrist
@@ -692,6 +703,21 @@ TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
     std::string where;
     EXPECT_LE(probe.Deepest(&where), 0.02) << "p" << participant << ": " << where;
   }
+}
+
+// p4 (seed 3), arriving at the laiva shelf and leaning in 40-45° for the blue plate while the
+// last steps end: the head, back toward the trunk's facing (the eyes looking
+// down the rest), went 2.3 cm into the board above; the planner's neutral head does too in
+// every reach variant. Pitched down toward the gaze it clears the board: the head now tries
+// that when turning back leaves it in a board.
+TEST(ScriptedHumanTest, HeadPitchesDownFromUnderTheBoardAboveWhenLeaningFarIn) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(4, 1, 3, &stats);
+  const ActionFrames& a = stats.action_frames[80];
+  ASSERT_EQ(Lifted(rec, a), "plate_blue");
+  EXPECT_TRUE(StaysWithin2cm(
+      rec, {static_cast<int>(HumanJoint::kHead), static_cast<int>(HumanJoint::kNeck)}, a.walk_start,
+      a.lift));
 }
 
 // The two chairs stand 0.56 m apart between the table and the shelves: people walk between
