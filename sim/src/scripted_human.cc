@@ -411,7 +411,9 @@ constexpr double kGaitAmpRate = 1.0 / 30.0;
 // Over a walk's last kFaceTurnDist, where the heading filter stiffens, the body turns at most
 // this fast, degrees per second: a corner of the path there turned it at up to ~1,600 deg/s,
 // swinging a foot 10 cm a frame. (Turning at most 360 deg/s all along the walk put hips and
-// elbows into the shelves during arrivals; the walks still end facing their final heading.)
+// elbows into the shelves during arrivals.) A walk that ends short of its final heading by
+// 20 degrees or more turns the rest on the spot (Turn); in the recordings measured (p1_1, p4_1,
+// p6_1 and p6_2 of seed 1) none ended more than 1 degree short.
 constexpr double kFinalTurnRate = 720.0;
 // A walk's shorter steps near its ends: within this far of the start and of the end, easing
 // to full steps over kNearEndBlend beyond, metres.
@@ -715,7 +717,11 @@ class Scripter {
 
   void Stand(double duration_sec) {
     const int n = std::max(1, static_cast<int>(std::lround(duration_sec * kFps)));
-    for (int k = 0; k < n; ++k) Emit(HandWorld(), 0.0, false, 0.0);
+    for (int k = 0; k < n; ++k) {
+      // The steps of a turn or walk just before ease out (GaitAmp), the hand's swing with them.
+      const double a = GaitAmp(0.0);
+      Emit(WalkingHand(a), a, false, 0.0);
+    }
   }
 
   // Turns on the spot to `target_yaw` with small steps. Near chairs the steps get smaller
@@ -1016,10 +1022,17 @@ class Scripter {
 
   // Scales the gait amplitude of frames [first, first + count) down to `scale`, smoothly over
   // the first half of them.
+  // The frames after them, whose amplitude eased out from the unscaled one (GaitAmp), keep
+  // no more than the last scaled one.
   void ShortenSteps(size_t first, size_t count, double scale) {
     for (size_t k = 0; k < count && first + k < frames.size(); ++k) {
       const double w = MinimumJerk(2.0 * static_cast<double>(k + 1) / count).s;
       frames[first + k].cmd.gait_amplitude *= 1.0 - (1.0 - scale) * w;
+    }
+    for (size_t k = first + count; k > 0 && k < frames.size(); ++k) {
+      double& amp = frames[k].cmd.gait_amplitude;
+      if (amp <= frames[k - 1].cmd.gait_amplitude) break;
+      amp = frames[k - 1].cmd.gait_amplitude;
     }
   }
 
@@ -1843,7 +1856,8 @@ constexpr double kHeadCheckTurn = 10.0 * kDegToRad;
 constexpr double kHeadPitchBack = 0.7;
 constexpr int kHeadPitchSteps = 4;
 constexpr double kHeadClearance = 0.005;
-// The head's pitch relative to the trunk goes from 40 degrees up to this far down, radians.
+// The head's pitch (relative to the level base frame, as the gaze's; down positive) goes from
+// 40 degrees up to this far down, radians.
 constexpr double kHeadPitchMax = 60.0 * kDegToRad;
 // The head pitches down out of a board above only with the trunk leaning more than this, radians.
 constexpr double kHeadDownLean = 20.0 * kDegToRad;
@@ -2346,13 +2360,14 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     // A head turned toward the gaze (sideways, or up and down by less than that) can meet a
     // board too: then it turns back toward the trunk's facing.
     const bool head_checked = sf.motion < 0.3 || sf.hand_flight;
-    // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
-    // the head or neck is deeper than kHeadClearance; true when the head ends clear.
+    // The body again with the head's present yaw and pitch.
     auto recompose = [&] {
       command_head();
       ik = composer.Compose(sf.cmd, row, &pose);
       world.SetHumanPose(pose);
     };
+    // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
+    // the head or neck is deeper than kHeadClearance; true when the head ends clear.
     auto head_back = [&](bool turn) {
       for (int k = 0;; ++k) {
         if (HeadPenetration(world) <= kHeadClearance) return true;
@@ -2368,9 +2383,9 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       clear = head_back(true);
     }
     // A head still in a board above a trunk that leans far forward under it (more than
-    // kHeadDownLean) goes down from under the board when it pitches down: toward the lowest
-    // pitch the eyes' range allows, in kHeadPitchSteps steps, until clear; the shallowest of
-    // these if none is.
+    // kHeadDownLean) goes down from under the board when it pitches down: toward the farthest
+    // down the eyes' range allows (the eyes looking up eye_range_deg to the gaze, at most
+    // kHeadPitchMax), in kHeadPitchSteps steps, until clear; the shallowest of these if none is.
     if (head_checked && !clear && sf.cmd.lean > kHeadDownLean) {
       double depth = HeadPenetration(world);
       const double from = head_pitch;

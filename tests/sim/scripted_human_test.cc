@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "intentsim/predictor/stream.h"
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/task_program.h"
@@ -585,7 +586,10 @@ std::vector<double> JointSpeeds(const Recording& rec, HumanJoint joint, Keep kee
   ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(0).transpose(), &a);
   for (int f = 1; f < rec.num_frames(); ++f) {
     ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &b);
-    if (keep(f)) speeds.push_back((b[joint].translation() - a[joint].translation()).norm() * 120.0);
+    if (keep(f)) {
+      speeds.push_back((b[joint].translation() - a[joint].translation()).norm() *
+                       predictor::kMoGazeFps);
+    }
     std::swap(a, b);
   }
   std::sort(speeds.begin(), speeds.end());
@@ -596,7 +600,7 @@ std::vector<double> JointSpeeds(const Recording& rec, HumanJoint joint, Keep kee
 // the next (the shorter steps near a walk's ends, a turn's small steps after a walk), the feet
 // jumped by up to 35 cm in a frame (42 m/s; p6, seed 1: a thousandth of the frames above 11 m/s).
 // Now the amplitude changes by at most 1/30 a frame and the shorter steps ease in: a swinging
-// foot moves ~6 m/s at most at these walking speeds. And where a corner of the path came within
+// foot moves ~7 m/s at most at these walking speeds. And where a corner of the path came within
 // the walk's last 0.6 m, the body turned at up to ~1,600 deg/s and swung a foot at up to 12 m/s:
 // it now turns at 720 deg/s at most there.
 TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
@@ -611,24 +615,27 @@ TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
   }
 }
 
-// A reach that begins while the person is still arriving and turning: the hand's orientation
-// turned from the start (carried with the body) to the grasp's by the shorter way, and flipped
-// to the other way round where their angle passed 180 degrees, putting the wrist 10 cm away in
-// one frame (p6, seed 1: 33 such frames in the arrivals). Now it turns in the body's frame.
+// A reach or place that begins while the person is still arriving and turning: the hand's
+// orientation turned from the start (carried with the body) to the grasp's by the shorter way,
+// and flipped to the other way round where their angle passed 180 degrees, putting the wrist
+// 10 cm away in one frame (p6, seed 1: 38 frames above 8 m/s in the arrivals, up to 17 m/s).
+// Now it turns in the body's frame.
 TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
   const auto arriving = [&](int f) {
     for (const ActionFrames& a : stats.action_frames) {
-      if (f >= a.reach_onset && f < a.walk_end) return true;
+      if ((f >= a.reach_onset && f < a.walk_end) || (f >= a.place_onset && f < a.carry_end)) {
+        return true;
+      }
     }
     return false;
   };
   const std::vector<double> v = JointSpeeds(rec, HumanJoint::kRWrist, arriving);
   const auto fast = std::count_if(v.begin(), v.end(), [](double s) { return s > 8.0; });
-  ASSERT_GT(v.size(), 5000u);
-  EXPECT_LT(static_cast<double>(fast), 0.001 * static_cast<double>(v.size()))
-      << fast << " of " << v.size() << " frames";
+  ASSERT_GT(v.size(), 10000u);
+  EXPECT_LE(fast, 10) << "of " << v.size() << " frames";
+  EXPECT_LT(v.back(), 10.0);
 }
 
 // Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th
