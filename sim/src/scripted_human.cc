@@ -5,6 +5,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <optional>
 #include <queue>
 #include <random>
 #include <span>
@@ -697,6 +698,13 @@ class Scripter {
     return std::clamp(wanted, last - kGaitAmpRate, last + kGaitAmpRate);
   }
 
+  // A frame of stepping toward gait amplitude `amp` (within GaitAmp's limit), the hand in its
+  // walking pose with the swing of the amplitude reached.
+  void EmitStep(double amp, double motion) {
+    const double a = GaitAmp(amp);
+    Emit(WalkingHand(a), a, false, motion);
+  }
+
   // The relative hand pose while walking: neutral with swing, or the carrying pose.
   Eigen::Isometry3d WalkingHand(double amp) const {
     Eigen::Isometry3d X = hand_rel_;
@@ -717,11 +725,8 @@ class Scripter {
 
   void Stand(double duration_sec) {
     const int n = std::max(1, static_cast<int>(std::lround(duration_sec * kFps)));
-    for (int k = 0; k < n; ++k) {
-      // The steps of a turn or walk just before ease out (GaitAmp), the hand's swing with them.
-      const double a = GaitAmp(0.0);
-      Emit(WalkingHand(a), a, false, 0.0);
-    }
+    // The steps of a turn or walk just before ease out (GaitAmp), the hand's swing with them.
+    for (int k = 0; k < n; ++k) EmitStep(0.0, 0.0);
   }
 
   // Turns on the spot to `target_yaw` with small steps. Near chairs the steps get smaller
@@ -766,8 +771,7 @@ class Scripter {
               continue;
             }
             phase_ += 2.0 * kPi * 0.8 * kDt;
-            const double a = GaitAmp(amp);
-            Emit(WalkingHand(a), a, false, 0.3 * amp / 0.25);
+            EmitStep(amp, 0.3 * amp / 0.25);
           }
           yaw_ = WrapAngle(yaw_);
         },
@@ -873,9 +877,9 @@ class Scripter {
                 std::min(d - kNearEndStart, line.length() - kNearEndStop - d) / kNearEndBlend;
             const double near_end =
                 all_along ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
-            const double amp = GaitAmp(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
-                                       (1.0 - near_end * (1.0 - kNearEndStep[variant])));
-            Emit(WalkingHand(amp), amp, false, std::clamp(v / m_.walk_speed, 0.0, 1.0));
+            EmitStep(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
+                         (1.0 - near_end * (1.0 - kNearEndStep[variant])),
+                     std::clamp(v / m_.walk_speed, 0.0, 1.0));
           }
           tuck_ = 0.0;
         },
@@ -2367,27 +2371,29 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       world.SetHumanPose(pose);
     };
     // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
-    // the head or neck is deeper than kHeadClearance; true when the head ends clear.
+    // the head or neck is deeper than kHeadClearance; returns their depth at the end.
     auto head_back = [&](bool turn) {
       for (int k = 0;; ++k) {
-        if (HeadPenetration(world) <= kHeadClearance) return true;
-        if (k == kHeadPitchSteps) return false;
+        const double depth = HeadPenetration(world);
+        if (depth <= kHeadClearance || k == kHeadPitchSteps) return depth;
         if (turn) head_yaw *= kHeadPitchBack;
         head_pitch *= kHeadPitchBack;
         recompose();
       }
     };
-    bool clear = head_checked && head_pitch > kHeadCheckPitch && head_back(false);
-    if (head_checked && !clear &&
+    std::optional<double> head_depth;  // of the head pose as it is now, once measured
+    if (head_checked && head_pitch > kHeadCheckPitch) head_depth = head_back(false);
+    const auto clear = [&] { return head_depth && *head_depth <= kHeadClearance; };
+    if (head_checked && !clear() &&
         std::max(std::abs(head_yaw), std::abs(head_pitch)) > kHeadCheckTurn) {
-      clear = head_back(true);
+      head_depth = head_back(true);
     }
     // A head still in a board above a trunk that leans far forward under it (more than
     // kHeadDownLean) goes down from under the board when it pitches down: toward the farthest
     // down the eyes' range allows (the eyes looking up eye_range_deg to the gaze, at most
     // kHeadPitchMax), in kHeadPitchSteps steps, until clear; the shallowest of these if none is.
-    if (head_checked && !clear && sf.cmd.lean > kHeadDownLean) {
-      double depth = HeadPenetration(world);
+    if (head_checked && !clear() && sf.cmd.lean > kHeadDownLean) {
+      double depth = head_depth ? *head_depth : HeadPenetration(world);
       const double from = head_pitch;
       const double down = std::min(kHeadPitchMax, g_ang.y() + eye_range);
       double best = from;
