@@ -26,6 +26,7 @@ struct EvaluateOptions {
   std::vector<std::string> models;
   std::string json_out;
   std::string plots_dir;
+  std::string ray_distance = "line";
   bool force = false;
 };
 
@@ -52,7 +53,9 @@ int RunEvaluate(const EvaluateOptions& o) {
     std::cerr << "\rintentsim evaluate: " << done << "/" << total << " pick segments (" << percent
               << "%)" << (done == total ? "\n" : "") << std::flush;
   };
-  const predictor::EvaluationResult result = predictor::Evaluate(split, models, {}, progress);
+  predictor::EvaluationOptions options;
+  options.features.ray_distance = predictor::ParseRayDistance(o.ray_distance);
+  const predictor::EvaluationResult result = predictor::Evaluate(split, models, options, progress);
 
   ThrowIfInterrupted();
   const std::string text = EvaluationJson(result).dump(2) + "\n";
@@ -87,6 +90,8 @@ const CommandRegistration kEvaluate(
       sub->add_option("--json", o->json_out, "results file to write (JSON)")->required();
       sub->add_option("--plots", o->plots_dir,
                       "also write the paper's figures (PNG + CSV) into this directory");
+      AddRayDistanceOption(sub, &o->ray_distance,
+                           "(the baselines; a model keeps the one it was trained with)");
       sub->add_flag("--force", o->force,
                     "overwrite --json, and the plot files in --plots, when they exist");
       return [o] { return RunEvaluate(*o); };

@@ -21,6 +21,7 @@ struct TrainCommandOptions {
   std::string out;
   bool force = false;
   std::string features;  // comma-separated; empty = the variant's
+  std::string ray_distance = "line";
   int hidden = 0;
   int epochs = 5;
   int batch_size = 5;
@@ -42,6 +43,7 @@ int RunTrain(const TrainCommandOptions& o) {
   predictor::TrainOptions options;
   options.variant = predictor::ParseVariant(o.variant);
   options.features = SplitComma(o.features);
+  options.feature_options.ray_distance = predictor::ParseRayDistance(o.ray_distance);
   options.hidden_size = o.hidden;
   options.lstm.epochs = o.epochs;
   options.lstm.batch_size = o.batch_size;
@@ -109,6 +111,7 @@ const CommandRegistration kTrain(
       sub->add_flag("--force", o->force, "overwrite --out when it exists");
       sub->add_option("--features", o->features,
                       "comma-separated input features (default: the variant's)");
+      AddRayDistanceOption(sub, &o->ray_distance, "(stored in the model)");
       sub->add_option("--hidden", o->hidden, "hidden units (0 = the variant's)")
           ->capture_default_str();
       sub->add_option("--epochs", o->epochs, "training epochs")->capture_default_str();

@@ -19,6 +19,16 @@ struct CommandRegistration {
   CommandRegistration(int order, std::string name, std::string description, CommandSetup setup);
 };
 
+/// Adds `--ray-distance line|half-line` (what the orientation and gaze distances measure to,
+/// docs/predictor.md) to `sub`, stored in `value`.
+inline void AddRayDistanceOption(CLI::App* sub, std::string* value, const std::string& what) {
+  sub->add_option(
+         "--ray-distance", *value,
+         "orientation and gaze distances to the ray's whole line or to its half-line " + what)
+      ->check(CLI::IsMember({"line", "half-line"}))
+      ->capture_default_str();
+}
+
 /// Exit code for a user error (bad arguments or input).
 inline constexpr int kExitUserError = 1;
 /// Exit code for a usage error reported by the argument parser.

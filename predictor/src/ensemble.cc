@@ -19,10 +19,20 @@ int EnhancedDecision(const Eigen::Ref<const Eigen::VectorXd>& scores,
   return best;
 }
 
+namespace {
+// The features as the model was trained on them: its ray distance replaces the options' own.
+FeatureOptions ModelFeatures(FeatureOptions options, const LstmModel* model) {
+  if (model == nullptr) throw std::invalid_argument("LstmEnsemblePredictor: null model");
+  options.ray_distance = model->ray_distance;
+  return options;
+}
+}  // namespace
+
 LstmEnsemblePredictor::LstmEnsemblePredictor(std::shared_ptr<const LstmModel> model,
                                              std::string name, FeatureOptions options)
-    : FeaturePredictor(options), model_(std::move(model)), name_(std::move(name)) {
-  if (!model_) throw std::invalid_argument("LstmEnsemblePredictor: null model");
+    : FeaturePredictor(ModelFeatures(options, model.get())),
+      model_(std::move(model)),
+      name_(std::move(name)) {
   model_->Validate();
   if (name_.empty()) name_ = VariantName(model_->variant);
   columns_ = FeatureIndices(model_->feature_names);

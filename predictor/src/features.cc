@@ -75,6 +75,24 @@ double PointToRayDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& ori
   return (v - along * direction_W).norm();
 }
 
+double PointToLineDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                           const Eigen::Vector3d& direction_W) {
+  const Eigen::Vector3d v = p_W - origin_W;
+  return (v - v.dot(direction_W) * direction_W).norm();
+}
+
+const std::string& RayDistanceName(RayDistance rule) {
+  static const std::string kLine = "line", kHalfLine = "half-line";
+  return rule == RayDistance::kLine ? kLine : kHalfLine;
+}
+
+RayDistance ParseRayDistance(const std::string& name) {
+  for (const RayDistance rule : {RayDistance::kLine, RayDistance::kHalfLine}) {
+    if (name == RayDistanceName(rule)) return rule;
+  }
+  throw std::invalid_argument("unknown ray distance '" + name + "'; known: line, half-line");
+}
+
 void FeatureOptions::Validate() const {
   if (!(std::isfinite(cumulative_gaze_threshold_m) && cumulative_gaze_threshold_m > 0.0)) {
     throw std::invalid_argument("FeatureOptions::cumulative_gaze_threshold_m = " +
@@ -90,6 +108,13 @@ void FeatureOptions::Validate() const {
 
 FeatureExtractor::FeatureExtractor(FeatureOptions options) : options_(options) {
   options_.Validate();
+}
+
+double FeatureExtractor::RayDistanceOf(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                                       const Eigen::Vector3d& direction_W) const {
+  return options_.ray_distance == RayDistance::kLine
+             ? PointToLineDistance(p_W, origin_W, direction_W)
+             : PointToRayDistance(p_W, origin_W, direction_W);
 }
 
 void FeatureExtractor::Reset(int num_goals) {
@@ -126,7 +151,7 @@ bool FeatureExtractor::Update(const Frame& frame) {
     for (int g = 0; g < n; ++g) {
       const Eigen::Vector3d p_WG = frame.p_WG.row(g).transpose();
       features_(g, j) = (p_WG - p_WJ).norm();
-      features_(g, kNumTrackedJoints + j) = PointToRayDistance(p_WG, p_WJ, forward_W);
+      features_(g, kNumTrackedJoints + j) = RayDistanceOf(p_WG, p_WJ, forward_W);
     }
   }
 
@@ -136,7 +161,7 @@ bool FeatureExtractor::Update(const Frame& frame) {
   if (gaze_ok) {
     const Eigen::Vector3d d_W = gaze.direction_W.normalized();
     for (int g = 0; g < n; ++g) {
-      const double d = PointToRayDistance(frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
+      const double d = RayDistanceOf(frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
       features_(g, kGazeFeature) = d;
       if (d < options_.cumulative_gaze_threshold_m) features_(g, kCumulativeGazeFeature) += 1.0;
     }

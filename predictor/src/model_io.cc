@@ -15,7 +15,8 @@ namespace {
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 constexpr const char* kFormat = "intentsim-lstm-ensemble";
-constexpr long long kFormatVersion = 1;
+// Version 2 added `ray_distance`; version 1 files were trained with the half-line.
+constexpr long long kFormatVersion = 2;
 // Largest window (samples) and sample step (frames) a model file may ask for: far beyond any
 // trained model (the paper uses 20 samples and 10 frames), small enough to allocate.
 constexpr long long kMaxWindow = 100000;
@@ -215,6 +216,7 @@ void SaveModel(const LstmModel& model, const std::string& path) {
     WriteInt(root, "hidden_size", w.hidden_size());
     WriteInt(root, "window", model.window_samples);
     WriteInt(root, "sample_step", model.sample_step_frames);
+    WriteString(root, "ray_distance", RayDistanceName(model.ray_distance));
     if (model.thresholds) {
       WriteDouble(root, "score_threshold", model.thresholds->score_threshold);
       WriteDouble(root, "gaze_threshold", model.thresholds->gaze_threshold_m);
@@ -282,6 +284,16 @@ LstmModel LoadModel(const std::string& path) {
                                ", expected 1 to " + std::to_string(kMaxSampleStep) + " frames");
     }
     model.sample_step_frames = static_cast<int>(step);
+    // Files without the attribute (format version 1) were trained with the half-line.
+    model.ray_distance = RayDistance::kHalfLine;
+    if (root.attrExists("ray_distance")) {
+      const std::string rule = ReadString(root, path, "ray_distance");
+      try {
+        model.ray_distance = ParseRayDistance(rule);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error("model " + path + ": " + e.what());
+      }
+    }
     if (root.attrExists("score_threshold") || root.attrExists("gaze_threshold")) {
       EnhancedThresholds t;
       t.score_threshold = ReadDouble(root, path, "score_threshold");

@@ -425,6 +425,7 @@ LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const Train
   model.feature_mean = mean;
   model.window_samples = spec.window_samples;
   model.sample_step_frames = step;
+  model.ray_distance = options.feature_options.ray_distance;
   model.weights = TrainLstm(sequences, hidden, options.lstm, &summary.lstm, progress);
   sequences.clear();
 

@@ -46,13 +46,26 @@ TEST(FeatureNamesTest, LayoutAndLookup) {
   EXPECT_EQ(FeatureIndices(SelectedFeatureNames()).size(), 5u);
 }
 
-TEST(PointToRayDistanceTest, InFrontBesideAndBehind) {
+TEST(PointToRayDistanceTest, HalfLineAndLineDifferOnlyBehindTheOrigin) {
   const Eigen::Vector3d o(1.0, 1.0, 1.0);
   const Eigen::Vector3d d(0.0, 0.0, 1.0);
-  EXPECT_DOUBLE_EQ(PointToRayDistance({1.0, 1.0, 5.0}, o, d), 0.0);
-  EXPECT_DOUBLE_EQ(PointToRayDistance({4.0, 5.0, 3.0}, o, d), 5.0);
-  // Behind the origin: the distance to the origin, not to the infinite line.
+  for (const auto& distance : {PointToRayDistance, PointToLineDistance}) {
+    EXPECT_DOUBLE_EQ(distance({1.0, 1.0, 5.0}, o, d), 0.0);
+    EXPECT_DOUBLE_EQ(distance({4.0, 5.0, 3.0}, o, d), 5.0);
+  }
+  // Behind the origin: the half-line's distance is to the origin, the line's to the line.
   EXPECT_DOUBLE_EQ(PointToRayDistance({1.0, 4.0, -3.0}, o, d), 5.0);
+  EXPECT_DOUBLE_EQ(PointToLineDistance({1.0, 4.0, -3.0}, o, d), 3.0);
+  EXPECT_DOUBLE_EQ(PointToLineDistance({1.0, 1.0, -7.0}, o, d), 0.0);
+}
+
+TEST(RayDistanceTest, NamesRoundTripAndUnknownNamesAreListed) {
+  for (const RayDistance rule : {RayDistance::kLine, RayDistance::kHalfLine}) {
+    EXPECT_EQ(ParseRayDistance(RayDistanceName(rule)), rule);
+  }
+  EXPECT_EQ(RayDistanceName(FeatureOptions{}.ray_distance), "line");
+  EXPECT_THAT([] { ParseRayDistance("ray"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("known: line, half-line")));
 }
 
 TEST(FeatureExtractorTest, KnownAnswersOnHandBuiltFrame) {
@@ -65,12 +78,25 @@ TEST(FeatureExtractorTest, KnownAnswersOnHandBuiltFrame) {
     EXPECT_NEAR(x(0, j), 5.0, 1e-12);
     EXPECT_NEAR(x(1, j), 2.0, 1e-12);
     EXPECT_NEAR(x(0, kNumTrackedJoints + j), 4.0, 1e-12);  // |(3,4) - 3 * (1,0)|
-    EXPECT_NEAR(x(1, kNumTrackedJoints + j), 2.0, 1e-12);  // behind: distance to origin
+    EXPECT_NEAR(x(1, kNumTrackedJoints + j), 0.0, 1e-12);  // behind, on the ray's line
   }
   EXPECT_NEAR(x(0, kGazeFeature), 0.0, 1e-12);
-  EXPECT_NEAR(x(1, kGazeFeature), 2.0, 1e-12);
+  EXPECT_NEAR(x(1, kGazeFeature), 1.6, 1e-12);  // behind: |(-2, 0) + 1.2 * (0.6, 0.8)|
   EXPECT_EQ(x(0, kCumulativeGazeFeature), 1.0);
   EXPECT_EQ(x(1, kCumulativeGazeFeature), 0.0);
+}
+
+TEST(FeatureExtractorTest, HalfLineKeepsAGoalBehindAtItsDistanceToTheOrigin) {
+  FeatureOptions options;
+  options.ray_distance = RayDistance::kHalfLine;
+  FeatureExtractor ex(options);
+  ex.Reset(2);
+  ASSERT_TRUE(ex.Update(TwoGoalFrame()));
+  for (int j = 0; j < kNumTrackedJoints; ++j) {
+    EXPECT_NEAR(ex.features()(0, kNumTrackedJoints + j), 4.0, 1e-12);
+    EXPECT_NEAR(ex.features()(1, kNumTrackedJoints + j), 2.0, 1e-12);  // behind: to the origin
+  }
+  EXPECT_NEAR(ex.features()(1, kGazeFeature), 2.0, 1e-12);
 }
 
 TEST(FeatureExtractorTest, OrientationUsesMinusYOfEachJoint) {

@@ -91,6 +91,36 @@ std::string SavedThenEdited(const std::string& name, const std::function<void(H5
   return path;
 }
 
+TEST(ModelIoTest, RayDistanceIsStoredAndFilesWithoutItWereTrainedOnTheHalfLine) {
+  LstmModel half = MakeModel(Variant::kLstmBuff);
+  half.ray_distance = RayDistance::kHalfLine;
+  const std::string path = TmpPath("model_half_line.h5");
+  SaveModel(half, path);
+  EXPECT_EQ(LoadModel(path).ray_distance, RayDistance::kHalfLine);
+  SaveModel(MakeModel(Variant::kLstmBuff), path);
+  EXPECT_EQ(LoadModel(path).ray_distance, RayDistance::kLine);
+  // A format version 1 file has no `ray_distance`.
+  const std::string v1 = SavedThenEdited(
+      "model_v1.h5", [](H5::H5File& f) { f.openGroup("/").removeAttr("ray_distance"); });
+  EXPECT_EQ(LoadModel(v1).ray_distance, RayDistance::kHalfLine);
+  const std::string bad = SavedThenEdited("model_bad_ray.h5", [](H5::H5File& f) {
+    H5::Group root = f.openGroup("/");
+    root.removeAttr("ray_distance");
+    H5::StrType t(H5::PredType::C_S1, 3);
+    root.createAttribute("ray_distance", t, H5::DataSpace()).write(t, std::string("ray"));
+  });
+  EXPECT_THAT([&] { LoadModel(bad); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("unknown ray distance 'ray'")));
+}
+
+TEST(ModelIoTest, ThePredictorComputesTheFeaturesWithTheModelsRayDistance) {
+  LstmModel half = MakeModel(Variant::kLstmBuff);
+  half.ray_distance = RayDistance::kHalfLine;
+  FeatureOptions line;  // the default: the whole line
+  const LstmEnsemblePredictor p(std::make_shared<LstmModel>(half), "", line);
+  EXPECT_EQ(p.extractor().options().ray_distance, RayDistance::kHalfLine);
+}
+
 // Found by model_fuzz: an integer or string attribute stored as an array was read into a single
 // value (a stack overflow); ranks above 2, NaN weights and windows beyond int were accepted.
 TEST(ModelIoTest, MalformedAttributesAndDatasetsAreClearErrors) {

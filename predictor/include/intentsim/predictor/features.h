@@ -22,7 +22,8 @@ inline constexpr int kNumFeatures = 2 * kNumTrackedJoints + 2;
 /// Column of the Euclidean distance of joint `j` to the goal (metres).
 constexpr int EuclideanFeature(TrackedJoint j) { return static_cast<int>(j); }
 /// Column of the orientation distance of joint `j`: the goal's distance to the joint's forward
-/// ray, forward = -Y of the joint's body frame (metres).
+/// ray, forward = -Y of the joint's body frame (metres; to the ray's whole line unless
+/// FeatureOptions::ray_distance says the half-line).
 constexpr int OrientationFeature(TrackedJoint j) { return kNumTrackedJoints + static_cast<int>(j); }
 /// Column of the gaze distance: the goal's distance to the gaze ray (metres).
 inline constexpr int kGazeFeature = 2 * kNumTrackedJoints;
@@ -55,6 +56,18 @@ std::vector<std::string> AllFeatureNames();
 /// `direction_W`. A point behind the origin is at its distance to the origin.
 double PointToRayDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
                           const Eigen::Vector3d& direction_W);
+/// Distance (metres) from point `p_W` to the whole line through `origin_W` along the unit vector
+/// `direction_W`: a point behind the origin is at its distance to the line as well.
+double PointToLineDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                           const Eigen::Vector3d& direction_W);
+
+/// What the orientation and gaze distances measure to (docs/predictor.md, "Goals behind a
+/// ray"): the whole line of the direction (the default) or the half-line ahead of the origin.
+enum class RayDistance { kLine, kHalfLine };
+/// "line" or "half-line".
+const std::string& RayDistanceName(RayDistance rule);
+/// Inverse of RayDistanceName. Throws std::invalid_argument listing the known names.
+RayDistance ParseRayDistance(const std::string& name);
 
 /// Options of the feature extractor.
 struct FeatureOptions {
@@ -63,6 +76,8 @@ struct FeatureOptions {
   /// Gaze distance used before the first valid gaze sample of a segment (metres). Invalid samples
   /// after that hold the last valid distance.
   double missing_gaze_distance_m = 2.0;
+  /// The orientation features and the gaze distance measure to the line or to the half-line.
+  RayDistance ray_distance = RayDistance::kLine;
   /// Throws std::invalid_argument unless both values are finite and positive.
   void Validate() const;
 };
@@ -94,6 +109,9 @@ class FeatureExtractor {
   const FeatureOptions& options() const { return options_; }
 
  private:
+  double RayDistanceOf(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                       const Eigen::Vector3d& direction_W) const;
+
   FeatureOptions options_;
   FeatureMatrix features_;
   bool have_gaze_ = false;  // a valid gaze sample was seen in this segment

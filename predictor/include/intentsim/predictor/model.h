@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "intentsim/predictor/features.h"
 #include "intentsim/predictor/lstm.h"
 
 namespace intentsim::predictor {
@@ -56,6 +57,8 @@ struct LstmModel {
   int sample_step_frames = 10;
   /// Present exactly for the enhanced variant.
   std::optional<EnhancedThresholds> thresholds;
+  /// The ray distance the model was trained with; its predictor computes its features so.
+  RayDistance ray_distance = RayDistance::kLine;
 
   int input_size() const { return static_cast<int>(feature_names.size()); }
   /// Throws std::invalid_argument on inconsistent sizes (feature names vs means vs weight
