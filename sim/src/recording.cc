@@ -702,12 +702,9 @@ void RecordingSource::ReadFrame(int index, predictor::Frame* frame) const {
   set(TrackedJoint::kPelvis, pose[HumanJoint::kPelvis]);
   set(TrackedJoint::kLeftShoulder, pose[HumanJoint::kLShoulder]);
   set(TrackedJoint::kRightShoulder, pose[HumanJoint::kRShoulder]);
-  Eigen::Isometry3d X_WLH = pose[HumanJoint::kLWrist];
-  X_WLH.translation() = pose.p_WLHand;
-  Eigen::Isometry3d X_WRH = pose[HumanJoint::kRWrist];
-  X_WRH.translation() = pose.p_WRHand;
-  set(TrackedJoint::kLeftHand, X_WLH);
-  set(TrackedJoint::kRightHand, X_WRH);
+  // The hands are the wrist joints: the last joints of MoGaze's arms (docs/predictor.md).
+  set(TrackedJoint::kLeftHand, pose[HumanJoint::kLWrist]);
+  set(TrackedJoint::kRightHand, pose[HumanJoint::kRWrist]);
 
   const int num_goals = goals_.size();
   if (frame->p_WG.rows() != num_goals) frame->p_WG.resize(num_goals, 3);

@@ -489,6 +489,34 @@ TestRecording MakeRecording(int frames) {
   return out;
 }
 
+// The stream's tracked joints are the recorded joints' frames; the hands are the wrists, not the
+// hand centres beyond them (docs/predictor.md, "The hands").
+TEST(RecordingSourceTest, TrackedJointsAreTheRecordedJointFramesHandsAtTheWrists) {
+  const TestRecording rec = MakeRecording(5);
+  using predictor::TrackedJoint;
+  const std::pair<TrackedJoint, HumanJoint> tracked[] = {
+      {TrackedJoint::kHead, HumanJoint::kHead},
+      {TrackedJoint::kTorso, HumanJoint::kTorso},
+      {TrackedJoint::kPelvis, HumanJoint::kPelvis},
+      {TrackedJoint::kLeftHand, HumanJoint::kLWrist},
+      {TrackedJoint::kRightHand, HumanJoint::kRWrist},
+      {TrackedJoint::kLeftShoulder, HumanJoint::kLShoulder},
+      {TrackedJoint::kRightShoulder, HumanJoint::kRShoulder}};
+  predictor::Frame frame = predictor::MakeFrame(rec.source->goals());
+  HumanPose pose;
+  for (int i = 0; i < rec.source->num_frames(); ++i) {
+    rec.source->ReadFrame(i, &frame);
+    rec.source->Pose(i, &pose);
+    for (const auto& [t, j] : tracked) {
+      EXPECT_TRUE(frame.X_WJ[static_cast<int>(t)].isApprox(pose[j], 1e-12))
+          << predictor::TrackedJointNames()[static_cast<int>(t)] << ", frame " << i;
+    }
+    EXPECT_GT((frame.X_WJ[static_cast<int>(TrackedJoint::kRightHand)].translation() - pose.p_WRHand)
+                  .norm(),
+              0.08);
+  }
+}
+
 TEST(WorldPlaybackTest, PosesEveryLinkWhereForwardKinematicsPutsIt) {
   const TestRecording rec = MakeRecording(40);
   const WorldPlayback playback(rec.source, SceneModel::Default());
