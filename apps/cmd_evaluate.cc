@@ -58,7 +58,9 @@ int RunEvaluate(const EvaluateOptions& o) {
   const predictor::EvaluationResult result = predictor::Evaluate(split, models, options, progress);
 
   ThrowIfInterrupted();
-  const std::string text = EvaluationJson(result).dump(2) + "\n";
+  json results = EvaluationJson(result);
+  results["ray_distance"] = predictor::RayDistanceName(options.features.ray_distance);
+  const std::string text = results.dump(2) + "\n";
   if (o.plots_dir.empty()) {
     WriteTextFile(o.json_out, text);
   } else {

@@ -37,7 +37,8 @@ int RunPredict(const PredictOptions& o) {
                 {"variant", predictor::VariantName(model->variant)},
                 {"features", model->feature_names},
                 {"window", model->window_samples},
-                {"sample_step", model->sample_step_frames}};
+                {"sample_step", model->sample_step_frames},
+                {"ray_distance", predictor::RayDistanceName(model->ray_distance)}};
   j["goals"] = source->goals().names;
   j["locations"] = source->goals().locations;
   j["segments"] = json::array();

@@ -118,7 +118,20 @@ EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
                                 "null segments followed by goal objects");
   }
 
-  FeatureExtractor extractor(options.features);
+  // The baselines and the correlations use options.features; a model's predictor takes the ray
+  // distance it was trained with (LstmEnsemblePredictor), so the models of the other rule get
+  // the features of a second extractor.
+  FeatureOptions other_options = options.features;
+  other_options.ray_distance = options.features.ray_distance == RayDistance::kLine
+                                   ? RayDistance::kHalfLine
+                                   : RayDistance::kLine;
+  FeatureExtractor extractor(options.features), other_extractor(other_options);
+  std::vector<char> uses_other(predictors.size());
+  for (size_t k = 0; k < predictors.size(); ++k) {
+    uses_other[k] =
+        predictors[k]->extractor().options().ray_distance != options.features.ray_distance;
+  }
+  const bool any_other = std::find(uses_other.begin(), uses_other.end(), 1) != uses_other.end();
   FeatureCorrelationAccumulator correlation;
   int done = 0;
   for (const auto& [source, picks] : work) {
@@ -127,15 +140,19 @@ EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
     const int goals = source->goals().size();
     for (const PickSegment& pick : picks) {
       extractor.Reset(goals);
+      if (any_other) other_extractor.Reset(goals);
       for (auto& p : predictors) p->ResetGoals(goals);
       const int first_scored = pick.grasp - horizon;
       for (int f = pick.start; f < pick.grasp; ++f) {
         source->ReadFrame(f, &frame);
         ++result.frames;
         extractor.Update(frame);
+        if (any_other) other_extractor.Update(frame);
         const FeatureMatrix& raw = extractor.features();
         correlation.Add(raw);
-        for (auto& p : predictors) p->Observe(raw);
+        for (size_t k = 0; k < predictors.size(); ++k) {
+          predictors[k]->Observe(uses_other[k] ? other_extractor.features() : raw);
+        }
         if (f < first_scored) continue;
         const int index = f - first_scored;
         ++result.segments_per_offset(index);

@@ -284,7 +284,21 @@ LstmModel LoadModel(const std::string& path) {
                                ", expected 1 to " + std::to_string(kMaxSampleStep) + " frames");
     }
     model.sample_step_frames = static_cast<int>(step);
-    // Files without the attribute (format version 1) were trained with the half-line.
+    // Version 1 files (and files without a version, as PyTorch writes them) may lack
+    // `ray_distance`: they were trained with the half-line. Version 2 files have it.
+    long long version = 1;
+    if (root.attrExists("format_version")) {
+      version = ReadInt(root, path, "format_version");
+      if (version < 1 || version > kFormatVersion) {
+        throw std::runtime_error("model " + path + ": unsupported format_version " +
+                                 std::to_string(version) + " (expected 1 to " +
+                                 std::to_string(kFormatVersion) + ")");
+      }
+    }
+    if (version >= 2 && !root.attrExists("ray_distance")) {
+      throw std::runtime_error("model " + path +
+                               ": format_version 2 without the attribute 'ray_distance'");
+    }
     model.ray_distance = RayDistance::kHalfLine;
     if (root.attrExists("ray_distance")) {
       const std::string rule = ReadString(root, path, "ray_distance");

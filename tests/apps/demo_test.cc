@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/run_intentsim.h"
+#include "intentsim/predictor/model.h"
 
 namespace intentsim::apps {
 namespace {
@@ -43,6 +44,39 @@ TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
     EXPECT_TRUE(fs::exists(out / "plots" / p)) << p;
   }
   EXPECT_TRUE(fs::exists(out / "snapshots" / "contact_sheet.png"));
+}
+
+// `--ray-distance` reaches the model file (train) and the results (evaluate, predict).
+TEST(TrainCommandTest, RayDistanceIsStoredInTheModelAndReported) {
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "ray_distance_test";
+  fs::remove_all(dir);
+  ASSERT_EQ(RunIntentsim("generate --out " + (dir / "data").string() +
+                         " --participants 1,6 --actions 3 --threads 2")
+                .exit_code,
+            0);
+  const std::string model = (dir / "m.h5").string();
+  const auto trained =
+      RunIntentsim("train --data " + (dir / "data").string() +
+                   " --participants 1 --epochs 1 --ray-distance half-line --out " + model);
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_EQ(predictor::LoadModel(model).ray_distance, predictor::RayDistance::kHalfLine);
+  const std::string results = (dir / "r.json").string();
+  const auto evaluated = RunIntentsim("evaluate --data " + (dir / "data").string() +
+                                      " --participants 6 --models " + model + " --json " + results);
+  ASSERT_EQ(evaluated.exit_code, 0) << evaluated.err;
+  std::ifstream in(results);
+  EXPECT_EQ(nlohmann::json::parse(in)["ray_distance"], "line");  // the baselines' default
+  const std::string predicted = (dir / "p.json").string();
+  ASSERT_EQ(RunIntentsim("predict --data " + (dir / "data").string() +
+                         " --recording p6_1 --model " + model + " --json " + predicted)
+                .exit_code,
+            0);
+  std::ifstream pin(predicted);
+  EXPECT_EQ(nlohmann::json::parse(pin)["model"]["ray_distance"], "half-line");
+  const auto bad = RunIntentsim("train --data " + (dir / "data").string() +
+                                " --ray-distance ray --out " + (dir / "bad.h5").string());
+  EXPECT_EQ(bad.exit_code, 2);  // kExitUsage
+  EXPECT_THAT(bad.err, HasSubstr("--ray-distance"));
 }
 
 // Participant lists and shards are read whole: "9x" is not participant 9.

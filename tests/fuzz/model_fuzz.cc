@@ -210,7 +210,8 @@ void WriteModel(FuzzedDataProvider& in, const std::string& path) {
   H5::H5File file(path, H5F_ACC_TRUNC);
   H5::Group root = file.openGroup("/");
   StringAttr(in, root, "format", {"intentsim-lstm-ensemble"}, false);
-  NumberAttr(in, root, "format_version", 1);
+  NumberAttr(in, root, "format_version", in.ConsumeIntegralInRange<int>(1, 2));
+  StringAttr(in, root, "ray_distance", {in.ConsumeBool() ? "line" : "half-line"}, false);
   StringAttr(in, root, "variant", {variant}, false);
   StringAttr(in, root, "feature_names", features, true);
   NumberAttr(in, root, "hidden_size", static_cast<double>(hidden));

@@ -141,6 +141,67 @@ TEST(EvaluateTest, WholeTableOnSyntheticData) {
   EXPECT_THAT(table, HasSubstr("16 pick segments"));
 }
 
+// One pick of goal "ahead" (0.3 m beside the gaze ray, in front of the eye) while goal
+// "behind" lies on the ray's line behind the eye: the half-line's gaze baseline is right, the
+// line's wrong, on every frame.
+class BehindTheEyeSource : public FrameSource {
+ public:
+  BehindTheEyeSource() {
+    goals_.names = {"ahead", "behind"};
+    goals_.locations = {"table"};
+    segments_ = {{0, 399, "null"}, {400, 449, "ahead"}};
+  }
+  std::string name() const override { return "p6_1"; }
+  int participant() const override { return 6; }
+  int num_frames() const override { return 450; }
+  bool has_gaze() const override { return true; }
+  const GoalSet& goals() const override { return goals_; }
+  const std::vector<Segment>& segments() const override { return segments_; }
+  void ReadFrame(int index, Frame* frame) const override {
+    frame->index = index;
+    frame->time_sec = index / kMoGazeFps;
+    const Eigen::Vector3d eye(0.0, 0.0, 1.6);
+    frame->p_WG.row(0) << 1.0, 0.3, 1.6;
+    frame->p_WG.row(1) << -2.0, 0.0, 1.6;
+    frame->goal_location.setZero();
+    for (auto& X : frame->X_WJ) X = ToySource::Pose(eye, Eigen::Vector3d::UnitX());
+    frame->gaze.origin_W = eye;
+    frame->gaze.direction_W = Eigen::Vector3d::UnitX();
+    frame->gaze.valid = true;
+  }
+
+ private:
+  GoalSet goals_;
+  std::vector<Segment> segments_;
+};
+
+// A model runs on the features of the ray distance it was trained with, whatever the options
+// of the evaluation (they set the baselines' rule). An enhanced model whose rules always take
+// the gazed goal is the gaze baseline of its own rule.
+TEST(EvaluateTest, AModelRunsWithTheRayDistanceItWasTrainedWith) {
+  const BehindTheEyeSource source;
+  auto model = std::make_shared<LstmModel>();
+  model->variant = Variant::kEnhanced;
+  model->feature_names = SelectedFeatureNames();
+  model->feature_mean = Eigen::VectorXd::Ones(5);
+  model->weights = InitLstmWeights(5, 20, 1);
+  model->window_samples = 20;
+  model->thresholds = EnhancedThresholds{1.5, 1e9};  // no score wins; always the gazed goal
+  for (const RayDistance trained : {RayDistance::kHalfLine, RayDistance::kLine}) {
+    model->ray_distance = trained;
+    const double expected = trained == RayDistance::kHalfLine ? 1.0 : 0.0;
+    for (const RayDistance evaluated : {RayDistance::kHalfLine, RayDistance::kLine}) {
+      EvaluationOptions options;
+      options.features.ray_distance = evaluated;
+      const EvaluationResult r = Evaluate({&source}, {{"m", model}}, options);
+      EXPECT_EQ(r.Find("gaze")->objects.Accuracy()(359),
+                evaluated == RayDistance::kHalfLine ? 1.0 : 0.0);
+      EXPECT_EQ(r.Find("m")->objects.Accuracy()(359), expected)
+          << RayDistanceName(trained) << " model, " << RayDistanceName(evaluated) << " baselines";
+    }
+  }
+}
+
 TEST(PredictSegmentsTest, OneTickEverySampleStep) {
   ToySource::Options o;
   o.picks = 2;

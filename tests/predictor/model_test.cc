@@ -99,10 +99,31 @@ TEST(ModelIoTest, RayDistanceIsStoredAndFilesWithoutItWereTrainedOnTheHalfLine) 
   EXPECT_EQ(LoadModel(path).ray_distance, RayDistance::kHalfLine);
   SaveModel(MakeModel(Variant::kLstmBuff), path);
   EXPECT_EQ(LoadModel(path).ray_distance, RayDistance::kLine);
-  // A format version 1 file has no `ray_distance`.
-  const std::string v1 = SavedThenEdited(
-      "model_v1.h5", [](H5::H5File& f) { f.openGroup("/").removeAttr("ray_distance"); });
+  const auto set_version = [](H5::Group root, long long v) {
+    root.removeAttr("format_version");
+    root.createAttribute("format_version", H5::PredType::STD_I64LE, H5::DataSpace())
+        .write(H5::PredType::NATIVE_LLONG, &v);
+  };
+  // A format version 1 file has no `ray_distance`; neither has a file without a version.
+  const std::string v1 = SavedThenEdited("model_v1.h5", [&](H5::H5File& f) {
+    f.openGroup("/").removeAttr("ray_distance");
+    set_version(f.openGroup("/"), 1);
+  });
   EXPECT_EQ(LoadModel(v1).ray_distance, RayDistance::kHalfLine);
+  const std::string unversioned = SavedThenEdited("model_unversioned.h5", [](H5::H5File& f) {
+    f.openGroup("/").removeAttr("ray_distance");
+    f.openGroup("/").removeAttr("format_version");
+  });
+  EXPECT_EQ(LoadModel(unversioned).ray_distance, RayDistance::kHalfLine);
+  // Version 2 needs it; later versions are not known.
+  const std::string v2_without = SavedThenEdited(
+      "model_v2_without.h5", [](H5::H5File& f) { f.openGroup("/").removeAttr("ray_distance"); });
+  EXPECT_THAT([&] { LoadModel(v2_without); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("without the attribute 'ray_distance'")));
+  const std::string v3 =
+      SavedThenEdited("model_v3.h5", [&](H5::H5File& f) { set_version(f.openGroup("/"), 3); });
+  EXPECT_THAT([&] { LoadModel(v3); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("unsupported format_version 3")));
   const std::string bad = SavedThenEdited("model_bad_ray.h5", [](H5::H5File& f) {
     H5::Group root = f.openGroup("/");
     root.removeAttr("ray_distance");

@@ -108,16 +108,17 @@ TEST(CameraTest, InvalidCamerasAreRejected) {
 
 TEST(GazeScoresTest, DistanceToTheRayAndBaselineScores) {
   const Eigen::Vector3d o(0, 0, 1), v(2, 0, 0);
-  EXPECT_NEAR(PointToRayDistance(Eigen::Vector3d(3, 0.4, 1), o, v), 0.4, 1e-12);
-  // Behind the eye: the distance to the eye.
-  EXPECT_NEAR(PointToRayDistance(Eigen::Vector3d(-3, 4, 1), o, v), 5.0, 1e-12);
-  predictor::GazeRay gaze{o, v.normalized(), true};
-  Eigen::Matrix<double, Eigen::Dynamic, 3> p_WG(3, 3);
-  p_WG << 2, 0, 1, 2, 0.15, 1, 2, 0.3, 1;
+  predictor::GazeRay gaze{o, v, true};  // the scores take the direction's length out
+  Eigen::Matrix<double, Eigen::Dynamic, 3> p_WG(4, 3);
+  p_WG << 2, 0, 1, 2, 0.15, 1, 2, 0.3, 1, -3, 0.3, 1;
   const Eigen::VectorXd s = GazeBaselineScores(gaze, p_WG, 0.15);
   EXPECT_NEAR(s[0], 1.0, 1e-12);
   EXPECT_NEAR(s[1], std::exp(-1.0), 1e-12);
   EXPECT_NEAR(s[2], std::exp(-2.0), 1e-12);
+  // Behind the eye: 0.3 m from the line (the default), 3.01 m from the half-line's origin.
+  EXPECT_NEAR(s[3], std::exp(-2.0), 1e-12);
+  EXPECT_NEAR(GazeBaselineScores(gaze, p_WG, 0.15, predictor::RayDistance::kHalfLine)[3],
+              std::exp(-std::hypot(3.0, 0.3) / 0.15), 1e-12);
   gaze.valid = false;
   EXPECT_EQ(GazeBaselineScores(gaze, p_WG).sum(), 0.0);
 }

@@ -42,24 +42,22 @@ Eigen::Vector3d ScoreColour(double score) {
   return (1.0 - f) * kStops[i] + f * kStops[i + 1];
 }
 
-double PointToRayDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
-                          const Eigen::Vector3d& direction_W) {
-  const Eigen::Vector3d v = direction_W.normalized();
-  const double t = std::max(0.0, (p_W - origin_W).dot(v));
-  return (p_W - (origin_W + t * v)).norm();
-}
-
 Eigen::VectorXd GazeBaselineScores(
     const predictor::GazeRay& gaze,
-    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& p_WG, double length_scale) {
+    const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& p_WG, double length_scale,
+    predictor::RayDistance rule) {
   if (!(length_scale > 0.0)) {
     throw std::invalid_argument("GazeBaselineScores: length_scale = " + Num(length_scale) +
                                 ". Violated constraint: length_scale > 0");
   }
   Eigen::VectorXd scores = Eigen::VectorXd::Zero(p_WG.rows());
   if (!gaze.valid || gaze.direction_W.norm() < 1e-12) return scores;
+  const Eigen::Vector3d v = gaze.direction_W.normalized();
   for (int g = 0; g < p_WG.rows(); ++g) {
-    const double d = PointToRayDistance(p_WG.row(g).transpose(), gaze.origin_W, gaze.direction_W);
+    const Eigen::Vector3d p = p_WG.row(g).transpose();
+    const double d = rule == predictor::RayDistance::kLine
+                         ? predictor::PointToLineDistance(p, gaze.origin_W, v)
+                         : predictor::PointToRayDistance(p, gaze.origin_W, v);
     scores[g] = std::exp(-d / length_scale);
   }
   return scores;

@@ -57,7 +57,7 @@ struct Frame {
   int index = 0;        ///< frame number in the recording
   double time_sec = 0;  ///< index / fps
   /// World poses of the tracked joints, indexed by TrackedJoint. The rotation is the joint's body
-  /// frame (MoGaze model: forward = -Y, up = +Z, left = +X); the hands are the hand centres.
+  /// frame (MoGaze model: forward = -Y, up = +Z, left = +X); the hands are the wrist joints.
   std::array<Eigen::Isometry3d, kNumTrackedJoints> X_WJ;
   GazeRay gaze;
   /// Goal positions, one row per goal in GoalSet order (num_goals x 3). Sized once by the source.
@@ -95,10 +95,10 @@ struct Segment {
 
 /// The approach before a grasp: a null segment followed by an object segment.
 struct PickSegment {
-  int start = 0;          ///< first frame of the approach
-  int grasp = 0;          ///< frame of the grasp (start of the object segment)
-  int goal = 0;           ///< index into GoalSet::names of the grasped object
-  int location = 0;       ///< index into GoalSet::locations where the object stood
+  int start = 0;     ///< first frame of the approach
+  int grasp = 0;     ///< frame of the grasp (start of the object segment)
+  int goal = 0;      ///< index into GoalSet::names of the grasped object
+  int location = 0;  ///< index into GoalSet::locations where the object stood
   int frames() const { return grasp - start; }  ///< frames [start, grasp)
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "intentsim/predictor/features.h"
 #include "intentsim/predictor/stream.h"
 #include "intentsim/render/camera.h"
 #include "intentsim/sim/human_model.h"
@@ -87,18 +88,14 @@ inline const Eigen::Vector3d kTrueColour(0.0, 0.75, 0.2);
 /// yellow (1), perceptually ordered like viridis. Scores outside [0, 1] are clamped; NaN is grey.
 Eigen::Vector3d ScoreColour(double score);
 
-/// Distance from point p_W to the ray origin_W + t * direction_W, t >= 0 (direction non-zero):
-/// the distance to the origin for points behind the eye. Metres.
-double PointToRayDistance(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
-                          const Eigen::Vector3d& direction_W);
-
 /// The gaze baseline's scores: goal g scores exp(-d_g / length_scale), d_g the distance from its
-/// position (row g of p_WG, num_goals x 3) to the gaze ray. In (0, 1], 1 on the ray. All zero
-/// when the ray is invalid. Throws std::invalid_argument when length_scale <= 0.
+/// position (row g of p_WG, num_goals x 3) to the gaze ray as `rule` measures it (the line by
+/// default, as `intentsim evaluate`'s gaze baseline). In (0, 1], 1 on the ray. All zero when the
+/// ray is invalid. Throws std::invalid_argument when length_scale <= 0.
 Eigen::VectorXd GazeBaselineScores(
     const predictor::GazeRay& gaze,
     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& p_WG,
-    double length_scale = 0.15);
+    double length_scale = 0.15, predictor::RayDistance rule = predictor::RayDistance::kLine);
 
 /// Checks a snapshot against RenderOptions. Throws std::invalid_argument with the field and
 /// values, e.g. "Snapshot: width_px = 0, height_px = 480. Violated constraint: 1 <= size <= 8192".
