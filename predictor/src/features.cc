@@ -93,6 +93,12 @@ RayDistance ParseRayDistance(const std::string& name) {
   throw std::invalid_argument("unknown ray distance '" + name + "'; known: line, half-line");
 }
 
+double RayDistanceTo(RayDistance rule, const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                     const Eigen::Vector3d& direction_W) {
+  return rule == RayDistance::kLine ? PointToLineDistance(p_W, origin_W, direction_W)
+                                    : PointToRayDistance(p_W, origin_W, direction_W);
+}
+
 void FeatureOptions::Validate() const {
   if (!(std::isfinite(cumulative_gaze_threshold_m) && cumulative_gaze_threshold_m > 0.0)) {
     throw std::invalid_argument("FeatureOptions::cumulative_gaze_threshold_m = " +
@@ -108,13 +114,6 @@ void FeatureOptions::Validate() const {
 
 FeatureExtractor::FeatureExtractor(FeatureOptions options) : options_(options) {
   options_.Validate();
-}
-
-double FeatureExtractor::RayDistanceOf(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
-                                       const Eigen::Vector3d& direction_W) const {
-  return options_.ray_distance == RayDistance::kLine
-             ? PointToLineDistance(p_W, origin_W, direction_W)
-             : PointToRayDistance(p_W, origin_W, direction_W);
 }
 
 void FeatureExtractor::Reset(int num_goals) {
@@ -151,7 +150,8 @@ bool FeatureExtractor::Update(const Frame& frame) {
     for (int g = 0; g < n; ++g) {
       const Eigen::Vector3d p_WG = frame.p_WG.row(g).transpose();
       features_(g, j) = (p_WG - p_WJ).norm();
-      features_(g, kNumTrackedJoints + j) = RayDistanceOf(p_WG, p_WJ, forward_W);
+      features_(g, kNumTrackedJoints + j) =
+          RayDistanceTo(options_.ray_distance, p_WG, p_WJ, forward_W);
     }
   }
 
@@ -161,7 +161,8 @@ bool FeatureExtractor::Update(const Frame& frame) {
   if (gaze_ok) {
     const Eigen::Vector3d d_W = gaze.direction_W.normalized();
     for (int g = 0; g < n; ++g) {
-      const double d = RayDistanceOf(frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
+      const double d =
+          RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
       features_(g, kGazeFeature) = d;
       if (d < options_.cumulative_gaze_threshold_m) features_(g, kCumulativeGazeFeature) += 1.0;
     }

@@ -54,10 +54,7 @@ Eigen::VectorXd GazeBaselineScores(
   if (!gaze.valid || gaze.direction_W.norm() < 1e-12) return scores;
   const Eigen::Vector3d v = gaze.direction_W.normalized();
   for (int g = 0; g < p_WG.rows(); ++g) {
-    const Eigen::Vector3d p = p_WG.row(g).transpose();
-    const double d = rule == predictor::RayDistance::kLine
-                         ? predictor::PointToLineDistance(p, gaze.origin_W, v)
-                         : predictor::PointToRayDistance(p, gaze.origin_W, v);
+    const double d = predictor::RayDistanceTo(rule, p_WG.row(g).transpose(), gaze.origin_W, v);
     scores[g] = std::exp(-d / length_scale);
   }
   return scores;

@@ -68,6 +68,9 @@ enum class RayDistance { kLine, kHalfLine };
 const std::string& RayDistanceName(RayDistance rule);
 /// Inverse of RayDistanceName. Throws std::invalid_argument listing the known names.
 RayDistance ParseRayDistance(const std::string& name);
+/// PointToLineDistance or PointToRayDistance, as `rule` says.
+double RayDistanceTo(RayDistance rule, const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
+                     const Eigen::Vector3d& direction_W);
 
 /// Options of the feature extractor.
 struct FeatureOptions {
@@ -109,9 +112,6 @@ class FeatureExtractor {
   const FeatureOptions& options() const { return options_; }
 
  private:
-  double RayDistanceOf(const Eigen::Vector3d& p_W, const Eigen::Vector3d& origin_W,
-                       const Eigen::Vector3d& direction_W) const;
-
   FeatureOptions options_;
   FeatureMatrix features_;
   bool have_gaze_ = false;  // a valid gaze sample was seen in this segment
