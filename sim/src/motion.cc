@@ -107,6 +107,17 @@ Eigen::Vector3d DecomposeXyz(const Eigen::Matrix3d& R) {
   return Eigen::Vector3d(std::atan2(-R(1, 2), R(2, 2)), b, std::atan2(-R(0, 1), R(0, 0)));
 }
 
+Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                            const Eigen::Vector3d& axis, double max_step) {
+  Eigen::Vector3d p = from - from.dot(axis) * axis;
+  if (p.norm() < 1e-6) return to;  // the previous direction lies along the new line
+  p.normalize();
+  const double angle = std::atan2(axis.dot(p.cross(to)), p.dot(to));
+  if (std::abs(angle) <= max_step) return to;
+  const double step = std::copysign(max_step, angle);
+  return std::cos(step) * p + std::sin(step) * axis.cross(p);
+}
+
 ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offsets,
                               const Eigen::Isometry3d& X_WInner, const ArmIkTarget& target) {
   ArmIkSolution out;
@@ -137,6 +148,10 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
     if (e.norm() < 1e-6) e = AnyOrthogonal(d_hat);
   }
   e.normalize();
+  if (target.previous_elbow_dir_W) {
+    e = LimitSwivel(*target.previous_elbow_dir_W, e, d_hat, target.max_swivel_step);
+  }
+  out.elbow_dir_W = e;
   const Eigen::Vector3d p_WE = p_WS + l1 * (cos_alpha * d_hat + sin_alpha * e);
   const Eigen::Vector3d p_WWreach = p_WS + dist * d_hat;
   const Eigen::Vector3d u = (p_WE - p_WS) / l1;

@@ -1866,6 +1866,12 @@ constexpr double kHeadPitchMax = 60.0 * kDegToRad;
 // The head pitches down out of a board above only with the trunk leaning more than this, radians.
 constexpr double kHeadDownLean = 20.0 * kDegToRad;
 
+// Fastest turn of the right elbow about the shoulder-wrist line between two recorded frames,
+// radians per second: where the elbow hint passes close to that line (the wrist folding up
+// beside the head after a high board, a straight arm hanging along the hint) its projection
+// swings round the line within a frame or two, and the elbow follows at this rate instead.
+constexpr double kMaxElbowSwivelRate = 360.0 * kDegToRad;
+
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
 double HeadPenetration(const World& world) {
   static constexpr int kHeadAndNeck[] = {static_cast<int>(HumanJoint::kHead),
@@ -2255,6 +2261,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   p_eye = pose.X_WGoggles.translation();
 
   std::vector<Eigen::Isometry3d> last_goal_pose(scene.num_goals());
+  std::optional<Eigen::Vector3d> previous_elbow_dir;  // of the last recorded frame
   for (int f = 0; f < n; ++f) {
     const double t = f * kDt;
     ScriptFrame sf = script.frames[f];
@@ -2356,6 +2363,8 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     command_head();
 
     // Body.
+    sf.cmd.right_hand.previous_elbow_dir_W = previous_elbow_dir;
+    sf.cmd.right_hand.max_swivel_step = kMaxElbowSwivelRate * kDt;
     ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
     world.SetHumanPose(pose);
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
@@ -2412,6 +2421,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       }
     }
     rec.joints.row(f) = row.transpose();
+    previous_elbow_dir = ik.elbow_dir_W;
     const double hand_err = (pose.p_WRHand - sf.cmd.right_hand.p_WHand).norm();
     if (!ik.reachable) {
       ++stats.unreachable_frames;

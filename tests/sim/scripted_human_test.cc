@@ -273,6 +273,60 @@ TEST(ArmIkTest, ReportsUnreachableTargets) {
   EXPECT_FALSE(composer.Compose(c, values, &pose).reachable);
 }
 
+TEST(ArmIkTest, LimitSwivelTurnsAtMostTheStepAboutTheAxis) {
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  const double step = 3.0 * kPi / 180.0;
+  const auto angle_of = [](const Eigen::Vector3d& v) { return std::atan2(v.y(), v.x()); };
+  // Within the step: the new direction as it is.
+  const Eigen::Vector3d near(std::cos(0.04), std::sin(0.04), 0.0);
+  EXPECT_LT((LimitSwivel(Eigen::Vector3d::UnitX(), near, axis, step) - near).norm(), 1e-15);
+  // Beyond it, either way round: the step toward it, from the previous direction projected
+  // onto the plane (here with a part along the axis).
+  for (const double target : {2.5, -2.5, 0.5}) {
+    const Eigen::Vector3d to(std::cos(target), std::sin(target), 0.0);
+    const Eigen::Vector3d out = LimitSwivel(Eigen::Vector3d(2.0, 0.0, 1.0), to, axis, step);
+    EXPECT_NEAR(out.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(out.dot(axis), 0.0, 1e-12);
+    EXPECT_NEAR(angle_of(out), std::copysign(step, target), 1e-12) << "target " << target;
+  }
+  // A previous direction along the axis says nothing about the turn.
+  EXPECT_EQ(LimitSwivel(axis, near, axis, step), near);
+}
+
+// With the previous frame's elbow direction, an elbow hint on the other side of the
+// shoulder-wrist line turns the elbow by the step only; the hand still reaches its target.
+TEST(ArmIkTest, ElbowTurnsFromThePreviousDirectionByTheStepAtMost) {
+  const HumanModel& model = HumanModel::MoGaze();
+  PostureComposer composer(model, model.default_offsets(), PostureParams{});
+  BodyCommand c;
+  c.right_hand.p_WHand = Eigen::Vector3d(-0.25, -0.35, 1.0);
+  c.right_hand.R_WHand << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  c.right_hand.elbow_hint_W = Eigen::Vector3d(-0.3, 0.3, -1.0);
+  HumanPose pose;
+  Eigen::VectorXd values(kNumJointColumns);
+  const ArmIkSolution free = composer.Compose(c, values, &pose);
+  ASSERT_TRUE(free.reachable);
+  const Eigen::Vector3d axis =
+      (pose[HumanJoint::kRWrist].translation() - pose[HumanJoint::kRShoulder].translation())
+          .normalized();
+  const Eigen::Vector3d elbow_off =
+      pose[HumanJoint::kRElbow].translation() - pose[HumanJoint::kRShoulder].translation();
+  EXPECT_NEAR((elbow_off - elbow_off.dot(axis) * axis).normalized().dot(free.elbow_dir_W), 1.0,
+              1e-9);
+
+  const double step = 3.0 * kPi / 180.0;
+  c.right_hand.previous_elbow_dir_W = free.elbow_dir_W;
+  c.right_hand.max_swivel_step = step;
+  c.right_hand.elbow_hint_W = -c.right_hand.elbow_hint_W;  // the other side of the line
+  const ArmIkSolution limited = composer.Compose(c, values, &pose);
+  EXPECT_NEAR(std::acos(std::clamp(limited.elbow_dir_W.dot(free.elbow_dir_W), -1.0, 1.0)), step,
+              1e-9);
+  EXPECT_LT((pose.p_WRHand - c.right_hand.p_WHand).norm(), 1e-9);
+  const Eigen::AngleAxisd err(pose[HumanJoint::kRWrist].linear().transpose() *
+                              c.right_hand.R_WHand);
+  EXPECT_LT(std::abs(err.angle()), 1e-6);
+}
+
 TEST(TaskProgramTest, SetTableThenClearTableMovesEverythingBack) {
   const SceneModel& scene = SceneModel::Default();
   std::mt19937_64 rng(5);
@@ -636,6 +690,35 @@ TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
   ASSERT_GT(v.size(), 10000u);
   EXPECT_LE(fast, 10) << "of " << v.size() << " frames";
   EXPECT_LT(v.back(), 10.0);
+}
+
+// The arm IK turns the elbow toward a hint about the shoulder-wrist line; where the hint passed
+// close to that line (the wrist folding up beside the head after a high board, a hanging arm) its
+// projection swung round the line, and the right elbow crossed its circle within a frame or two
+// (p6, seed 1: 52 frames of a bent arm with the elbow above 8 m/s, up to 59 m/s). Now the elbow
+// turns about the line at 360 deg/s at most between recorded frames.
+TEST(ScriptedHumanTest, ElbowTurnsWithoutFlipsBetweenFrames) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(6, 1, 1, &stats);
+  const double reach = rec.offsets.col(static_cast<int>(HumanJoint::kRElbow)).norm() +
+                       rec.offsets.col(static_cast<int>(HumanJoint::kRWrist)).norm();
+  // Frames whose arm is bent (the wrist 2 cm or more inside the arm's reach) in it and the last.
+  std::vector<bool> bent(static_cast<size_t>(rec.num_frames()));
+  HumanPose pose;
+  for (int f = 0; f < rec.num_frames(); ++f) {
+    ForwardKinematics(HumanModel::MoGaze(), rec.offsets, rec.joints.row(f).transpose(), &pose);
+    const double sw =
+        (pose[HumanJoint::kRWrist].translation() - pose[HumanJoint::kRShoulder].translation())
+            .norm();
+    bent[static_cast<size_t>(f)] = sw < reach - 0.02;
+  }
+  const std::vector<double> v = JointSpeeds(rec, HumanJoint::kRElbow, [&](int f) {
+    return bent[static_cast<size_t>(f)] && bent[static_cast<size_t>(f - 1)];
+  });
+  const auto fast = std::count_if(v.begin(), v.end(), [](double s) { return s > 8.0; });
+  ASSERT_GT(v.size(), 50000u);
+  EXPECT_LE(fast, 2) << "of " << v.size() << " frames; fastest " << v.back() << " m/s";
+  EXPECT_LT(v.back(), 12.0);
 }
 
 // Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 
 #include "intentsim/sim/human_model.h"
 
@@ -57,6 +58,12 @@ struct ArmIkTarget {
   /// Preferred direction of the elbow away from the shoulder-wrist line, world (need not be
   /// unit, must not be parallel to that line; the solver falls back to the body's down axis).
   Eigen::Vector3d elbow_hint_W = -Eigen::Vector3d::UnitZ();
+  /// Continuity with the previous frame: when set, the elbow's direction about the
+  /// shoulder-wrist line (ArmIkSolution::elbow_dir_W of that frame) turns from this one toward
+  /// the hint's by at most `max_swivel_step` radians. Where the hint passes close to the line its
+  /// projection swings round the line within a frame or two; the elbow then follows at the limit.
+  std::optional<Eigen::Vector3d> previous_elbow_dir_W;
+  double max_swivel_step = 0.0;
 };
 
 /// Result of the right-arm inverse kinematics: local joint angles for the 66-column row.
@@ -66,7 +73,15 @@ struct ArmIkSolution {
   Eigen::Vector3d wrist = Eigen::Vector3d::Zero();     ///< rWristRotX/Y/Z
   /// False when the wrist target was out of reach; the arm is then stretched toward it.
   bool reachable = true;
+  /// Unit direction, world, from the shoulder-wrist line toward the elbow (perpendicular to it).
+  Eigen::Vector3d elbow_dir_W = -Eigen::Vector3d::UnitZ();
 };
+
+/// `to` (a unit vector perpendicular to the unit `axis`), or, when it lies more than `max_step`
+/// radians about `axis` from `from` projected onto the plane perpendicular to `axis`, that
+/// projection turned toward `to` by `max_step`. `to` when `from` lies along `axis`.
+Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                            const Eigen::Vector3d& axis, double max_step);
 
 /// Analytic inverse kinematics of the MoGaze right arm (shoulder 3 DoF, elbow, wrist 3 DoF):
 /// the elbow lies on the circle of the two-link solution in the direction of the hint, the
