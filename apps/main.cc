@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.h"
+#include "intentsim/sim/huge_pages.h"
 #include "output.h"
 
 namespace intentsim::apps {
@@ -44,6 +45,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "intentsim 0.1.0");
 
   InstallInterruptHandler();
+  // Recordings come and go in hundreds of megabytes: reuse their memory (docs/benchmarks.md).
+  intentsim::sim::RetainFreedMemory();
   auto entries = Registry();
   std::sort(entries.begin(), entries.end(),
             [](const Entry& a, const Entry& b) { return a.order < b.order; });

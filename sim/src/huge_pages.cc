@@ -5,6 +5,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace intentsim::sim {
 
@@ -20,6 +23,14 @@ void AdviseHugePages(void* data, std::size_t bytes) {
 #else
   (void)data;
   (void)bytes;
+#endif
+}
+
+void RetainFreedMemory() {
+#if defined(__GLIBC__)
+  // Settings only: mallopt returns 0 for a value it does not take, and the defaults stay.
+  (void)mallopt(M_MMAP_MAX, 0);
+  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif
 }
 
