@@ -194,14 +194,53 @@ std::vector<double> HumanModel::FixedFromOffsets(const BoneOffsets& offsets) con
   return v;
 }
 
+std::pair<double, double> CosSin(double x) {
+  // Most joint angles of a posture are exactly zero: cos 0 = 1, sin(+-0) = +-0.
+  if (x == 0.0) return {1.0, x};
+  if (!(std::abs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
+  // x = k pi/2 + r. pi/2 in three parts, the first two with 33 significant bits, so that k times
+  // either is exact for |k| < 2^20; the third is the rest (pi/2 - part1 - part2 - part3 ~ 1e-37).
+  constexpr double kTwoOverPi = 0.6366197723675814;
+  constexpr double kHalfPi1 = 0x1.921fb544p+0;
+  constexpr double kHalfPi2 = 0x1.0b4611a6p-34;
+  constexpr double kHalfPi3 = 0x1.3198a2e037073p-69;
+  const double k = std::nearbyint(x * kTwoOverPi);
+  const double r = ((x - k * kHalfPi1) - k * kHalfPi2) - k * kHalfPi3;
+  // Taylor series at |r| <= pi/4 (+ a rounding): sin to r^17, cos to r^16; the first terms left
+  // out are below 1.1e-19 and 2e-18 there.
+  const double r2 = r * r;
+  const double ps =
+      -1.0 / 6 +
+      r2 * (1.0 / 120 +
+            r2 * (-1.0 / 5040 +
+                  r2 * (1.0 / 362880 +
+                        r2 * (-1.0 / 39916800 +
+                              r2 * (1.0 / 6227020800 +
+                                    r2 * (-1.0 / 1307674368000 + r2 * (1.0 / 355687428096000)))))));
+  const double pc =
+      1.0 / 24 +
+      r2 * (-1.0 / 720 +
+            r2 * (1.0 / 40320 + r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 +
+                                                             r2 * (-1.0 / 87178291200 +
+                                                                   r2 * (1.0 / 20922789888000))))));
+  const double sin_r = r + r * r2 * ps;
+  const double cos_r = 1.0 + r2 * (-0.5 + r2 * pc);
+  switch (static_cast<long>(k) & 3) {
+    case 0:
+      return {cos_r, sin_r};
+    case 1:
+      return {-sin_r, cos_r};
+    case 2:
+      return {-cos_r, -sin_r};
+    default:
+      return {sin_r, -cos_r};
+  }
+}
+
 Eigen::Matrix3d JointRotation(double a, double b, double c) {
-  // Most joint angles of a posture are exactly zero: cos 0 = 1, sin(+-0) = +-0 without the call.
-  auto cos_sin = [](double x) {
-    return x == 0.0 ? std::pair<double, double>(1.0, x) : std::pair(std::cos(x), std::sin(x));
-  };
-  const auto [ca, sa] = cos_sin(a);
-  const auto [cb, sb] = cos_sin(b);
-  const auto [cc, sc] = cos_sin(c);
+  const auto [ca, sa] = CosSin(a);
+  const auto [cb, sb] = CosSin(b);
+  const auto [cc, sc] = CosSin(c);
   // Rx(a) * Ry(b) * Rz(c), expanded.
   Eigen::Matrix3d R;
   R << cb * cc, -cb * sc, sb, sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb,

@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace intentsim::sim {
 namespace {
@@ -69,6 +71,42 @@ TEST(HumanModelTest, JointRotationIsIntrinsicXyz) {
                                     Eigen::AngleAxisd(c, Eigen::Vector3d::UnitZ()))
                                        .toRotationMatrix();
   EXPECT_TRUE(JointRotation(a, b, c).isApprox(expected, 1e-12));
+}
+
+// Units in the last place between two doubles of the same sign (0 when equal).
+double UlpsApart(double a, double b) {
+  if (a == b) return 0.0;
+  const double ulp = std::nextafter(std::abs(b), INFINITY) - std::abs(b);
+  return std::abs(a - b) / ulp;
+}
+
+TEST(HumanModelTest, CosSinIsWithinTwoUlpOfTheLibrary) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> wide(-40.0, 40.0), narrow(-1.0, 1.0);
+  double worst = 0.0;
+  auto check = [&](double x) {
+    const auto [c, s] = CosSin(x);
+    worst = std::max({worst, UlpsApart(c, std::cos(x)), UlpsApart(s, std::sin(x))});
+    ASSERT_LE(UlpsApart(c, std::cos(x)), 2.0) << "cos " << x;
+    ASSERT_LE(UlpsApart(s, std::sin(x)), 2.0) << "sin " << x;
+  };
+  for (int i = 0; i < 200000; ++i) check(wide(rng));
+  for (int i = 0; i < 100000; ++i) check(narrow(rng) * 1e-3);
+  // Next to the quadrant boundaries, where the reduced angle is smallest, and large angles.
+  for (int k = -64; k <= 64; ++k) {
+    const double x = k * (kPi / 2);
+    for (double v : {x, std::nextafter(x, -INFINITY), std::nextafter(x, INFINITY), x + 1e-9}) {
+      if (v != 0.0) check(v);
+    }
+  }
+  for (double x : {1e3, -2.5e4, 99999.9, 12345.678}) check(x);
+  EXPECT_GT(worst, 0.0);  // not the library itself
+  // Zeros keep their sign; beyond 1e5 and for infinities and NaN the library's values.
+  EXPECT_EQ(CosSin(0.0), std::make_pair(1.0, 0.0));
+  EXPECT_TRUE(std::signbit(CosSin(-0.0).second));
+  EXPECT_EQ(CosSin(3e7), std::make_pair(std::cos(3e7), std::sin(3e7)));
+  EXPECT_TRUE(std::isnan(CosSin(INFINITY).first));
+  EXPECT_TRUE(std::isnan(CosSin(NAN).second));
 }
 
 TEST(HumanModelTest, ZeroPoseStacksTheOffsets) {
