@@ -1,16 +1,21 @@
 // AdviseHugePages marks the whole 2 MiB pages of a buffer for transparent huge pages and leaves
-// its contents and everything outside it alone.
+// its contents and everything outside it alone; RetainFreedMemory keeps freed large blocks in
+// the heap.
 #include "intentsim/sim/huge_pages.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #if defined(__linux__)
 #include <sys/mman.h>
+#endif
+#if defined(__GLIBC__)
+#include <malloc.h>
 #endif
 
 namespace intentsim::sim {
@@ -106,6 +111,26 @@ TEST(HugePagesTest, LeavesBuffersSmallerThanAHugePageAlone) {
   EXPECT_EQ((" " + VmFlagsAt(begin + 4096)).find(" hg "), std::string::npos);
   AdviseHugePages(nullptr, 0);
   AdviseHugePages(nullptr, 4 * kHugePage);  // no buffer: nothing to advise, no crash
+}
+#endif
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// Without the settings glibc maps a 96 MB block of its own and unmaps it when freed; with them
+// the block comes from the heap and stays there, free, for the next one.
+TEST(RetainFreedMemoryTest, ALargeFreedBlockStaysInTheHeap) {
+  RetainFreedMemory();
+  constexpr std::size_t kBytes = std::size_t{96} << 20;
+  const struct mallinfo2 before = mallinfo2();
+  auto* block = static_cast<unsigned char*>(std::malloc(kBytes));
+  ASSERT_NE(block, nullptr);
+  block[0] = block[kBytes - 1] = 1;
+  const struct mallinfo2 holding = mallinfo2();
+  EXPECT_EQ(holding.hblkhd, before.hblkhd) << "bytes in blocks of their own";
+  EXPECT_GE(holding.arena, before.arena + kBytes) << "bytes in the heap";
+  std::free(block);
+  const struct mallinfo2 after = mallinfo2();
+  EXPECT_GE(after.fordblks, before.fordblks + kBytes) << "free bytes kept in the heap";
+  EXPECT_EQ(after.arena, holding.arena);
 }
 #endif
 
