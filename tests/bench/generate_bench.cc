@@ -7,6 +7,7 @@
 #include <string>
 
 #include "intentsim/sim/generator.h"
+#include "intentsim/sim/huge_pages.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/scripted_human.h"
 
@@ -77,4 +78,12 @@ BENCHMARK(BM_GenerateDataSet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Us
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As `intentsim` does: freed recordings' memory stays in the process for the next ones.
+int main(int argc, char** argv) {
+  RetainFreedMemory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
