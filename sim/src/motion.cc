@@ -108,12 +108,13 @@ Eigen::Vector3d DecomposeXyz(const Eigen::Matrix3d& R) {
 }
 
 Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                            const Eigen::Vector3d& axis, double max_step) {
+                            const Eigen::Vector3d& axis, double max_step, bool* limited) {
   Eigen::Vector3d p = from - from.dot(axis) * axis;
   if (p.norm() < 1e-6) return to;  // the previous direction lies along the new line
   p.normalize();
   const double angle = std::atan2(axis.dot(p.cross(to)), p.dot(to));
   if (std::abs(angle) <= max_step) return to;
+  if (limited != nullptr) *limited = true;
   const double step = std::copysign(max_step, angle);
   return std::cos(step) * p + std::sin(step) * axis.cross(p);
 }
@@ -149,7 +150,8 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
   }
   e.normalize();
   if (target.previous_elbow_dir_W) {
-    e = LimitSwivel(*target.previous_elbow_dir_W, e, d_hat, target.max_swivel_step);
+    e = LimitSwivel(*target.previous_elbow_dir_W, e, d_hat, target.max_swivel_step,
+                    &out.swivel_limited);
   }
   out.elbow_dir_W = e;
   const Eigen::Vector3d p_WE = p_WS + l1 * (cos_alpha * d_hat + sin_alpha * e);

@@ -11,6 +11,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "intentsim/sim/huge_pages.h"
 #include "intentsim/sim/world.h"
@@ -1870,7 +1871,19 @@ constexpr double kHeadDownLean = 20.0 * kDegToRad;
 // radians per second: where the elbow hint passes close to that line (the wrist folding up
 // beside the head after a high board, a straight arm hanging along the hint) its projection
 // swings round the line within a frame or two, and the elbow follows at this rate instead.
+// Held back, the arm is not where the planner checked it: where that puts the right arm deeper
+// than kArmClearance into furniture, the elbow takes the hint's direction after all.
 constexpr double kMaxElbowSwivelRate = 360.0 * kDegToRad;
+constexpr double kArmClearance = 0.01;
+
+// Deepest penetration of the right arm (upper arm, forearm, hand) into furniture in the world's
+// current human pose.
+double ArmPenetration(const World& world) {
+  static constexpr int kRightArm[] = {static_cast<int>(HumanJoint::kRShoulder),
+                                      static_cast<int>(HumanJoint::kRElbow),
+                                      static_cast<int>(HumanJoint::kRWrist)};
+  return world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(), kRightArm);
+}
 
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
 double HeadPenetration(const World& world) {
@@ -2133,14 +2146,17 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   std::vector<ActionChoices> choices;
   if (spec.script.empty()) {
     std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
-    std::map<std::pair<int, int>, bool> can_place;  // (body, placement), asked once each
-    RandomSessionProgram(scene, spec.actions, task_rng, &actions, &start,
-                         [&](int body, int placement) {
-                           const auto key = std::make_pair(body, placement);
-                           const auto it = can_place.find(key);
-                           if (it != can_place.end()) return it->second;
-                           return can_place[key] = script.CanPlace(body, placement);
-                         });
+    // CanPlace depends on the object's geometry and the placement only: asked once for each
+    // (geometry, placement), so the four cups and the four plates share their answers.
+    std::map<std::tuple<double, double, bool, int>, bool> can_place;
+    RandomSessionProgram(
+        scene, spec.actions, task_rng, &actions, &start, [&](int body, int placement) {
+          const ObjectGeometry geo = GeometryOf(scene, body);
+          const auto key = std::make_tuple(geo.radius, geo.height, geo.top_grasp, placement);
+          const auto it = can_place.find(key);
+          if (it != can_place.end()) return it->second;
+          return can_place[key] = script.CanPlace(body, placement);
+        });
   } else {
     ResolveScript(scene, spec, start, &actions, &choices);
   }
@@ -2367,6 +2383,11 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     sf.cmd.right_hand.max_swivel_step = kMaxElbowSwivelRate * kDt;
     ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
     world.SetHumanPose(pose);
+    if (ik.swivel_limited && ArmPenetration(world) > kArmClearance) {
+      sf.cmd.right_hand.previous_elbow_dir_W.reset();
+      ik = composer.Compose(sf.cmd, row, &pose);
+      world.SetHumanPose(pose);
+    }
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
     // a board, the head pitches less (the eyes look down the rest). Checked while standing and
     // while the hand moves to a grasp or place, also in the last steps of the arrival.

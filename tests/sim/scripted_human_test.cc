@@ -291,6 +291,12 @@ TEST(ArmIkTest, LimitSwivelTurnsAtMostTheStepAboutTheAxis) {
   }
   // A previous direction along the axis says nothing about the turn.
   EXPECT_EQ(LimitSwivel(axis, near, axis, step), near);
+  // The flag tells whether the step held it back.
+  bool limited = false;
+  LimitSwivel(Eigen::Vector3d::UnitX(), near, axis, step, &limited);
+  EXPECT_FALSE(limited);
+  LimitSwivel(Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY(), axis, step, &limited);
+  EXPECT_TRUE(limited);
 }
 
 // With the previous frame's elbow direction, an elbow hint on the other side of the
@@ -319,6 +325,8 @@ TEST(ArmIkTest, ElbowTurnsFromThePreviousDirectionByTheStepAtMost) {
   c.right_hand.max_swivel_step = step;
   c.right_hand.elbow_hint_W = -c.right_hand.elbow_hint_W;  // the other side of the line
   const ArmIkSolution limited = composer.Compose(c, values, &pose);
+  EXPECT_FALSE(free.swivel_limited);
+  EXPECT_TRUE(limited.swivel_limited);
   EXPECT_NEAR(std::acos(std::clamp(limited.elbow_dir_W.dot(free.elbow_dir_W), -1.0, 1.0)), step,
               1e-9);
   EXPECT_LT((pose.p_WRHand - c.right_hand.p_WHand).norm(), 1e-9);
@@ -719,6 +727,19 @@ TEST(ScriptedHumanTest, ElbowTurnsWithoutFlipsBetweenFrames) {
   ASSERT_GT(v.size(), 50000u);
   EXPECT_LE(fast, 2) << "of " << v.size() << " frames; fastest " << v.back() << " m/s";
   EXPECT_LT(v.back(), 12.0);
+}
+
+// Held back by the swivel limit, the elbow is not where the planner checked it: turning the
+// short way round it put the upper arm 6.3 cm into the small shelf here (p3, seed 3, frame
+// 55117; 133 such frames over seeds 1-5). Where the arm goes deeper than 1 cm, the elbow takes
+// the hint's direction after all.
+TEST(ScriptedHumanTest, ElbowHeldBackStaysOutOfTheSmallShelf) {
+  EpisodeStats stats;
+  const Recording rec = DefaultRecording(3, 1, 3, &stats);
+  const std::vector<int> arm = {static_cast<int>(HumanJoint::kRShoulder),
+                                static_cast<int>(HumanJoint::kRElbow),
+                                static_cast<int>(HumanJoint::kRWrist)};
+  EXPECT_TRUE(StaysWithin2cm(rec, arm, 54900, 55300));
 }
 
 // Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th

@@ -75,13 +75,16 @@ struct ArmIkSolution {
   bool reachable = true;
   /// Unit direction, world, from the shoulder-wrist line toward the elbow (perpendicular to it).
   Eigen::Vector3d elbow_dir_W = -Eigen::Vector3d::UnitZ();
+  /// True when ArmIkTarget::max_swivel_step held the elbow back from the hint's direction.
+  bool swivel_limited = false;
 };
 
 /// `to` (a unit vector perpendicular to the unit `axis`), or, when it lies more than `max_step`
 /// radians about `axis` from `from` projected onto the plane perpendicular to `axis`, that
-/// projection turned toward `to` by `max_step`. `to` when `from` lies along `axis`.
+/// projection turned toward `to` by `max_step` (then `*limited`, when given, is set true). `to`
+/// when `from` lies along `axis`.
 Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                            const Eigen::Vector3d& axis, double max_step);
+                            const Eigen::Vector3d& axis, double max_step, bool* limited = nullptr);
 
 /// Analytic inverse kinematics of the MoGaze right arm (shoulder 3 DoF, elbow, wrist 3 DoF):
 /// the elbow lies on the circle of the two-link solution in the direction of the hint, the
