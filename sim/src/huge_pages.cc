@@ -29,6 +29,10 @@ void AdviseHugePages(void* data, std::size_t bytes) {
 void RetainFreedMemory() {
 #if defined(__GLIBC__)
   // Settings only: mallopt returns 0 for a value it does not take, and the defaults stay.
+  // A thread's own arena holds at most 64 MiB and maps larger blocks whatever the settings, so
+  // every thread allocates from the main heap (small blocks mostly come from each thread's
+  // cache without taking its lock).
+  (void)mallopt(M_ARENA_MAX, 1);
   (void)mallopt(M_MMAP_MAX, 0);
   (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif

@@ -198,13 +198,17 @@ std::pair<double, double> CosSin(double x) {
   // Most joint angles of a posture are exactly zero: cos 0 = 1, sin(+-0) = +-0.
   if (x == 0.0) return {1.0, x};
   if (!(std::abs(x) <= 1e5)) return {std::cos(x), std::sin(x)};
-  // x = k pi/2 + r. pi/2 in three parts, the first two with 33 significant bits, so that k times
-  // either is exact for |k| < 2^20; the third is the rest (pi/2 - part1 - part2 - part3 ~ 1e-37).
+  // x = k pi/2 + r. pi/2 in three parts, the first two with at most 33 significant bits, so
+  // that k times either is exact for |k| < 2^20; the third is the rest (pi/2 - part1 - part2 -
+  // part3 ~ 1e-37). k rounded half away from zero by truncation (not std::nearbyint, which
+  // follows the rounding mode and is a library call without SSE4.1).
   constexpr double kTwoOverPi = 0.6366197723675814;
   constexpr double kHalfPi1 = 0x1.921fb544p+0;
   constexpr double kHalfPi2 = 0x1.0b4611a6p-34;
   constexpr double kHalfPi3 = 0x1.3198a2e037073p-69;
-  const double k = std::nearbyint(x * kTwoOverPi);
+  const double y = x * kTwoOverPi;
+  const long quadrant = static_cast<long>(y + std::copysign(0.5, y));
+  const double k = static_cast<double>(quadrant);
   const double r = ((x - k * kHalfPi1) - k * kHalfPi2) - k * kHalfPi3;
   // Taylor series at |r| <= pi/4 (+ a rounding): sin to r^17, cos to r^16; the first terms left
   // out are below 1.1e-19 and 2e-18 there.
@@ -225,7 +229,7 @@ std::pair<double, double> CosSin(double x) {
                                                                    r2 * (1.0 / 20922789888000))))));
   const double sin_r = r + r * r2 * ps;
   const double cos_r = 1.0 + r2 * (-0.5 + r2 * pc);
-  switch (static_cast<long>(k) & 3) {
+  switch (quadrant & 3) {
     case 0:
       return {cos_r, sin_r};
     case 1:

@@ -110,7 +110,7 @@ Eigen::Vector3d DecomposeXyz(const Eigen::Matrix3d& R) {
 Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                             const Eigen::Vector3d& axis, double max_step, bool* limited) {
   Eigen::Vector3d p = from - from.dot(axis) * axis;
-  if (p.norm() < 1e-6) return to;  // the previous direction lies along the new line
+  if (!(p.norm() >= 1e-6)) return to;  // along the new line (or not a direction at all)
   p.normalize();
   const double angle = std::atan2(axis.dot(p.cross(to)), p.dot(to));
   if (std::abs(angle) <= max_step) return to;

@@ -1871,18 +1871,19 @@ constexpr double kHeadDownLean = 20.0 * kDegToRad;
 // radians per second: where the elbow hint passes close to that line (the wrist folding up
 // beside the head after a high board, a straight arm hanging along the hint) its projection
 // swings round the line within a frame or two, and the elbow follows at this rate instead.
-// Held back, the arm is not where the planner checked it: where that puts the right arm deeper
-// than kArmClearance into furniture, the elbow takes the hint's direction after all.
+// Held back, the arm is not where the planner checked it: where that puts the right upper arm
+// or forearm deeper than kArmClearance into furniture, the elbow takes the hint's direction
+// after all (unless that is deeper still).
 constexpr double kMaxElbowSwivelRate = 360.0 * kDegToRad;
 constexpr double kArmClearance = 0.01;
 
-// Deepest penetration of the right arm (upper arm, forearm, hand) into furniture in the world's
-// current human pose.
+// Deepest penetration of the right upper arm and forearm (the links the elbow's swivel moves;
+// the hand follows its target) into furniture in the world's current human pose.
 double ArmPenetration(const World& world) {
-  static constexpr int kRightArm[] = {static_cast<int>(HumanJoint::kRShoulder),
-                                      static_cast<int>(HumanJoint::kRElbow),
-                                      static_cast<int>(HumanJoint::kRWrist)};
-  return world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(), kRightArm);
+  static constexpr int kUpperArmAndForearm[] = {static_cast<int>(HumanJoint::kRShoulder),
+                                                static_cast<int>(HumanJoint::kRElbow)};
+  return world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(),
+                                         kUpperArmAndForearm);
 }
 
 // Deepest penetration of the head or neck into furniture in the world's current human pose.
@@ -2383,10 +2384,22 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     sf.cmd.right_hand.max_swivel_step = kMaxElbowSwivelRate * kDt;
     ArmIkSolution ik = composer.Compose(sf.cmd, row, &pose);
     world.SetHumanPose(pose);
-    if (ik.swivel_limited && ArmPenetration(world) > kArmClearance) {
-      sf.cmd.right_hand.previous_elbow_dir_W.reset();
-      ik = composer.Compose(sf.cmd, row, &pose);
-      world.SetHumanPose(pose);
+    if (ik.swivel_limited) {
+      const double held_depth = ArmPenetration(world);
+      if (held_depth > kArmClearance) {
+        // The arm as planned, unless it is deeper still.
+        BodyCommand planned = sf.cmd;
+        planned.right_hand.previous_elbow_dir_W.reset();
+        const ArmIkSolution free_ik = composer.Compose(planned, row, &pose);
+        world.SetHumanPose(pose);
+        if (ArmPenetration(world) < held_depth) {
+          sf.cmd = planned;
+          ik = free_ik;
+        } else {
+          ik = composer.Compose(sf.cmd, row, &pose);
+          world.SetHumanPose(pose);
+        }
+      }
     }
     // Looking down into a shelf moves the head forward: where that puts the head or neck into
     // a board, the head pitches less (the eyes look down the rest). Checked while standing and

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -115,22 +116,25 @@ TEST(HugePagesTest, LeavesBuffersSmallerThanAHugePageAlone) {
 #endif
 
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-// Without the settings glibc maps a 96 MB block of its own and unmaps it when freed; with them
-// the block comes from the heap and stays there, free, for the next one.
-TEST(RetainFreedMemoryTest, ALargeFreedBlockStaysInTheHeap) {
+// Without the settings glibc maps a 96 MB block of its own (in any thread: a thread's arena
+// holds at most 64 MiB) and unmaps it when freed; with them the block comes from the heap and
+// stays there, free, for the next one.
+TEST(RetainFreedMemoryTest, ALargeFreedBlockStaysInTheHeapInAnyThread) {
   RetainFreedMemory();
-  constexpr std::size_t kBytes = std::size_t{96} << 20;
-  const struct mallinfo2 before = mallinfo2();
-  auto* block = static_cast<unsigned char*>(std::malloc(kBytes));
-  ASSERT_NE(block, nullptr);
-  block[0] = block[kBytes - 1] = 1;
-  const struct mallinfo2 holding = mallinfo2();
-  EXPECT_EQ(holding.hblkhd, before.hblkhd) << "bytes in blocks of their own";
-  EXPECT_GE(holding.arena, before.arena + kBytes) << "bytes in the heap";
-  std::free(block);
-  const struct mallinfo2 after = mallinfo2();
-  EXPECT_GE(after.fordblks, before.fordblks + kBytes) << "free bytes kept in the heap";
-  EXPECT_EQ(after.arena, holding.arena);
+  static constexpr std::size_t kBytes = std::size_t{96} << 20;
+  auto allocate_and_free = [] {
+    const struct mallinfo2 before = mallinfo2();
+    auto* block = static_cast<unsigned char*>(std::malloc(kBytes));
+    ASSERT_NE(block, nullptr);
+    block[0] = block[kBytes - 1] = 1;
+    EXPECT_EQ(mallinfo2().hblkhd, before.hblkhd) << "bytes in blocks of their own";
+    std::free(block);
+    EXPECT_GE(mallinfo2().fordblks, kBytes) << "free bytes kept in the heap";
+  };
+  allocate_and_free();
+  std::thread worker(allocate_and_free);
+  worker.join();
+  allocate_and_free();  // again: the freed block serves it
 }
 #endif
 

@@ -80,16 +80,18 @@ double UlpsApart(double a, double b) {
   return std::abs(a - b) / ulp;
 }
 
-TEST(HumanModelTest, CosSinIsWithinTwoUlpOfTheLibrary) {
+// The library's values are within about an ulp of the exact ones; CosSin's within 2.5.
+TEST(HumanModelTest, CosSinIsWithinThreeUlpOfTheLibrary) {
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> wide(-40.0, 40.0), narrow(-1.0, 1.0);
+  std::uniform_real_distribution<double> joint(-40.0, 40.0), wide(-1e5, 1e5), narrow(-1.0, 1.0);
   double worst = 0.0;
   auto check = [&](double x) {
     const auto [c, s] = CosSin(x);
     worst = std::max({worst, UlpsApart(c, std::cos(x)), UlpsApart(s, std::sin(x))});
-    ASSERT_LE(UlpsApart(c, std::cos(x)), 2.0) << "cos " << x;
-    ASSERT_LE(UlpsApart(s, std::sin(x)), 2.0) << "sin " << x;
+    ASSERT_LE(UlpsApart(c, std::cos(x)), 3.0) << "cos " << x;
+    ASSERT_LE(UlpsApart(s, std::sin(x)), 3.0) << "sin " << x;
   };
+  for (int i = 0; i < 200000; ++i) check(joint(rng));
   for (int i = 0; i < 200000; ++i) check(wide(rng));
   for (int i = 0; i < 100000; ++i) check(narrow(rng) * 1e-3);
   // Next to the quadrant boundaries, where the reduced angle is smallest, and large angles.

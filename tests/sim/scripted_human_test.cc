@@ -730,16 +730,17 @@ TEST(ScriptedHumanTest, ElbowTurnsWithoutFlipsBetweenFrames) {
 }
 
 // Held back by the swivel limit, the elbow is not where the planner checked it: turning the
-// short way round it put the upper arm 6.3 cm into the small shelf here (p3, seed 3, frame
-// 55117; 133 such frames over seeds 1-5). Where the arm goes deeper than 1 cm, the elbow takes
-// the hint's direction after all.
+// short way round it put the upper arm 6.3 cm into the small shelf here (p3, seed 3, the 61st
+// action's reach; 133 such frames over seeds 1-5). Where the arm goes deeper than 1 cm, the
+// elbow takes the hint's direction after all.
 TEST(ScriptedHumanTest, ElbowHeldBackStaysOutOfTheSmallShelf) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(3, 1, 3, &stats);
+  const ActionFrames& a = stats.action_frames[60];
+  ASSERT_EQ(Lifted(rec, a), "cup_red");
   const std::vector<int> arm = {static_cast<int>(HumanJoint::kRShoulder),
-                                static_cast<int>(HumanJoint::kRElbow),
-                                static_cast<int>(HumanJoint::kRWrist)};
-  EXPECT_TRUE(StaysWithin2cm(rec, arm, 54900, 55300));
+                                static_cast<int>(HumanJoint::kRElbow)};
+  EXPECT_TRUE(StaysWithin2cm(rec, arm, a.walk_start, a.done));
 }
 
 // Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th

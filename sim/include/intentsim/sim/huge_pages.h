@@ -15,12 +15,12 @@ namespace intentsim::sim {
 /// Only advice: never fails, and a buffer smaller than one huge page is left alone.
 void AdviseHugePages(void* data, std::size_t bytes);
 
-/// Keeps the memory of freed large buffers in the process for the next ones (glibc: no mmap for
-/// large blocks, no trimming of the heap below 1 GiB free). A batch that builds one recording
-/// after another then reuses the last recording's pages instead of asking the kernel for new
-/// ones, which it must zero (and a paravirtualised guest fault in) every time. Process-wide:
-/// for programs to call at startup, before their first large allocation; the library never
-/// calls it. Does nothing where the allocator has no such settings.
+/// Keeps the memory of freed large buffers in the process for the next ones (glibc: one heap for
+/// all threads, no mmap for large blocks, no trimming of the heap below 1 GiB free). A batch that
+/// builds one recording after another then reuses the last recording's pages instead of asking the
+/// kernel for new ones, which it must zero (and a paravirtualised guest fault in) every time.
+/// Process-wide: for programs to call at startup, before their first large allocation; the library
+/// never calls it. Does nothing where the allocator has no such settings.
 void RetainFreedMemory();
 
 /// The same for all values of an Eigen matrix (its size, rows x cols).

@@ -130,10 +130,11 @@ struct HumanPose {
 Eigen::Matrix3d JointRotation(double a, double b, double c);
 
 /// (cos x, sin x) as JointRotation computes them: the angle reduced to [-pi/4, pi/4] about the
-/// nearest multiple of pi/2 and the two series summed there, within 2 units in the last place
-/// of the exact values (1e-16 absolute) for |x| <= 1e5; std::cos and std::sin beyond, and for
-/// infinities and NaN. Forward kinematics takes most of its time here, and the C library's
-/// sincos costs two to three times as much (it saves and restores the rounding mode).
+/// nearest multiple of pi/2 and the two series summed there, within 2.5 units in the last
+/// place of the exact values (2e-16 absolute) for |x| <= 1e5; std::cos and std::sin beyond, and
+/// for infinities and NaN. Assumes the default rounding mode (to nearest). Forward kinematics takes
+/// most of its time here, and the C library's sincos costs two to three times as much (it saves and
+/// restores the rounding mode).
 std::pair<double, double> CosSin(double x);
 
 /// Forward kinematics of one row of 66 joint values (FORMAT: T_J = (R_p Rxyz, t_p + R_p t_J)).
