@@ -549,15 +549,19 @@ class Scripter {
   // Whether this person can put `body` on `placement` and take it from there with the body
   // clear of the furniture (kCleanDepth): true for supports up to kHighBoardZ; above, the stand
   // point search decides (with the shoulder-aligned lateral offset in place of the random one,
-  // so no random numbers are drawn). Task programs put nothing where this is false.
+  // so no random numbers are drawn). Task programs put nothing where this is false. The answer
+  // depends on the object's geometry and the placement only: searched once for each pair (the
+  // four cups, and the four plates, share theirs).
   bool CanPlace(int body, int placement) {
     const Eigen::Vector3d floor = FootprintCentre(scene_, placement);
     if (floor.z() <= kHighBoardZ) return true;
     const ObjectGeometry geo = GeometryOf(scene_, body);
+    const auto key = std::make_tuple(geo.radius, geo.height, geo.top_grasp, placement);
+    if (const auto it = can_place_.find(key); it != can_place_.end()) return it->second;
     const Site site = MakeSiteAt(
         placement, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true); },
         ChooseSide(placement), 1.0);
-    return site.reachable && site.depth <= kCleanDepth;
+    return can_place_[key] = site.reachable && site.depth <= kCleanDepth;
   }
 
   // `choices` is empty or has one entry per action; `start_poses` is the pose of every scene
@@ -1547,7 +1551,9 @@ class Scripter {
   int retract_tail_ = 0;  // frames of the last place's retract that the next idle overlaps
   double tuck_ = 0.0;     // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
   int held_ = -1;
-  Eigen::Vector3d elbow_B_ = kElbowHint_B;      // preferred elbow direction, base frame
+  Eigen::Vector3d elbow_B_ = kElbowHint_B;  // preferred elbow direction, base frame
+  // CanPlace's answers by (footprint radius, height, top grasp, placement).
+  std::map<std::tuple<double, double, bool, int>, bool> can_place_;
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
 };
 
@@ -2147,17 +2153,8 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   std::vector<ActionChoices> choices;
   if (spec.script.empty()) {
     std::mt19937_64 task_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTaskStream));
-    // CanPlace depends on the object's geometry and the placement only: asked once for each
-    // (geometry, placement), so the four cups and the four plates share their answers.
-    std::map<std::tuple<double, double, bool, int>, bool> can_place;
-    RandomSessionProgram(
-        scene, spec.actions, task_rng, &actions, &start, [&](int body, int placement) {
-          const ObjectGeometry geo = GeometryOf(scene, body);
-          const auto key = std::make_tuple(geo.radius, geo.height, geo.top_grasp, placement);
-          const auto it = can_place.find(key);
-          if (it != can_place.end()) return it->second;
-          return can_place[key] = script.CanPlace(body, placement);
-        });
+    RandomSessionProgram(scene, spec.actions, task_rng, &actions, &start,
+                         [&](int body, int placement) { return script.CanPlace(body, placement); });
   } else {
     ResolveScript(scene, spec, start, &actions, &choices);
   }
