@@ -267,10 +267,10 @@ const CommandRegistration kDemo(
       sub->add_option("--seed", o->seed, "data set and training seed")->capture_default_str();
       sub->add_option("--threads", o->threads, "threads for generation and training")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       sub->add_option("--actions", o->actions, "pick-and-place actions per recording")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       sub->add_flag("--force", o->force,
                     "reuse a non-empty --out folder (its recordings are kept, the rest replaced)");
       return [o] { return RunDemo(*o); };

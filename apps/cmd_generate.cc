@@ -83,13 +83,13 @@ const CommandRegistration kGenerate(
       a->options.threads = std::max(1u, std::thread::hardware_concurrency());
       sub->add_option("--threads", a->options.threads, "episodes simulated in parallel")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       sub->add_option("--shard", a->shard, "write part K of N of the data set")
           ->capture_default_str();
       sub->add_option("--actions", a->options.actions_per_recording,
                       "pick-and-place actions per recording (0 = MoGaze-sized, 148)")
           ->capture_default_str()
-          ->check(CLI::NonNegativeNumber);
+          ->check(AtLeast(0));
       sub->add_flag("--one-session", a->one_session,
                     "one session per participant instead of MoGaze's 11 recordings");
       return [a] { return RunGenerate(*a); };

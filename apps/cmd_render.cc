@@ -213,7 +213,7 @@ const CommandRegistration kRender(
       sub->add_option("--size", o->size, "image size WxH in pixels")->capture_default_str();
       sub->add_option("--every", o->every,
                       "draw every K-th frame of the segment containing --frame")
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       sub->add_flag("--sheet", o->sheet, "with --every: one contact sheet instead of a folder");
       sub->add_option("--columns", o->columns, "tiles per row of the contact sheet")
           ->capture_default_str()

@@ -4,6 +4,7 @@
 // it. main() catches what the run throws and prints `intentsim <sub>: <message>`.
 
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <functional>
 #include <string>
 
@@ -27,6 +28,27 @@ inline void AddRayDistanceOption(CLI::App* sub, std::string* value, const std::s
          "orientation and gaze distances to the ray's whole line or to its half-line " + what)
       ->check(CLI::IsMember({"line", "half-line"}))
       ->capture_default_str();
+}
+
+/// Check of a whole-number option: at least `min`. Its message reads "--threads: must be a whole
+/// number of at least 1, got 0" (CLI11's PositiveNumber said "Value 0 not in range 0.000000 to
+/// 1.797...e+308").
+inline CLI::Validator AtLeast(long min) {
+  const std::string need = "must be a whole number of at least " + std::to_string(min);
+  return CLI::Validator(
+      [min, need](std::string& text) -> std::string {
+        std::size_t used = 0;
+        long value = 0;
+        try {
+          value = std::stol(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (text.empty() || used != text.size() || value < min)
+          return need + ", got '" + text + "'";
+        return {};
+      },
+      ">= " + std::to_string(min));
 }
 
 /// Exit code for a user error (bad arguments or input).

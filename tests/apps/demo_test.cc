@@ -79,6 +79,20 @@ TEST(TrainCommandTest, RayDistanceIsStoredInTheModelAndReported) {
   EXPECT_THAT(bad.err, HasSubstr("--ray-distance"));
 }
 
+// Counts below their least value are refused with the option, the least value and what was given.
+TEST(GenerateCommandTest, RejectsCountsBelowTheirLeastValue) {
+  for (const char* args : {"generate --out /tmp/intentsim-never --threads 0",
+                           "generate --out /tmp/intentsim-never --threads 2x",
+                           "generate --out /tmp/intentsim-never --actions -1"}) {
+    const auto r = RunIntentsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args;  // kExitUsage
+    EXPECT_THAT(r.err, HasSubstr(": must be a whole number of at least ")) << args;
+  }
+  const auto r = RunIntentsim("render --every 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--every: must be a whole number of at least 1, got '0'"));
+}
+
 // Participant lists and shards are read whole: "9x" is not participant 9.
 TEST(GenerateCommandTest, RejectsMalformedParticipantsAndShards) {
   for (const char* bad : {"9x", "1-", "0", "3-1", ""}) {
