@@ -76,11 +76,7 @@ int main(int argc, char** argv) {
       return run();
     } catch (const Interrupted&) {
       std::cerr << "\nintentsim " << sub->get_name() << ": interrupted\n";
-      // Without static destructors: an interrupted generate leaves threads simulating abandoned
-      // episodes, which still use static objects. Outputs are already cleaned up.
-      std::cout.flush();
-      std::fflush(nullptr);
-      std::_Exit(kExitInterrupted);
+      return kExitInterrupted;  // outputs are already cleaned up, every thread has ended
     } catch (const std::exception& e) {
       std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
       return kExitUserError;

@@ -19,6 +19,8 @@ intentsim_add_test(NAME sim_tests SOURCES ${sim_tests} LIBS intentsim::sim)
 # Tests write MoGaze files directly with the HDF5 C++ API (not through the project's writer).
 target_include_directories(sim_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sim_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+# Tests of the library's internal helpers (hdf5_io.h).
+target_include_directories(sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 
 if(INTENTSIM_BUILD_RENDER)
   file(GLOB render_tests CONFIGURE_DEPENDS render/*_test.cc)

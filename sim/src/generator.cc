@@ -91,8 +91,7 @@ json ParticipantJson(const ParticipantParams& p) {
             {"drift_deg_per_10min", g.drift_deg_per_10min}}}};
 }
 
-// What Generate and its workers share. Held through a shared_ptr: workers abandoned by a stop
-// still use it after Generate has returned.
+// What Generate and its workers share.
 struct Run {
   Run(const GenerateOptions& o, const GenerateProgress& p, const SceneModel& s)
       : options(o), progress(p), scene(s) {}
@@ -104,7 +103,6 @@ struct Run {
   std::condition_variable changed;
   size_t next = 0;  // index of the next recording of `todo` to simulate
   int running = 0;  // workers that have not returned
-  int writing = 0;  // workers writing a recording's files
   bool stopped = false;
   std::exception_ptr error;
   GenerateSummary summary;
@@ -117,47 +115,20 @@ struct Run {
   }
 };
 
-// One worker: simulates the next recording and writes it, until none is left, a worker failed or
-// the run is stopped. A recording simulated when the run was stopped is dropped unwritten.
-void Work(const std::shared_ptr<Run>& run) {
-  Run& r = *run;
-  auto finish = [&](std::exception_ptr error) {
-    std::lock_guard<std::mutex> lock(r.mutex);
-    if (error && !r.error) r.error = error;
-    --r.running;
-    r.changed.notify_all();
-  };
-  for (;;) {
-    RecordingSpec spec;
-    {
-      std::lock_guard<std::mutex> lock(r.mutex);
-      if (r.Over() || r.next >= r.todo.size()) break;
-      spec = r.todo[r.next++];
-    }
-    EpisodeStats stats;
+// Writes a simulated recording and counts it in the summary. It runs on a thread of its own, so
+// that its worker simulates the next recording meanwhile: the writes wait for the disk (they go
+// around the page cache, h5::MemoryFile::WriteToDisk), not for a core.
+void WriteAndCount(Run& r, const RecordingSpec& spec, const Recording& rec,
+                   const EpisodeStats& stats) {
+  std::exception_ptr error;
+  try {
+    WriteRecording((fs::path(r.options.out_dir) / spec.name()).string(), rec);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  std::lock_guard<std::mutex> lock(r.mutex);
+  if (!error) {
     try {
-      EpisodeSpec episode;
-      episode.participant = spec.participant;
-      episode.session = spec.session;
-      episode.actions = spec.actions;
-      episode.seed = r.options.seed;
-      const Recording rec =
-          SimulateEpisode(r.scene, ParticipantParams::Default(spec.participant), episode, &stats);
-      {
-        std::lock_guard<std::mutex> lock(r.mutex);
-        if (r.Over()) break;
-        ++r.writing;
-      }
-      std::exception_ptr write_error;
-      try {
-        WriteRecording((fs::path(r.options.out_dir) / spec.name()).string(), rec);
-      } catch (...) {
-        write_error = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(r.mutex);
-      --r.writing;
-      r.changed.notify_all();
-      if (write_error) std::rethrow_exception(write_error);
       GenerateSummary& s = r.summary;
       ++s.written;
       ++r.done;
@@ -168,11 +139,60 @@ void Work(const std::shared_ptr<Run>& run) {
       s.low_confidence_frames += stats.low_confidence_frames;
       if (r.progress) r.progress(r.done, s.recordings, spec.name(), stats);
     } catch (...) {
-      finish(std::current_exception());
-      return;
+      error = std::current_exception();
     }
   }
-  finish(nullptr);
+  if (error && !r.error) r.error = error;
+}
+
+// One worker: simulates the next recording and hands it to a writer thread, until none is left,
+// a recording failed or the run is stopped. At most two recordings are held, the one simulated
+// and the one written. A stop cancels the recording being simulated (within one action or
+// 10 s of frames); the recording being written is completed.
+void Work(Run& r) {
+  std::thread writer;  // writing the previous recording
+  std::exception_ptr error;
+  try {
+    for (;;) {
+      RecordingSpec spec;
+      {
+        std::lock_guard<std::mutex> lock(r.mutex);
+        if (r.Over() || r.next >= r.todo.size()) break;
+        spec = r.todo[r.next++];
+      }
+      EpisodeSpec episode;
+      episode.participant = spec.participant;
+      episode.session = spec.session;
+      episode.actions = spec.actions;
+      episode.seed = r.options.seed;
+      episode.cancel = [&r] {
+        std::lock_guard<std::mutex> lock(r.mutex);
+        return r.Over();
+      };
+      EpisodeStats stats;
+      std::unique_ptr<const Recording> rec;
+      try {
+        rec = std::make_unique<const Recording>(SimulateEpisode(
+            r.scene, ParticipantParams::Default(spec.participant), episode, &stats));
+      } catch (const EpisodeCancelled&) {
+        break;
+      }
+      if (writer.joinable()) writer.join();
+      {
+        std::lock_guard<std::mutex> lock(r.mutex);
+        if (r.Over()) break;
+      }
+      writer = std::thread(
+          [&r, spec, stats, rec = std::move(rec)] { WriteAndCount(r, spec, *rec, stats); });
+    }
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (writer.joinable()) writer.join();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  if (error && !r.error) r.error = error;
+  --r.running;
+  r.changed.notify_all();
 }
 
 }  // namespace
@@ -251,11 +271,10 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   const std::string scene_text = options.scene_file.empty()
                                      ? std::string(SceneModel::EmbeddedText("mogaze"))
                                      : ReadText(options.scene_file);
-  auto run = std::make_shared<Run>(options, progress,
-                                   options.scene_file.empty()
-                                       ? SceneModel::Default()
-                                       : SceneModel::Parse(scene_text, options.scene_file));
-  const SceneModel& scene = run->scene;
+  Run run(options, progress,
+          options.scene_file.empty() ? SceneModel::Default()
+                                     : SceneModel::Parse(scene_text, options.scene_file));
+  const SceneModel& scene = run.scene;
   const std::vector<RecordingSpec> all = PlanRecordings(options);
   const std::vector<RecordingSpec> mine = ShardRecordings(options);
   fs::create_directories(options.out_dir);
@@ -293,44 +312,32 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   WriteTextFileAtomically((fs::path(options.out_dir) / "manifest.json").string(),
                           manifest.dump(2) + "\n");
 
-  run->summary.recordings = static_cast<int>(mine.size());
+  run.summary.recordings = static_cast<int>(mine.size());
   for (const RecordingSpec& r : mine) {
     const fs::path human = fs::path(options.out_dir) / (r.name() + "_human_data.hdf5");
     if (fs::exists(human)) {
-      ++run->summary.skipped;
+      ++run.summary.skipped;
     } else {
-      run->todo.push_back(r);
+      run.todo.push_back(r);
     }
   }
-  run->done = run->summary.skipped;
+  run.done = run.summary.skipped;
 
   const int n_threads =
-      std::max(1, std::min<int>(options.threads, static_cast<int>(run->todo.size())));
-  run->running = n_threads;
+      std::max(1, std::min<int>(options.threads, static_cast<int>(run.todo.size())));
+  run.running = n_threads;
   std::vector<std::thread> pool;
-  for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, run);
-  std::unique_lock<std::mutex> lock(run->mutex);
-  while (run->running > 0 && !run->stopped) {
-    if (options.stop && options.stop()) {
-      run->stopped = true;
-    } else {
-      run->changed.wait_for(lock, std::chrono::milliseconds(20));
-    }
+  for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, std::ref(run));
+  {
+    // A stop is noticed here too while every worker is busy simulating.
+    std::unique_lock<std::mutex> lock(run.mutex);
+    while (run.running > 0 && !run.Over())
+      run.changed.wait_for(lock, std::chrono::milliseconds(20));
   }
-  GenerateSummary summary;
-  if (run->stopped) {
-    run->changed.wait(lock, [&] { return run->writing == 0; });
-    summary = run->summary;
-    summary.stopped = true;
-    lock.unlock();
-    // Workers still simulating end in the background without writing (they hold `run`).
-    for (std::thread& t : pool) t.detach();
-  } else {
-    lock.unlock();
-    for (std::thread& t : pool) t.join();
-    if (run->error) std::rethrow_exception(run->error);
-    summary = run->summary;
-  }
+  for (std::thread& t : pool) t.join();
+  if (run.error) std::rethrow_exception(run.error);
+  GenerateSummary summary = run.summary;
+  summary.stopped = run.stopped;
   summary.wall_sec =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;

@@ -143,6 +143,74 @@ bool WriteAt(int fd, const unsigned char* data, size_t size, off_t offset) {
   return true;
 }
 
+// Bytes that lie at `offset` of the file being written.
+struct Piece {
+  std::uint64_t offset;
+  const unsigned char* data;
+  size_t size;
+};
+
+// O_DIRECT's alignment of the buffer, the file offsets and the lengths (the logical block of
+// every common disk and file system divides it), and the staging buffer's size.
+constexpr size_t kDirectAlign = 4096;
+constexpr size_t kStageBytes = size_t{4} << 20;
+
+// Writes a file of `end` bytes to `fd`: the first `image_size` bytes of `image`, `pieces` over
+// them (ascending, not overlapping, within `end`), zeros elsewhere. The bytes pass through an
+// aligned staging buffer in aligned writes, so that `fd` may have been opened with O_DIRECT: the
+// kernel then takes them from the buffer to the disk instead of copying them into its page cache
+// first (that copy was 16 % of the time of `intentsim generate`, docs/benchmarks.md). Where a
+// direct write is refused (EINVAL: an alignment the device does not accept), `fd` goes on
+// through the page cache. False with errno set on failure.
+bool WriteStaged(int fd, const unsigned char* image, size_t image_size,
+                 const std::vector<Piece>& pieces, std::uint64_t end) {
+  struct FreeAligned {
+    void operator()(unsigned char* p) const { std::free(p); }
+  };
+  const std::unique_ptr<unsigned char, FreeAligned> stage(
+      static_cast<unsigned char*>(std::aligned_alloc(kDirectAlign, kStageBytes)));
+  if (!stage) {
+    errno = ENOMEM;
+    return false;
+  }
+  size_t k = 0;  // the first piece not yet wholly staged
+  for (std::uint64_t chunk = 0; chunk < end; chunk += kStageBytes) {
+    const std::uint64_t chunk_end = std::min<std::uint64_t>(end, chunk + kStageBytes);
+    unsigned char* const at = stage.get() - chunk;  // at[x] stages file byte x of this chunk
+    std::uint64_t pos = chunk;
+    // The image's bytes, or zeros past it, from `pos` to `to`.
+    auto fill = [&](std::uint64_t to) {
+      if (pos < image_size && pos < to) {
+        const std::uint64_t n = std::min<std::uint64_t>(to, image_size) - pos;
+        std::memcpy(at + pos, image + pos, n);
+        pos += n;
+      }
+      if (pos < to) std::memset(at + pos, 0, to - pos);
+      pos = std::max(pos, to);
+    };
+    for (; k < pieces.size() && pieces[k].offset < chunk_end; ++k) {
+      const Piece& p = pieces[k];
+      const std::uint64_t from = std::max(p.offset, pos);
+      const std::uint64_t to = std::min(p.offset + p.size, chunk_end);
+      fill(from);
+      std::memcpy(at + from, p.data + (from - p.offset), to - from);
+      pos = to;
+      if (to < p.offset + p.size) break;  // the piece goes on in the next chunk
+    }
+    const size_t length = static_cast<size_t>(chunk_end - chunk);
+    const size_t padded = (length + kDirectAlign - 1) / kDirectAlign * kDirectAlign;
+    fill(chunk + padded);  // the padding past `end` is cut off by the caller's ftruncate
+    if (WriteAt(fd, stage.get(), padded, static_cast<off_t>(chunk))) continue;
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (errno != EINVAL || flags < 0 || (flags & O_DIRECT) == 0 ||
+        ::fcntl(fd, F_SETFL, flags & ~O_DIRECT) != 0 ||
+        !WriteAt(fd, stage.get(), padded, static_cast<off_t>(chunk))) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 MemoryFile::MemoryFile(std::string path, hsize_t metadata_block)
@@ -221,26 +289,32 @@ void MemoryFile::WriteToDisk() {
   // The memory's superblock may still say "open for writing"; the written file says closed.
   std::fill(header.begin() + 20, header.end(), 0);
 
-  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  // The values over the place HDF5 reserved for them, in the file's order.
+  std::vector<Piece> pieces{{0, header.data(), header.size()}};
+  for (const Values& v : values_) {
+    pieces.push_back({v.offset, reinterpret_cast<const unsigned char*>(v.data), v.bytes});
+  }
+  std::sort(pieces.begin(), pieces.end(),
+            [](const Piece& a, const Piece& b) { return a.offset < b.offset; });
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    const std::uint64_t piece_end = pieces[i].offset + pieces[i].size;
+    if (piece_end > end) Fail(path_, "a dataset's values lie past the end of the HDF5 file");
+    if (i + 1 < pieces.size() && piece_end > pieces[i + 1].offset) {
+      Fail(path_, "two datasets' values overlap in the HDF5 file");
+    }
+  }
+
+  // O_DIRECT where the file system supports it (WriteStaged); tmpfs, for one, refuses it.
+  const int create = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC;
+  int fd = ::open(path_.c_str(), create | (direct_writes_ ? O_DIRECT : 0), 0666);
+  if (fd < 0 && errno == EINVAL && direct_writes_) fd = ::open(path_.c_str(), create, 0666);
   if (fd < 0) {
     Fail(path_, std::string("cannot create the file: ") + std::strerror(errno) +
                     " (is the folder writable?)");
   }
-  // The metadata, then the values over the place HDF5 reserved for them, then the length HDF5
-  // recorded (a gap the metadata left at the end reads as zeros).
-  const size_t in_memory = std::min<size_t>(image_->size, end);
-  bool wrote = WriteAt(fd, header.data(), header.size(), 0) &&
-               WriteAt(fd, image + header.size(), in_memory - header.size(), header.size());
-  for (size_t i = 0; i < values_.size() && wrote; ++i) {
-    const Values& v = values_[i];
-    if (v.offset + v.bytes > end) {
-      ::close(fd);
-      std::remove(path_.c_str());
-      Fail(path_, "a dataset's values lie past the end of the HDF5 file");
-    }
-    wrote = WriteAt(fd, reinterpret_cast<const unsigned char*>(v.data), v.bytes,
-                    static_cast<off_t>(v.offset));
-  }
+  // The metadata HDF5 built in memory, the values over it, the length HDF5 recorded (a gap the
+  // metadata left at the end reads as zeros).
+  bool wrote = WriteStaged(fd, image, std::min<size_t>(image_->size, end), pieces, end);
   wrote = wrote && ::ftruncate(fd, static_cast<off_t>(end)) == 0;
   const int write_errno = errno;
   if (::close(fd) != 0 || !wrote) {

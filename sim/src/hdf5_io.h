@@ -49,6 +49,10 @@ class MemoryFile {
   /// partial file is removed.
   void WriteToDisk();
 
+  /// Whether WriteToDisk may write around the kernel's page cache (O_DIRECT; on by default,
+  /// where the file system supports it). The file's bytes are the same either way.
+  void set_direct_writes(bool direct) { direct_writes_ = direct; }
+
  private:
   struct Image;  // the core driver's memory, managed through HDF5's file image callbacks
 
@@ -61,6 +65,7 @@ class MemoryFile {
   std::unique_ptr<Image> image_;  // outlives file_, whose closing hands the memory back
   H5::H5File file_;
   std::vector<Values> values_;
+  bool direct_writes_ = true;
 };
 
 /// Opens a 2-D floating-point dataset with at least one row and returns its shape. `cols` =

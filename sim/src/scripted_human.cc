@@ -23,6 +23,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kFps = predictor::kMoGazeFps;
 constexpr double kDt = 1.0 / kFps;
+constexpr int kCancelPollFrames = 1200;  // EpisodeSpec::cancel is asked every 10 s of frames
 
 // Components of a recording's random streams (DeriveSeed).
 enum Component : int { kTaskStream = 1, kMotionStream = 2, kGazeStream = 3, kTrackerStream = 4 };
@@ -565,9 +566,10 @@ class Scripter {
   }
 
   // `choices` is empty or has one entry per action; `start_poses` is the pose of every scene
-  // body at the start.
+  // body at the start. Throws EpisodeCancelled when `cancel` (if any) returns true before an
+  // action.
   void Run(const std::vector<PickPlaceAction>& actions, const std::vector<ActionChoices>& choices,
-           const std::vector<Eigen::Isometry3d>& start_poses) {
+           const std::vector<Eigen::Isometry3d>& start_poses, const std::function<bool()>& cancel) {
     object_pose_ = start_poses;
     // Start: standing in the middle of the room, facing the first object's furniture.
     const Eigen::Vector2d start = grid_.NearestFree(room_centre_).value_or(room_centre_);
@@ -583,6 +585,7 @@ class Scripter {
     frames.reserve(frames.size() + actions.size() * 12 * static_cast<size_t>(kFps));
     AdviseHugePages(frames.data(), frames.capacity() * sizeof(ScriptFrame));
     for (size_t i = 0; i < actions.size(); ++i) {
+      if (cancel && cancel()) throw EpisodeCancelled();
       RunAction(actions[i], choices.empty() ? ActionChoices{} : choices[i]);
     }
     Stand(0.5 + Uniform(0.0, 0.5));
@@ -2160,7 +2163,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   }
 
   // Pass 1: the body script.
-  script.Run(actions, choices, start_poses);
+  script.Run(actions, choices, start_poses, spec.cancel);
   const int n = static_cast<int>(script.frames.size());
 
   // Pass 2: the gaze timeline.
@@ -2277,6 +2280,7 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   std::vector<Eigen::Isometry3d> last_goal_pose(scene.num_goals());
   std::optional<Eigen::Vector3d> previous_elbow_dir;  // of the last recorded frame
   for (int f = 0; f < n; ++f) {
+    if (f % kCancelPollFrames == 0 && spec.cancel && spec.cancel()) throw EpisodeCancelled();
     const double t = f * kDt;
     ScriptFrame sf = script.frames[f];
 

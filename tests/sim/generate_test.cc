@@ -1,9 +1,12 @@
 // Generator: determinism over threads and shards, atomic rerun, manifest, reader vs live stream.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -152,6 +155,46 @@ TEST(GenerateTest, StopEndsTheRunWithTheRecordingsWrittenSoFar) {
   for (const char* name : {"p1_1", "p3_1"}) {
     ExpectSameRecording((fs::path(whole.out_dir) / name).string(),
                         (fs::path(o.out_dir) / name).string());
+  }
+}
+
+// The recordings are written on threads of their own while the workers simulate on: a write that
+// fails there (a full disk, simulated by a file size limit in a child process, SIGXFSZ ignored)
+// ends the run with its error, naming the file, and leaves no recording and no temporary.
+TEST(GenerateTest, AFailedWriteEndsTheRunWithItsError) {
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    GenerateOptions o = Small(TempDir("full_disk"));
+    o.threads = threads;
+    fs::create_directories(o.out_dir);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{66000, 66000};
+      setrlimit(RLIMIT_FSIZE, &limit);
+      int code = 3;
+      try {
+        Generate(o);
+        code = 4;  // nothing failed
+      } catch (const std::runtime_error& e) {
+        const std::string what = e.what();
+        code = what.find("File too large") != std::string::npos &&
+                       what.find(o.out_dir + "/p1_1_") != std::string::npos
+                   ? 0
+                   : 5;
+        if (code != 0) std::fprintf(stderr, "message: %s\n", e.what());
+      }
+      std::fflush(stderr);
+      std::_Exit(code);  // the run's threads have all ended: Generate joined them
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "the run died of signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 0) << "3: other exception, 4: no failure, 5: message";
+    EXPECT_TRUE(FindRecordings(o.out_dir).empty());
+    for (const auto& e : fs::directory_iterator(o.out_dir)) {
+      EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+    }
   }
 }
 

@@ -413,6 +413,33 @@ TEST(ScriptedHumanTest, SameSeedGivesIdenticalRecordings) {
   EXPECT_FALSE(c.num_frames() == a.num_frames() && c.joints == a.joints);
 }
 
+// EpisodeSpec::cancel: asked before each action and every 1,200 frames; a `false` changes
+// nothing, a `true` ends the simulation with EpisodeCancelled at the next question.
+TEST(ScriptedHumanTest, CancelIsAskedBetweenActionsAndFramesAndStopsTheSimulation) {
+  EpisodeSpec spec;
+  spec.actions = 3;
+  spec.seed = 42;
+  const SceneModel& scene = SceneModel::Default();
+  const ParticipantParams p = ParticipantParams::Default(2);
+  const Recording plain = SimulateEpisode(scene, p, spec);
+  int asked = 0;
+  spec.cancel = [&] {
+    ++asked;
+    return false;
+  };
+  const Recording with = SimulateEpisode(scene, p, spec);
+  EXPECT_TRUE(with.joints == plain.joints);
+  const int frame_questions = (plain.num_frames() + 1199) / 1200;
+  EXPECT_EQ(asked, 3 + frame_questions);
+  for (const int cancel_at : {1, 3, 4, 3 + frame_questions}) {
+    SCOPED_TRACE(cancel_at);
+    int calls = 0;
+    spec.cancel = [&] { return ++calls == cancel_at; };
+    EXPECT_THROW(SimulateEpisode(scene, p, spec), EpisodeCancelled);
+    EXPECT_EQ(calls, cancel_at);
+  }
+}
+
 TEST(ScriptedHumanTest, SegmentsAreContiguousAndLabelTheMovingObject) {
   const Recording& rec = SmallEpisode();
   ASSERT_FALSE(rec.segments.empty());

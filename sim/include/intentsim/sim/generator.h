@@ -38,13 +38,12 @@ struct GenerateOptions {
   /// When true, sessions as in MoGaze (p1: 2, p6: 2, p7: 3, the others 1); otherwise one session
   /// per participant.
   bool mogaze_sessions = true;
-  /// Asked every 20 ms by the calling thread and by the workers between recordings (it must be
-  /// cheap and thread-safe): once it returns true, no recording is started or written any more.
-  /// Generate waits for the files being written, then returns with GenerateSummary::stopped.
-  /// Episodes being simulated are abandoned: their threads are detached, finish the simulation
-  /// in the background and write nothing. A process that ends right after (as `intentsim
-  /// generate` does) must leave through std::_Exit, not exit: those threads still use static
-  /// objects that exit would destroy.
+  /// Asked every 20 ms by the calling thread, and by the workers between recordings, between
+  /// actions and every 1,200 frames of a recording being simulated (it must be cheap and
+  /// thread-safe): once it returns true, no recording is started or written any more, and the
+  /// ones being simulated are cancelled (EpisodeSpec::cancel), within about 10 ms of work. The
+  /// files being written are completed; then Generate returns with GenerateSummary::stopped,
+  /// every thread it started ended.
   std::function<bool()> stop;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;

@@ -13,7 +13,9 @@
 // event timeline of docs/synthetic-humans.md.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -108,8 +110,16 @@ struct EpisodeSpec {
   /// on unknown names, a placement that does not accept the object, or two objects on one
   /// placement.
   std::vector<std::pair<std::string, std::string>> start_placements = {};
+  /// Non-empty: asked between actions and every 1,200 recorded frames (10 s); once it returns
+  /// true, SimulateEpisode throws EpisodeCancelled. It does not change what is simulated.
+  std::function<bool()> cancel = {};
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
+};
+
+/// Thrown by SimulateEpisode when EpisodeSpec::cancel asks it to stop.
+struct EpisodeCancelled : std::runtime_error {
+  EpisodeCancelled() : std::runtime_error("the episode's simulation was cancelled") {}
 };
 
 /// Frames of the events of one action (indices into the recording, 120 Hz).
