@@ -4,7 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <thread>
 
 #include "intentsim/sim/generator.h"
 #include "intentsim/sim/huge_pages.h"
@@ -23,33 +25,43 @@ fs::path BenchDir(const std::string& name) {
   return dir;
 }
 
-// One recording on one core: simulate and write.
+// One recording after another on one core, as a worker of `intentsim generate` makes them:
+// each recording is written on a thread of its own while the next one is simulated, and the
+// next write waits for that one to finish. The writes wait for the disk (they go around the page
+// cache), not for a core. Steady state: the first iteration has no write to wait for, and the
+// last iteration's write ends outside the timing.
 void BM_SimulateAndWriteEpisode(benchmark::State& state) {
-  const fs::path dir = BenchDir("episode");
+  // Two folders in turn: the one written next is emptied while the other may be being written.
+  const fs::path dirs[2] = {BenchDir("episode_a"), BenchDir("episode_b")};
   const SceneModel& scene = SceneModel::Default();
   const ParticipantParams participant = ParticipantParams::Default(1);
   EpisodeSpec spec;
   spec.actions = static_cast<int>(state.range(0));
   double simulated = 0.0;
   std::int64_t frames = 0;
+  std::thread writer;
   for (auto _ : state) {
     ++spec.seed;
     EpisodeStats stats;
-    const Recording rec = SimulateEpisode(scene, participant, spec, &stats);
-    WriteRecording((dir / "p1_1").string(), rec);
+    auto rec = std::make_unique<const Recording>(SimulateEpisode(scene, participant, spec, &stats));
+    if (writer.joinable()) writer.join();
     simulated += stats.seconds;
     frames += stats.frames;
-    // Generation writes new files; replacing the last iteration's (the kernel dropping their
-    // pages) is not part of it.
+    // Generation writes new files; replacing those of two iterations ago (the kernel dropping
+    // their blocks) is not part of it.
+    const fs::path& dir = dirs[spec.seed % 2];
     state.PauseTiming();
     fs::remove_all(dir);
     fs::create_directories(dir);
     state.ResumeTiming();
+    writer = std::thread(
+        [&dir, rec = std::move(rec)] { WriteRecording((dir / "p1_1").string(), *rec); });
   }
+  if (writer.joinable()) writer.join();
   state.counters["x_real_time"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   state.counters["frames_per_sec"] =
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
-  fs::remove_all(dir);
+  for (const fs::path& dir : dirs) fs::remove_all(dir);
 }
 // 8 actions: a short episode; 148: one recording of the MoGaze-sized default (1,628 actions / 11).
 BENCHMARK(BM_SimulateAndWriteEpisode)
