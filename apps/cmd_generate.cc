@@ -41,7 +41,7 @@ int RunGenerate(GenerateArgs& args) {
   }
   std::tie(o.shard_index, o.shard_count) = ParseShard(args.shard);
   o.mogaze_sessions = !args.one_session;
-  // Interrupted, it stops taking recordings and abandons those being simulated: the complete
+  // Interrupted, it stops taking recordings and cancels those being simulated: the complete
   // ones stay and a rerun completes the set.
   AcceptInterrupts();
   o.stop = InterruptRequested;

@@ -327,12 +327,17 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
       std::max(1, std::min<int>(options.threads, static_cast<int>(run.todo.size())));
   run.running = n_threads;
   std::vector<std::thread> pool;
-  for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, std::ref(run));
-  {
+  try {
+    for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, std::ref(run));
     // A stop is noticed here too while every worker is busy simulating.
     std::unique_lock<std::mutex> lock(run.mutex);
-    while (run.running > 0 && !run.Over())
+    while (run.running > 0 && !run.Over()) {
       run.changed.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  } catch (...) {
+    // No thread for a worker, or `stop` threw: the workers started end within one action.
+    std::lock_guard<std::mutex> lock(run.mutex);
+    if (!run.error) run.error = std::current_exception();
   }
   for (std::thread& t : pool) t.join();
   if (run.error) std::rethrow_exception(run.error);

@@ -19,11 +19,22 @@
 namespace intentsim::sim::h5 {
 namespace {
 
-// The HDF5 library prints its own error stack by default; we report through exceptions.
-struct QuietHdf5 {
-  QuietHdf5() { H5::Exception::dontPrint(); }
-};
-const QuietHdf5 kQuiet;
+// The HDF5 library prints its own error stack by default; we report through exceptions. The
+// setting is per thread in a thread-safe HDF5, so every thread that opens a file makes it.
+void QuietThisThread() {
+  thread_local const bool quiet = [] {
+    H5::Exception::dontPrint();
+    return true;
+  }();
+  static_cast<void>(quiet);
+}
+
+// Whether MemoryFile writes around the page cache by default: yes, unless the environment
+// variable INTENTSIM_DIRECT_WRITES is 0.
+bool DirectWritesByDefault() {
+  const char* v = std::getenv("INTENTSIM_DIRECT_WRITES");
+  return v == nullptr || std::string(v) != "0";
+}
 
 [[noreturn]] void Fail(const std::string& where, const std::string& what) {
   throw std::runtime_error(where + ": " + what);
@@ -58,6 +69,7 @@ std::vector<std::string> ReadStrings(const H5::Attribute& attr, const std::strin
 }  // namespace
 
 H5::H5File OpenRead(const std::string& path) {
+  QuietThisThread();
   if (!std::filesystem::exists(path)) Fail(path, "file not found");
   try {
     return H5::H5File(path, H5F_ACC_RDONLY);
@@ -143,27 +155,10 @@ bool WriteAt(int fd, const unsigned char* data, size_t size, off_t offset) {
   return true;
 }
 
-// Bytes that lie at `offset` of the file being written.
-struct Piece {
-  std::uint64_t offset;
-  const unsigned char* data;
-  size_t size;
-};
+}  // namespace
 
-// O_DIRECT's alignment of the buffer, the file offsets and the lengths (the logical block of
-// every common disk and file system divides it), and the staging buffer's size.
-constexpr size_t kDirectAlign = 4096;
-constexpr size_t kStageBytes = size_t{4} << 20;
-
-// Writes a file of `end` bytes to `fd`: the first `image_size` bytes of `image`, `pieces` over
-// them (ascending, not overlapping, within `end`), zeros elsewhere. The bytes pass through an
-// aligned staging buffer in aligned writes, so that `fd` may have been opened with O_DIRECT: the
-// kernel then takes them from the buffer to the disk instead of copying them into its page cache
-// first (that copy was 16 % of the time of `intentsim generate`, docs/benchmarks.md). Where a
-// direct write is refused (EINVAL: an alignment the device does not accept), `fd` goes on
-// through the page cache. False with errno set on failure.
 bool WriteStaged(int fd, const unsigned char* image, size_t image_size,
-                 const std::vector<Piece>& pieces, std::uint64_t end) {
+                 const std::vector<FilePiece>& pieces, std::uint64_t end) {
   struct FreeAligned {
     void operator()(unsigned char* p) const { std::free(p); }
   };
@@ -173,48 +168,52 @@ bool WriteStaged(int fd, const unsigned char* image, size_t image_size,
     errno = ENOMEM;
     return false;
   }
+  const int flags = ::fcntl(fd, F_GETFL);
+  bool direct = flags >= 0 && (flags & O_DIRECT) != 0;
   size_t k = 0;  // the first piece not yet wholly staged
   for (std::uint64_t chunk = 0; chunk < end; chunk += kStageBytes) {
     const std::uint64_t chunk_end = std::min<std::uint64_t>(end, chunk + kStageBytes);
-    unsigned char* const at = stage.get() - chunk;  // at[x] stages file byte x of this chunk
-    std::uint64_t pos = chunk;
-    // The image's bytes, or zeros past it, from `pos` to `to`.
+    std::uint64_t pos = chunk;  // file bytes chunk..pos are staged, at stage[0..pos - chunk)
+    // The image's bytes, or zeros past it, up to file byte `to`.
     auto fill = [&](std::uint64_t to) {
       if (pos < image_size && pos < to) {
         const std::uint64_t n = std::min<std::uint64_t>(to, image_size) - pos;
-        std::memcpy(at + pos, image + pos, n);
+        std::memcpy(stage.get() + (pos - chunk), image + pos, n);
         pos += n;
       }
-      if (pos < to) std::memset(at + pos, 0, to - pos);
+      if (pos < to) std::memset(stage.get() + (pos - chunk), 0, to - pos);
       pos = std::max(pos, to);
     };
     for (; k < pieces.size() && pieces[k].offset < chunk_end; ++k) {
-      const Piece& p = pieces[k];
+      const FilePiece& p = pieces[k];
       const std::uint64_t from = std::max(p.offset, pos);
       const std::uint64_t to = std::min(p.offset + p.size, chunk_end);
       fill(from);
-      std::memcpy(at + from, p.data + (from - p.offset), to - from);
+      std::memcpy(stage.get() + (from - chunk), p.data + (from - p.offset), to - from);
       pos = to;
       if (to < p.offset + p.size) break;  // the piece goes on in the next chunk
     }
     const size_t length = static_cast<size_t>(chunk_end - chunk);
-    const size_t padded = (length + kDirectAlign - 1) / kDirectAlign * kDirectAlign;
-    fill(chunk + padded);  // the padding past `end` is cut off by the caller's ftruncate
-    if (WriteAt(fd, stage.get(), padded, static_cast<off_t>(chunk))) continue;
-    const int flags = ::fcntl(fd, F_GETFL);
-    if (errno != EINVAL || flags < 0 || (flags & O_DIRECT) == 0 ||
-        ::fcntl(fd, F_SETFL, flags & ~O_DIRECT) != 0 ||
-        !WriteAt(fd, stage.get(), padded, static_cast<off_t>(chunk))) {
-      return false;
+    fill(chunk_end);
+    if (direct) {
+      // Past `end` the last block is padded with zeros, cut off by the caller's ftruncate.
+      const size_t padded = (length + kDirectAlign - 1) / kDirectAlign * kDirectAlign;
+      std::memset(stage.get() + length, 0, padded - length);
+      if (WriteAt(fd, stage.get(), padded, static_cast<off_t>(chunk))) continue;
+      // Refused (an alignment the device does not take, or cut short by a limit the padding
+      // crosses): this chunk and the rest through the page cache, where a real failure (a full
+      // disk) fails again and reports itself.
+      direct = false;
+      if (::fcntl(fd, F_SETFL, flags & ~O_DIRECT) != 0) return false;
     }
+    if (!WriteAt(fd, stage.get(), length, static_cast<off_t>(chunk))) return false;
   }
   return true;
 }
 
-}  // namespace
-
 MemoryFile::MemoryFile(std::string path, hsize_t metadata_block)
-    : path_(std::move(path)), image_(new Image) {
+    : path_(std::move(path)), image_(new Image), direct_writes_(DirectWritesByDefault()) {
+  QuietThisThread();
   try {
     file_ = H5::H5File(path_, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
                        image_->AccessProps(metadata_block));
@@ -290,21 +289,23 @@ void MemoryFile::WriteToDisk() {
   std::fill(header.begin() + 20, header.end(), 0);
 
   // The values over the place HDF5 reserved for them, in the file's order.
-  std::vector<Piece> pieces{{0, header.data(), header.size()}};
+  std::vector<FilePiece> pieces{{0, header.data(), header.size()}};
   for (const Values& v : values_) {
     pieces.push_back({v.offset, reinterpret_cast<const unsigned char*>(v.data), v.bytes});
   }
   std::sort(pieces.begin(), pieces.end(),
-            [](const Piece& a, const Piece& b) { return a.offset < b.offset; });
+            [](const FilePiece& a, const FilePiece& b) { return a.offset < b.offset; });
   for (size_t i = 0; i < pieces.size(); ++i) {
-    const std::uint64_t piece_end = pieces[i].offset + pieces[i].size;
-    if (piece_end > end) Fail(path_, "a dataset's values lie past the end of the HDF5 file");
-    if (i + 1 < pieces.size() && piece_end > pieces[i + 1].offset) {
+    const FilePiece& p = pieces[i];
+    if (p.offset > end || p.size > end - p.offset) {
+      Fail(path_, "a dataset's values lie past the end of the HDF5 file");
+    }
+    if (i + 1 < pieces.size() && p.offset + p.size > pieces[i + 1].offset) {
       Fail(path_, "two datasets' values overlap in the HDF5 file");
     }
   }
 
-  // O_DIRECT where the file system supports it (WriteStaged); tmpfs, for one, refuses it.
+  // O_DIRECT where the file system takes it (WriteStaged); some refuse it at open (EINVAL).
   const int create = O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC;
   int fd = ::open(path_.c_str(), create | (direct_writes_ ? O_DIRECT : 0), 0666);
   if (fd < 0 && errno == EINVAL && direct_writes_) fd = ::open(path_.c_str(), create, 0666);

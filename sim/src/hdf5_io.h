@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -49,9 +50,11 @@ class MemoryFile {
   /// partial file is removed.
   void WriteToDisk();
 
-  /// Whether WriteToDisk may write around the kernel's page cache (O_DIRECT; on by default,
-  /// where the file system supports it). The file's bytes are the same either way.
+  /// Whether WriteToDisk may write around the kernel's page cache (O_DIRECT, where the file
+  /// system takes it; on by default unless the environment variable INTENTSIM_DIRECT_WRITES is
+  /// 0). The file's bytes are the same either way.
   void set_direct_writes(bool direct) { direct_writes_ = direct; }
+  bool direct_writes() const { return direct_writes_; }
 
  private:
   struct Image;  // the core driver's memory, managed through HDF5's file image callbacks
@@ -65,8 +68,33 @@ class MemoryFile {
   std::unique_ptr<Image> image_;  // outlives file_, whose closing hands the memory back
   H5::H5File file_;
   std::vector<Values> values_;
-  bool direct_writes_ = true;
+  bool direct_writes_;
 };
+
+/// Bytes that lie at `offset` of a file being written.
+struct FilePiece {
+  std::uint64_t offset;
+  const unsigned char* data;
+  size_t size;
+};
+
+/// O_DIRECT's alignment of the buffer, the file offsets and the lengths (the logical block of
+/// every common disk and file system divides it), and WriteStaged's buffer size.
+inline constexpr size_t kDirectAlign = 4096;
+inline constexpr size_t kStageBytes = size_t{4} << 20;
+
+/// Writes a file of `end` bytes to `fd` from offset 0: the first `image_size` bytes of `image`,
+/// `pieces` over them (ascending, not overlapping, within `end`), zeros elsewhere. The bytes pass
+/// through an aligned staging buffer of kStageBytes, so that `fd` may have been opened with
+/// O_DIRECT: the kernel then takes them from the buffer to the disk instead of copying them into
+/// its page cache first (that copy was 16 % of the time of `intentsim generate`,
+/// docs/benchmarks.md). Direct writes are whole aligned blocks, the last one padded with zeros
+/// past `end` (the caller cuts the file to `end`). Where a direct write fails (EINVAL: an
+/// alignment the device does not take; a file size limit the padding crosses), O_DIRECT is
+/// cleared and that chunk and the rest are written through the page cache. False with errno set
+/// on failure.
+bool WriteStaged(int fd, const unsigned char* image, size_t image_size,
+                 const std::vector<FilePiece>& pieces, std::uint64_t end);
 
 /// Opens a 2-D floating-point dataset with at least one row and returns its shape. `cols` =
 /// required column count, or -1 for any; `min_cols` the minimum when cols is -1.

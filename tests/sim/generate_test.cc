@@ -132,7 +132,9 @@ TEST(GenerateTest, StopEndsTheRunWithTheRecordingsWrittenSoFar) {
   GenerateOptions o = Small(TempDir("stop"));
   std::atomic<bool> stop{false};
   o.stop = [&] { return stop.load(); };
-  // One worker: it asks before taking the next recording, so exactly one is written.
+  // One worker: the stop comes with the first recording written; the second, simulated
+  // meanwhile, is cancelled or, finished first, dropped unwritten (the worker asks before it hands
+  // a recording to its writer), so exactly one is written.
   const GenerateSummary s =
       Generate(o, [&](int, int, const std::string&, const EpisodeStats&) { stop = true; });
   EXPECT_TRUE(s.stopped);
