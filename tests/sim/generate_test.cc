@@ -162,7 +162,8 @@ TEST(GenerateTest, StopEndsTheRunWithTheRecordingsWrittenSoFar) {
 
 // The recordings are written on threads of their own while the workers simulate on: a write that
 // fails there (a full disk, simulated by a file size limit in a child process, SIGXFSZ ignored)
-// ends the run with its error, naming the file, and leaves no recording and no temporary.
+// ends the run with its error, naming the file (with two workers, of whichever recording failed
+// first), and leaves no recording and no temporary.
 TEST(GenerateTest, AFailedWriteEndsTheRunWithItsError) {
   for (const int threads : {1, 2}) {
     SCOPED_TRACE(threads);
@@ -181,7 +182,8 @@ TEST(GenerateTest, AFailedWriteEndsTheRunWithItsError) {
       } catch (const std::runtime_error& e) {
         const std::string what = e.what();
         code = what.find("File too large") != std::string::npos &&
-                       what.find(o.out_dir + "/p1_1_") != std::string::npos
+                       (what.find(o.out_dir + "/p1_1_") != std::string::npos ||
+                        (threads > 1 && what.find(o.out_dir + "/p3_1_") != std::string::npos))
                    ? 0
                    : 5;
         if (code != 0) std::fprintf(stderr, "message: %s\n", e.what());
