@@ -64,6 +64,7 @@ void GazeParams::Validate() const {
   Check(corrective_delay_sec, 0.0, 1.0, "corrective_delay_sec");
   Check(distractor_rate_hz, 0.0, 10.0, "distractor_rate_hz");
   Check(idle_distractor_rate_hz, 0.0, 10.0, "idle_distractor_rate_hz");
+  Check(idle_next_object_share, 0.0, 1.0, "idle_next_object_share");
   Check(look_ahead_probability, 0.0, 1.0, "look_ahead_probability");
   Check(path_fixation_share, 0.0, 1.0, "path_fixation_share");
   Check(path_lookahead_m, 0.0, 10.0, "path_lookahead_m");
@@ -76,6 +77,7 @@ void GazeParams::Validate() const {
   Check(head_gain, 0.0, 1.0, "head_gain");
   Check(head_time_constant_sec, 0.001, 2.0, "head_time_constant_sec");
   Check(eye_range_deg, 5.0, 60.0, "eye_range_deg");
+  Check(eye_rest_pitch_deg, -30.0, 30.0, "eye_rest_pitch_deg");
   Check(head_hand_weight, 0.0, 1.0, "head_hand_weight");
   Check(blink_rate_per_min, 0.0, 120.0, "blink_rate_per_min");
   Check(blink_duration_median_sec, 0.01, 2.0, "blink_duration_median_sec");

@@ -1610,7 +1610,7 @@ class TimelineBuilder {
                                              : std::max(t_idle, e.reach_onset * kDt - t_lead);
       // Idle and the walk to the object.
       const double t_walk = e.walk_pick_start * kDt;
-      Idle(std::min(t_idle, t_obj), std::min(t_walk, t_obj), e.goal);
+      Idle(std::min(t_idle, t_obj), std::min(t_walk, t_obj), e.goal, !avoid);
       if (k > 0 && !avoid && Uniform() < g_.previous_spot_probability) {
         // One re-fixation of the previous placement while turning away from it.
         GazeTarget prev;
@@ -1715,7 +1715,7 @@ class TimelineBuilder {
       busy_.push_back({t_spot, t_end});
     }
     if (!events.empty()) {
-      Idle(events.back().release * kDt + g_.release_hold_sec, num_frames * kDt + 1.0, -1);
+      Idle(events.back().release * kDt + g_.release_hold_sec, num_frames * kDt + 1.0, -1, false);
     }
     for (const Glance& la : look_aheads_) InsertGlance(la, true);
     for (const Glance& la : forced_) InsertGlance(la, false);
@@ -1776,11 +1776,22 @@ class TimelineBuilder {
       Push(t, target);
     }
   }
-  // Idle: the scene, distractor objects, the previous spot.
-  void Idle(double t0, double t1, int next_goal) {
+  // Idle: the scene, distractor objects, the previous spot; with `locate`, the next object too
+  // (locating fixations).
+  void Idle(double t0, double t1, int next_goal, bool locate) {
     for (double t = t0; t < t1;) {
       const double d = Fix() * 1.5;
-      Push(t, Distractor(next_goal));
+      if (locate && next_goal >= 0 && g_.idle_next_object_share > 0.0 &&
+          Uniform() < g_.idle_next_object_share) {
+        // A locating fixation of the object the person will take next.
+        GazeTarget next;
+        next.kind = GazeTarget::Kind::kGoal;
+        next.goal = next_goal;
+        next.offset = Jitter(0.01);
+        Push(t, next);
+      } else {
+        Push(t, Distractor(next_goal));
+      }
       t += d;
     }
   }
@@ -1973,13 +1984,13 @@ ParticipantParams ParticipantParams::Default(int participant) {
     double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
   };
   static const Row kRows[] = {
-      {1.00, 1.00, 1.35, 0.55, 16.7, 0.67, 15.0, 0.75, 1.00, 1.00},
-      {1.05, 1.02, 1.55, 0.50, 14.5, 0.71, 12.0, 0.70, 0.70, 0.80},
-      {0.94, 0.98, 1.35, 0.65, 18.9, 0.62, 20.0, 0.85, 1.10, 1.20},
-      {1.03, 1.00, 1.50, 0.45, 15.6, 0.69, 17.0, 0.72, 0.80, 0.90},
-      {0.97, 1.03, 1.45, 0.60, 17.8, 0.64, 10.0, 0.80, 0.90, 1.10},
-      {1.08, 1.01, 1.60, 0.52, 14.0, 0.72, 14.0, 0.68, 0.60, 0.70},
-      {0.95, 0.99, 1.40, 0.70, 20.0, 0.60, 22.0, 0.88, 1.10, 1.40},
+      {1.00, 1.00, 1.35, 0.55, 21.7, 0.67, 15.0, 0.600, 1.00, 1.00},
+      {1.05, 1.02, 1.55, 0.50, 19.5, 0.71, 12.0, 0.560, 0.70, 0.80},
+      {0.94, 0.98, 1.35, 0.65, 23.9, 0.62, 20.0, 0.680, 1.10, 1.20},
+      {1.03, 1.00, 1.50, 0.45, 20.6, 0.69, 17.0, 0.576, 0.80, 0.90},
+      {0.97, 1.03, 1.45, 0.60, 22.8, 0.64, 10.0, 0.640, 0.90, 1.10},
+      {1.08, 1.01, 1.60, 0.52, 19.0, 0.72, 14.0, 0.544, 0.60, 0.70},
+      {0.95, 0.99, 1.40, 0.70, 25.0, 0.60, 22.0, 0.704, 1.10, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -1988,7 +1999,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
     std::uniform_real_distribution<double> u(0.0, 1.0);
     r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.35 + 0.25 * u(rng), 0.45 + 0.25 * u(rng),
-         14.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.68 + 0.2 * u(rng),
+         19.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.544 + 0.16 * u(rng),
          0.6 + 0.5 * u(rng),   0.7 + 0.7 * u(rng)};
   }
   p.height_scale = r.height;
@@ -2252,6 +2263,8 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   int lift_body = -1;
   Eigen::Isometry3d X_HandObj = Eigen::Isometry3d::Identity();
   const double eye_range = gp.eye_range_deg * kDegToRad;
+  // The eyes rest this far below the head's forward axis (down positive, as the pitch angles).
+  const double eye_rest = gp.eye_rest_pitch_deg * kDegToRad;
 
   auto target_point = [&](const GazeTarget& t, int f) -> Eigen::Vector3d {
     switch (t.kind) {
@@ -2363,15 +2376,17 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     };
     const Eigen::Vector2d g_ang = angles(d_est);
     Eigen::Vector2d goal(HeadGoalDeg(gp, g_ang.x() / kDegToRad) * kDegToRad,
-                         HeadGoalDeg(gp, g_ang.y() / kDegToRad) * kDegToRad);
+                         HeadGoalDeg(gp, (g_ang.y() - eye_rest) / kDegToRad) * kDegToRad);
     if (sf.hand_flight) {
       const Eigen::Vector2d h_ang = angles((sf.cmd.right_hand.p_WHand - p_eye).normalized());
-      goal = (1.0 - gp.head_hand_weight) * goal + gp.head_hand_weight * h_ang;
+      goal = (1.0 - gp.head_hand_weight) * goal +
+             gp.head_hand_weight * Eigen::Vector2d(h_ang.x(), h_ang.y() - eye_rest);
     }
     head_yaw += head_alpha * WrapAngle(goal.x() - head_yaw);
     head_pitch += head_alpha * (goal.y() - head_pitch);
     head_yaw = std::clamp(head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
-    head_pitch = std::clamp(head_pitch, g_ang.y() - eye_range, g_ang.y() + eye_range);
+    // The eyes turn up to eye_range above the head's forward axis and eye_range below their rest.
+    head_pitch = std::clamp(head_pitch, g_ang.y() - eye_rest - eye_range, g_ang.y() + eye_range);
     head_yaw = std::clamp(head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
     head_pitch = std::clamp(head_pitch, -40.0 * kDegToRad, kHeadPitchMax);
     auto command_head = [&] {
@@ -2518,10 +2533,16 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
     const Eigen::Matrix3d R_WG = pose.X_WGoggles.linear();
     Eigen::Vector3d d_W = gaze_dir(p_eye);
     {
-      // The eye saturates at its range: beyond it the gaze waits for the head and body.
+      // The eye saturates at its range: beyond it the gaze waits for the head and body. The
+      // range reaches eye_rest further down (the share of the offset that points down).
       const Eigen::Vector3d h_W = R_WG * Eigen::Vector3d(0, -1, 0);
       const double off = std::acos(std::clamp(h_W.dot(d_W), -1.0, 1.0));
-      if (off > eye_range) d_W = Slerp(h_W, d_W, eye_range / off).normalized();
+      const Eigen::Vector3d side_W = d_W - h_W.dot(d_W) * h_W;
+      const Eigen::Vector3d down_W = R_WG * Eigen::Vector3d(0, 0, -1);
+      const double down_share =
+          side_W.norm() > 1e-12 ? std::max(0.0, down_W.dot(side_W) / side_W.norm()) : 0.0;
+      const double range = eye_range + eye_rest * down_share;
+      if (off > range) d_W = Slerp(h_W, d_W, range / off).normalized();
     }
     const Eigen::Vector3d true_T = R_GT.transpose() * (R_WG.transpose() * d_W);
     Eigen::Vector3d meas_T;

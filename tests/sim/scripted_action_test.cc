@@ -126,16 +126,21 @@ TEST(ScriptedActionTest, NoLookActionHasNoFixationBeforeTheGrasp) {
   }
   EXPECT_GT(valid, 100);
   EXPECT_LT(longest, 12);
-  // The scripted lead of the first action does put the eyes on its object for long.
+  // The scripted lead of the first action does put the eyes on its object, from 1.2 s before
+  // the reach onset to the lift-off: the ray within 0.1 m of it in at least 90 % of the valid
+  // samples (a blink or the eye at its range may take a few).
   const int cup = *src.goals().Find("cup_red");
-  run = longest = 0;
-  for (int f = s.stats.action_frames[0].walk_start; f < s.stats.action_frames[0].lift; ++f) {
+  const ActionFrames& first = s.stats.action_frames[0];
+  int on = 0;
+  valid = 0;
+  for (int f = first.reach_onset - static_cast<int>(1.2 * kFps) + 2; f < first.lift; ++f) {
     src.ReadFrame(f, &frame);
     if (!frame.gaze.valid) continue;
-    run = RayDistance(frame.gaze, frame.p_WG.row(cup).transpose()) < 0.1 ? run + 1 : 0;
-    longest = std::max(longest, run);
+    ++valid;
+    if (RayDistance(frame.gaze, frame.p_WG.row(cup).transpose()) < 0.1) ++on;
   }
-  EXPECT_GT(longest, 60);
+  EXPECT_GT(valid, 120);
+  EXPECT_GE(on, 0.9 * valid) << on << " of " << valid;
 }
 
 TEST(ScriptedActionTest, DistractorsAreGlancedAtDuringTheApproach) {

@@ -963,6 +963,92 @@ TEST(ScriptedHumanTest, GazeReachesTheObjectBeforeTheHandButNotAlways) {
   EXPECT_GE(on, total * 2 / 3);
 }
 
+// The eyes' pitch in the head frame over the valid gaze samples of `rec`, degrees, down
+// positive (the head's forward axis is -Y, up +Z).
+std::vector<double> EyeInHeadPitchDeg(const Recording& rec) {
+  RecordingSource src(std::make_shared<const Recording>(rec));
+  predictor::Frame frame = predictor::MakeFrame(src.goals());
+  std::vector<double> out;
+  for (int f = 0; f < rec.num_frames(); ++f) {
+    src.ReadFrame(f, &frame);
+    if (!frame.gaze.valid) continue;
+    const Eigen::Matrix3d R_WH =
+        frame.X_WJ[static_cast<int>(predictor::TrackedJoint::kHead)].linear();
+    const Eigen::Vector3d d_H = R_WH.transpose() * frame.gaze.direction_W.normalized();
+    out.push_back(std::asin(std::clamp(-d_H.z(), -1.0, 1.0)) * 180.0 / kPi);
+  }
+  return out;
+}
+
+TEST(ScriptedHumanTest, EyesRestBelowTheHeadsAxisSoTheHeadPitchesLessThanTheGaze) {
+  EpisodeSpec spec;
+  spec.participant = 1;
+  spec.actions = 6;
+  spec.seed = 7;
+  ParticipantParams p = ParticipantParams::Default(1);
+  ASSERT_EQ(p.gaze.eye_rest_pitch_deg, 15.0);
+  const std::vector<double> rest =
+      EyeInHeadPitchDeg(SimulateEpisode(SceneModel::Default(), p, spec));
+  p.gaze.eye_rest_pitch_deg = 0.0;
+  const std::vector<double> level =
+      EyeInHeadPitchDeg(SimulateEpisode(SceneModel::Default(), p, spec));
+  ASSERT_GT(rest.size(), 1000u);
+  ASSERT_GT(level.size(), 1000u);
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (const double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  // The eyes look further down in the head when they rest lower: the head pitches less.
+  EXPECT_GT(mean(rest) - mean(level), 5.0) << mean(rest) << " vs " << mean(level);
+  // Within their range: eye_range_deg (35) above the forward axis, 35 below the rest (50 below
+  // the axis); a few degrees of tracker bias and noise on top.
+  const auto [lo, hi] = std::minmax_element(rest.begin(), rest.end());
+  EXPECT_GT(*lo, -35.0 - 4.0);
+  EXPECT_LT(*hi, 50.0 + 4.0);
+  EXPECT_GT(*hi, 35.0 + 4.0);  // the range below the rest is used (the room's objects are low)
+}
+
+TEST(ScriptedHumanTest, IdleFixationsLocateTheNextObject) {
+  EpisodeSpec spec;
+  spec.participant = 1;
+  spec.actions = 8;
+  spec.seed = 5;
+  // Idle frames whose gaze ray passes within 0.1 m of the object the person takes next, and all
+  // valid idle frames.
+  auto idle_on_next = [&](double share) {
+    ParticipantParams p = ParticipantParams::Default(1);
+    p.gaze.idle_next_object_share = share;
+    EpisodeStats stats;
+    const Recording rec = SimulateEpisode(SceneModel::Default(), p, spec, &stats);
+    RecordingSource src(std::make_shared<const Recording>(rec));
+    predictor::Frame frame = predictor::MakeFrame(src.goals());
+    int on = 0, valid = 0;
+    for (size_t k = 1; k < stats.action_frames.size(); ++k) {
+      const ActionFrames& a = stats.action_frames[k];
+      const std::string next = Lifted(rec, a);
+      if (next.empty()) throw std::runtime_error("no lift-off at action " + std::to_string(k));
+      const int goal = *src.goals().Find(next);
+      // From 0.2 s into the idle (the saccade away from the placement) to the walk.
+      for (int f = a.idle_start + 24; f < a.walk_start; ++f) {
+        src.ReadFrame(f, &frame);
+        if (!frame.gaze.valid) continue;
+        ++valid;
+        const Eigen::Vector3d to = frame.p_WG.row(goal).transpose() - frame.gaze.origin_W;
+        const Eigen::Vector3d d = frame.gaze.direction_W.normalized();
+        on += (to - to.dot(d) * d).norm() < 0.1 ? 1 : 0;
+      }
+    }
+    return std::pair{on, valid};
+  };
+  const auto [always, always_valid] = idle_on_next(1.0);
+  const auto [never, never_valid] = idle_on_next(0.0);
+  ASSERT_GT(always_valid, 120);
+  ASSERT_GT(never_valid, 120);
+  EXPECT_GT(always, always_valid / 2) << always << " of " << always_valid;
+  EXPECT_LT(never, never_valid / 10) << never << " of " << never_valid;
+}
+
 TEST(ParticipantParamsTest, ValidateNamesTheField) {
   ParticipantParams p = ParticipantParams::Default(1);
   p.gaze.head_gain = 2.0;

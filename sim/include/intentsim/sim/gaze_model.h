@@ -50,6 +50,8 @@ struct GazeParams {
   double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
   double path_lookahead_m = 1.5;          ///< path fixations this far ahead of the feet
   double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
+  /// Share of the idle fixations that locate the next object (Land, Mennie & Rusted 1999).
+  double idle_next_object_share = 0.40;
   /// Share of destination fixations (walking and deciding) on a neighbour of the object
   /// (another object within neighbour_radius_m) instead of the object or its furniture.
   double neighbour_share = 0.60;
@@ -64,6 +66,10 @@ struct GazeParams {
   double head_time_constant_sec = 0.15;  ///< first-order lag of the head toward its goal
   double eye_range_deg = 35.0;           ///< eye-in-head limit; the head is pulled along beyond it
   double head_hand_weight = 0.10;        ///< head pulled toward the hand goal during reaches
+  /// The eyes' rest direction, this far below the head's forward axis (the normal line of
+  /// sight, 10-15 deg below the horizontal with the head erect). The head's dead zone is about
+  /// it; the eyes reach eye_range_deg above the forward axis and eye_range_deg below the rest.
+  double eye_rest_pitch_deg = 15.0;
   // Blinks and dropouts (Bentivoglio et al. 1997; Stern et al. 1984; Nyström et al. 2024).
   double blink_rate_per_min = 15.0;
   double blink_duration_median_sec = 0.20, blink_duration_sigma_log = 0.35;

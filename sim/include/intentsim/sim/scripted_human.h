@@ -38,14 +38,14 @@ struct MotionParams {
   double walk_ramp_sec = 0.5;            ///< speed ramp at the start and end of a walk
   double carry_speed_factor = 0.90;      ///< walking speed factor while carrying the jug or bowl
   double turn_rate_deg_per_sec = 250.0;  ///< turning on the spot
-  double reach_duration_sec = 0.75;      ///< reach movement time, mean (Jeannerod 1984; X)
+  double reach_duration_sec = 0.60;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
   /// The reach (and the place) begins this long before the person has arrived: during the
   /// last steps and the final turn (at most the whole arrival).
   double reach_overlap_sec = 0.8;
   double place_duration_factor = 1.15;  ///< transport/place MT relative to reach (Valevicius 2018)
   double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
-  double grasp_hold_sec = 0.15;      ///< hand on the object before lift-off
+  double grasp_hold_sec = 0.03;      ///< hand on the object before lift-off (X; calibrated)
   double release_hold_sec = 0.12;    ///< hand stays after release
   double retract_sec = 0.50;         ///< hand back to carry/neutral
   /// Idle at the previous placement, including the decision time (lognormal; median ×
