@@ -2538,9 +2538,8 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
       const Eigen::Vector3d h_W = R_WG * Eigen::Vector3d(0, -1, 0);
       const double off = std::acos(std::clamp(h_W.dot(d_W), -1.0, 1.0));
       const Eigen::Vector3d side_W = d_W - h_W.dot(d_W) * h_W;
-      const Eigen::Vector3d down_W = R_WG * Eigen::Vector3d(0, 0, -1);
-      const double down_share =
-          side_W.norm() > 1e-12 ? std::max(0.0, down_W.dot(side_W) / side_W.norm()) : 0.0;
+      const double side = side_W.norm();
+      const double down_share = side > 1e-12 ? std::max(0.0, -R_WG.col(2).dot(side_W) / side) : 0.0;
       const double range = eye_range + eye_rest * down_share;
       if (off > range) d_W = Slerp(h_W, d_W, range / off).normalized();
     }

@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "intentsim/predictor/features.h"
 #include "intentsim/predictor/stream.h"
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
@@ -1034,9 +1035,10 @@ TEST(ScriptedHumanTest, IdleFixationsLocateTheNextObject) {
         src.ReadFrame(f, &frame);
         if (!frame.gaze.valid) continue;
         ++valid;
-        const Eigen::Vector3d to = frame.p_WG.row(goal).transpose() - frame.gaze.origin_W;
-        const Eigen::Vector3d d = frame.gaze.direction_W.normalized();
-        on += (to - to.dot(d) * d).norm() < 0.1 ? 1 : 0;
+        const double d =
+            predictor::PointToLineDistance(frame.p_WG.row(goal).transpose(), frame.gaze.origin_W,
+                                           frame.gaze.direction_W.normalized());
+        on += d < 0.1 ? 1 : 0;
       }
     }
     return std::pair{on, valid};
