@@ -59,6 +59,8 @@ json ParticipantJson(const ParticipantParams& p) {
             {"reach_duration_sec", m.reach_duration_sec},
             {"reach_duration_sd_sec", m.reach_duration_sd_sec},
             {"place_duration_factor", m.place_duration_factor},
+            {"hand_turn_share", m.hand_turn_share},
+            {"side_grasp_tilt_deg", m.side_grasp_tilt_deg},
             {"grasp_hold_sec", m.grasp_hold_sec},
             {"release_hold_sec", m.release_hold_sec},
             {"retract_sec", m.retract_sec},

@@ -357,9 +357,10 @@ constexpr double kCleanDepth = 0.02;
 
 // The natural right-hand pose for an object standing with its footprint centre at p_floor
 // (on the support surface), approached along the horizontal direction a. `high_grip`: a side
-// grasp takes the object up to 3 cm higher, nearer its top (kHighBoardZ).
+// grasp takes the object up to 3 cm higher, nearer its top (kHighBoardZ). `tilt_rad`: a side
+// grasp's hand plane leans back this much from the vertical (MotionParams::side_grasp_tilt_deg).
 Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_floor,
-                              const Eigen::Vector2d& a2, bool high_grip) {
+                              const Eigen::Vector2d& a2, bool high_grip, double tilt_rad) {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d a(a2.x(), a2.y(), 0.0);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -368,9 +369,11 @@ Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_
     X.linear() << -a, up.cross(a), -up;
     X.translation() = p_floor - a * std::max(0.0, g.radius - 0.035) + up * (g.height + 0.016);
   } else {
-    // Side grasp: fingers wrap to the left, palm normal back toward the body, thumb up.
+    // Side grasp: fingers wrap to the left, palm normal back toward the body, thumb up and
+    // leaning back by the tilt (about the finger axis: the hand's centre stays where it is).
     const Eigen::Vector3d right = a.cross(up);
-    X.linear() << right, up, -a;
+    const Eigen::Vector3d thumb = std::cos(tilt_rad) * up - std::sin(tilt_rad) * a;
+    X.linear() << right, thumb, right.cross(thumb);
     const double usual = std::clamp(0.5 * g.height, 0.045, 0.13);
     const double grip = high_grip ? std::max(usual, std::min(0.9 * g.height, usual + 0.03)) : usual;
     X.translation() = p_floor - a * (g.radius + 0.016) + up * grip;
@@ -560,7 +563,8 @@ class Scripter {
     const auto key = std::make_tuple(geo.radius, geo.height, geo.top_grasp, placement);
     if (const auto it = can_place_.find(key); it != can_place_.end()) return it->second;
     const Site site = MakeSiteAt(
-        placement, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true); },
+        placement,
+        [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true, GraspTilt()); },
         ChooseSide(placement), 1.0);
     return can_place_[key] = site.reachable && site.depth <= kCleanDepth;
   }
@@ -949,7 +953,9 @@ class Scripter {
       // (relative to the body where it stands once there): with the body still turning in an
       // overlap, a slerp between the moving start and the fixed target could flip to the
       // other way round as their angle passes 180 degrees.
-      X.linear() = X_WB.linear() * q0.slerp(flight ? s1 : s2, q1_B).toRotationMatrix();
+      // Reaches turn it with the transport over hand_turn_share of the movement.
+      const double so = flight ? MinimumJerk(tau / m_.hand_turn_share).s : s2;
+      X.linear() = X_WB.linear() * q0.slerp(so, q1_B).toRotationMatrix();
       // With a `lean_lag` the lean begins that share of the movement after the crouch (the
       // head goes down before it goes forward, under a board above).
       const double sl =
@@ -1067,6 +1073,7 @@ class Scripter {
     });
   }
   double RetractSec() const { return m_.retract_sec * kRetractFactor; }
+  double GraspTilt() const { return m_.side_grasp_tilt_deg * kDegToRad; }
 
   // Frames of the second half of a retract (the turn or idle that follows overlaps it).
   int RetractTail() const { return static_cast<int>(std::lround(RetractSec() * 0.5 * kFps)); }
@@ -1405,7 +1412,7 @@ class Scripter {
 
     // Walk to the object.
     const Site pick = MakeSite(action.from, [&](const Eigen::Vector2d& a) {
-      return NaturalHand(geo, floor_pick, a, high_grip);
+      return NaturalHand(geo, floor_pick, a, high_grip, GraspTilt());
     });
     if (choices.scripted && !pick.reachable) {
       throw std::invalid_argument(
@@ -1468,7 +1475,7 @@ class Scripter {
     const Eigen::Isometry3d R_rest_place = scene_.PoseAtPlacement(action.body, action.to);
     Site place = MakeSite(action.to, [&](const Eigen::Vector2d& a) {
       // The hand's natural pose at the placement; the object keeps its grip in the hand.
-      Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a, high_grip);
+      Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a, high_grip, GraspTilt());
       // The object keeps its grip; move the hand so that the object's origin lands on the
       // resting pose's origin (same height and footprint).
       X_WHand.translation() += R_rest_place.translation() - (X_WHand * ev.X_HandObj).translation();
@@ -1958,6 +1965,8 @@ void MotionParams::Validate() const {
   CheckRange(t, "reach_duration_sd_sec", reach_duration_sd_sec, 0.0, 2.0);
   CheckRange(t, "place_duration_factor", place_duration_factor, 0.5, 3.0);
   CheckRange(t, "pre_grasp_distance", pre_grasp_distance, 0.0, 0.5);
+  CheckRange(t, "hand_turn_share", hand_turn_share, 0.3, 1.0);
+  CheckRange(t, "side_grasp_tilt_deg", side_grasp_tilt_deg, -45.0, 45.0);
   CheckRange(t, "grasp_hold_sec", grasp_hold_sec, 0.0, 5.0);
   CheckRange(t, "release_hold_sec", release_hold_sec, 0.0, 5.0);
   CheckRange(t, "retract_sec", retract_sec, 0.1, 5.0);

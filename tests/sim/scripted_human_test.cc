@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -1010,18 +1011,27 @@ TEST(ScriptedHumanTest, EyesRestBelowTheHeadsAxisSoTheHeadPitchesLessThanTheGaze
   EXPECT_GT(*hi, 35.0 + 4.0);  // the range below the rest is used (the room's objects are low)
 }
 
-TEST(ScriptedHumanTest, IdleFixationsLocateTheNextObject) {
+// Participant 1's default parameters with `change` applied, simulated for `actions` actions of
+// seed `seed`.
+Recording SimulateChanged(int actions, std::uint64_t seed,
+                          const std::function<void(ParticipantParams&)>& change,
+                          EpisodeStats* stats) {
   EpisodeSpec spec;
   spec.participant = 1;
-  spec.actions = 8;
-  spec.seed = 5;
+  spec.actions = actions;
+  spec.seed = seed;
+  ParticipantParams p = ParticipantParams::Default(1);
+  change(p);
+  return SimulateEpisode(SceneModel::Default(), p, spec, stats);
+}
+
+TEST(ScriptedHumanTest, IdleFixationsLocateTheNextObject) {
   // Idle frames whose gaze ray passes within 0.1 m of the object the person takes next, and all
   // valid idle frames.
   auto idle_on_next = [&](double share) {
-    ParticipantParams p = ParticipantParams::Default(1);
-    p.gaze.idle_next_object_share = share;
     EpisodeStats stats;
-    const Recording rec = SimulateEpisode(SceneModel::Default(), p, spec, &stats);
+    const Recording rec = SimulateChanged(
+        8, 5, [&](ParticipantParams& p) { p.gaze.idle_next_object_share = share; }, &stats);
     RecordingSource src(std::make_shared<const Recording>(rec));
     predictor::Frame frame = predictor::MakeFrame(src.goals());
     int on = 0, valid = 0;
@@ -1051,6 +1061,84 @@ TEST(ScriptedHumanTest, IdleFixationsLocateTheNextObject) {
   EXPECT_LT(never, never_valid / 10) << never << " of " << never_valid;
 }
 
+// The right wrist's rotation in the world at each frame of `rec`.
+std::vector<Eigen::Matrix3d> RightWristRotations(const Recording& rec) {
+  RecordingSource src(std::make_shared<const Recording>(rec));
+  predictor::Frame frame = predictor::MakeFrame(src.goals());
+  std::vector<Eigen::Matrix3d> out;
+  for (int f = 0; f < rec.num_frames(); ++f) {
+    src.ReadFrame(f, &frame);
+    out.push_back(frame.X_WJ[static_cast<int>(predictor::TrackedJoint::kRightHand)].linear());
+  }
+  return out;
+}
+
+double AngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / kPi;
+}
+
+// The hand turns to its grasp orientation in step with the transport over the whole reach
+// (MotionParams::hand_turn_share 1): at 70 % of the reach some of the turn is still to come,
+// where turning it with the first sub-movement only (0.62) had it done.
+TEST(ScriptedHumanTest, HandTurnsToTheGraspOverTheWholeReach) {
+  // Mean over the picks of the turn still to come at 70 % of the reach, over the whole turn.
+  auto left_at_70 = [&](double share) {
+    EpisodeStats stats;
+    const Recording rec = SimulateChanged(
+        8, 3, [&](ParticipantParams& p) { p.motion.hand_turn_share = share; }, &stats);
+    const std::vector<Eigen::Matrix3d> R = RightWristRotations(rec);
+    double sum = 0.0;
+    int n = 0;
+    for (const ActionFrames& a : stats.action_frames) {
+      const int end = a.contact - 1;
+      const int at70 = a.reach_onset + static_cast<int>(0.7 * (end - a.reach_onset));
+      const double whole = AngleDeg(R[a.reach_onset], R[end]);
+      if (whole < 20.0) continue;
+      sum += AngleDeg(R[at70], R[end]) / whole;
+      ++n;
+    }
+    if (n < 4) throw std::runtime_error("fewer than 4 reaches turn the hand by 20 deg");
+    return sum / n;
+  };
+  ASSERT_EQ(ParticipantParams::Default(1).motion.hand_turn_share, 1.0);
+  const double whole_reach = left_at_70(1.0);
+  const double first_part = left_at_70(0.62);
+  // Minimum jerk has 16 % of the turn left at 70 %; the body's own turn in the arrival adds some.
+  EXPECT_GT(whole_reach, 0.10);
+  EXPECT_LT(first_part, 0.05);
+}
+
+// Side grasps lean the hand's plane back from the vertical by side_grasp_tilt_deg, against the
+// approach (toward where the forearm comes from); top grasps (the plates) are not side grasps.
+TEST(ScriptedHumanTest, SideGraspsLeanTheHandBackTowardTheBody) {
+  // The angle of the wrist's thumb axis (+Y) from the vertical at each side grasp, signed
+  // positive where it leans back against the approach.
+  auto tilts = [&](double tilt_deg) {
+    EpisodeStats stats;
+    const Recording rec = SimulateChanged(
+        10, 3, [&](ParticipantParams& p) { p.motion.side_grasp_tilt_deg = tilt_deg; }, &stats);
+    RecordingSource src(std::make_shared<const Recording>(rec));
+    predictor::Frame frame = predictor::MakeFrame(src.goals());
+    std::vector<double> out;
+    for (const ActionFrames& a : stats.action_frames) {
+      src.ReadFrame(a.contact - 1, &frame);
+      const Eigen::Isometry3d& X_WHand =
+          frame.X_WJ[static_cast<int>(predictor::TrackedJoint::kRightHand)];
+      const Eigen::Vector3d thumb = X_WHand.linear().col(1);
+      if (std::abs(thumb.z()) < std::cos(45.0 * kPi / 180.0)) continue;  // a top grasp
+      // The horizontal approach: the fingers (-X) wrap across it, to the left.
+      const Eigen::Vector3d approach = Eigen::Vector3d::UnitZ().cross(X_WHand.linear().col(0));
+      const double angle = std::acos(std::clamp(thumb.z(), -1.0, 1.0)) * 180.0 / kPi;
+      out.push_back(thumb.dot(approach) <= 0.0 ? angle : -angle);
+    }
+    if (out.size() < 4) throw std::runtime_error("fewer than 4 side grasps");
+    return out;
+  };
+  ASSERT_EQ(ParticipantParams::Default(1).motion.side_grasp_tilt_deg, 20.0);
+  for (const double t : tilts(20.0)) EXPECT_NEAR(t, 20.0, 0.5);
+  for (const double t : tilts(0.0)) EXPECT_NEAR(t, 0.0, 0.5);
+}
+
 TEST(ParticipantParamsTest, ValidateNamesTheField) {
   ParticipantParams p = ParticipantParams::Default(1);
   p.gaze.head_gain = 2.0;
@@ -1061,6 +1149,21 @@ TEST(ParticipantParamsTest, ValidateNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("GazeParams::head_gain"), std::string::npos);
   }
   EXPECT_NE(ParticipantParams::Default(2).height_scale, ParticipantParams::Default(1).height_scale);
+  // The hand's turn and the side grasps' tilt (calibration step 12).
+  for (const auto& [field, set] :
+       std::vector<std::pair<std::string, std::function<void(MotionParams&)>>>{
+           {"MotionParams::hand_turn_share", [](MotionParams& m) { m.hand_turn_share = 0.1; }},
+           {"MotionParams::side_grasp_tilt_deg",
+            [](MotionParams& m) { m.side_grasp_tilt_deg = 60.0; }}}) {
+    ParticipantParams q = ParticipantParams::Default(1);
+    set(q.motion);
+    try {
+      q.Validate();
+      ADD_FAILURE() << "expected invalid_argument for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -45,9 +45,17 @@ struct MotionParams {
   double reach_overlap_sec = 0.8;
   double place_duration_factor = 1.15;  ///< transport/place MT relative to reach (Valevicius 2018)
   double pre_grasp_distance = 0.12;  ///< pre-grasp point this far back along the approach, metres
-  double grasp_hold_sec = 0.03;      ///< hand on the object before lift-off (X; calibrated)
-  double release_hold_sec = 0.12;    ///< hand stays after release
-  double retract_sec = 0.50;         ///< hand back to carry/neutral
+  /// Share of a reach or a place over which the hand turns to its grasp orientation, in step
+  /// with the transport's minimum-jerk profile: 1 turns it over the whole movement (orientation
+  /// and transport coupled, Desmurget et al. 1996; calibration step 12); 0.62 was the share of
+  /// the first sub-movement, to the pre-grasp point, before.
+  double hand_turn_share = 1.0;
+  /// A side grasp's hand plane leans back from the vertical by this much, toward the forearm
+  /// that comes down to the object from the shoulder, degrees (X; calibration step 12).
+  double side_grasp_tilt_deg = 20.0;
+  double grasp_hold_sec = 0.03;    ///< hand on the object before lift-off (X; calibrated)
+  double release_hold_sec = 0.12;  ///< hand stays after release
+  double retract_sec = 0.50;       ///< hand back to carry/neutral
   /// Idle at the previous placement, including the decision time (lognormal; median ×
   /// participant factor in ParticipantParams::Default).
   double idle_median_sec = 0.5;
