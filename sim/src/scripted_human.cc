@@ -1466,8 +1466,11 @@ class Scripter {
     // Step back from the furniture while the hand comes to the carrying pose.
     const Eigen::Vector2d step_back =
         pick.outward * StepBack(base_, pick.outward, scene_.placements()[action.from].body);
-    const Eigen::Isometry3d carry_W =
-        BaseFrame(base_ + step_back, yaw_) * composer_->carry_hand_B();
+    // The object is carried upright: at the carrying position the hand has the grasp's
+    // orientation for an approach straight ahead (the grasp's turned about the vertical by at
+    // most the site's approach angle, so the object only turns about the vertical).
+    Eigen::Isometry3d carry_W = BaseFrame(base_ + step_back, yaw_) * composer_->carry_hand_B();
+    carry_W.linear() = NaturalHand(geo, floor_pick, a3.head<2>(), high_grip, GraspTilt()).linear();
     hand_rel_ = BaseFrame(base_, yaw_).inverse() * pick.X_WHand;
     Retract(lift, carry_W, step_back);
 

@@ -710,7 +710,10 @@ TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
 // orientation turned from the start (carried with the body) to the grasp's by the shorter way,
 // and flipped to the other way round where their angle passed 180 degrees, putting the wrist
 // 10 cm away in one frame (p6, seed 1: 38 frames above 8 m/s in the arrivals, up to 17 m/s).
-// Now it turns in the body's frame.
+// Now it turns in the body's frame. What stays above 8 m/s are smooth peaks of a few frames in
+// the middle of places that begin in the final turn (the start pose goes round with the body at
+// up to 720 deg/s): 21 frames, up to 9.6 m/s, since the carried object is held upright (at most
+// 10 before; the hand carries with another orientation); the flips went past 10 m/s.
 TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
@@ -725,7 +728,7 @@ TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
   const std::vector<double> v = JointSpeeds(rec, HumanJoint::kRWrist, arriving);
   const auto fast = std::count_if(v.begin(), v.end(), [](double s) { return s > 8.0; });
   ASSERT_GT(v.size(), 10000u);
-  EXPECT_LE(fast, 10) << "of " << v.size() << " frames";
+  EXPECT_LE(fast, 25) << "of " << v.size() << " frames";
   EXPECT_LT(v.back(), 10.0);
 }
 
@@ -1137,6 +1140,35 @@ TEST(ScriptedHumanTest, SideGraspsLeanTheHandBackTowardTheBody) {
   ASSERT_EQ(ParticipantParams::Default(1).motion.side_grasp_tilt_deg, 20.0);
   for (const double t : tilts(20.0)) EXPECT_NEAR(t, 20.0, 0.5);
   for (const double t : tilts(0.0)) EXPECT_NEAR(t, 0.0, 0.5);
+}
+
+// Carried objects stay upright: the hand keeps its grasp's orientation (relative to the body) at
+// the carrying pose, and the place turns it about the vertical only. The carrying pose's own
+// orientation had turned the cups and the jug 163 degrees, nearly upside down.
+TEST(ScriptedHumanTest, CarriedObjectsStayUpright) {
+  EpisodeStats stats;
+  const Recording rec = SimulateChanged(
+      20, 3, [](ParticipantParams&) {}, &stats);
+  int carried = 0;
+  for (const auto& segment : rec.segments) {
+    if (segment.label == "null") continue;
+    const RecordedBody* body = rec.FindBody(segment.label);
+    ASSERT_NE(body, nullptr) << segment.label;
+    auto R_WB = [&](int f) {
+      return Eigen::Quaterniond(body->poses(f, 6), body->poses(f, 3), body->poses(f, 4),
+                                body->poses(f, 5))
+          .toRotationMatrix();
+    };
+    // The body axis that points up when the object is lifted.
+    const Eigen::Vector3d up_B = R_WB(segment.start).transpose() * Eigen::Vector3d::UnitZ();
+    double worst = 0.0;
+    for (int f = segment.start; f <= segment.end; ++f) {
+      worst = std::max(worst, std::acos(std::clamp((R_WB(f) * up_B).z(), -1.0, 1.0)));
+    }
+    EXPECT_LT(worst * 180.0 / kPi, 1.0) << segment.label << " from frame " << segment.start;
+    ++carried;
+  }
+  EXPECT_GE(carried, 18);
 }
 
 TEST(ParticipantParamsTest, ValidateNamesTheField) {
