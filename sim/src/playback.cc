@@ -5,16 +5,6 @@
 namespace intentsim::sim {
 namespace {
 
-Eigen::Isometry3d PoseFromRow(const BodyTrajectory& poses, int index) {
-  const auto row = poses.row(index);
-  // MoGaze rows are x y z qx qy qz qw; Eigen's quaternion constructor takes w first.
-  const Eigen::Quaterniond q(row[6], row[3], row[4], row[5]);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = q.normalized().toRotationMatrix();
-  X.translation() = row.head<3>().transpose();
-  return X;
-}
-
 // Recording body index -> scene body index (or -1), matched by name.
 std::vector<int> MatchBodies(const Recording& recording, const SceneModel& scene) {
   std::vector<int> out(recording.bodies.size(), -1);

@@ -504,6 +504,16 @@ BodyKind InferBodyKind(const std::string& name) {
   return BodyKind::kOther;
 }
 
+Eigen::Isometry3d PoseFromRow(const BodyTrajectory& poses, int index) {
+  const auto row = poses.row(index);
+  // MoGaze rows are x y z qx qy qz qw; Eigen's quaternion constructor takes w first.
+  const Eigen::Quaterniond q(row[6], row[3], row[4], row[5]);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.normalized().toRotationMatrix();
+  X.translation() = row.head<3>().transpose();
+  return X;
+}
+
 std::optional<int> MoGazeBodyId(const std::string& name) {
   // Byte-wise sorted keys "body 1", "body 10", ..., "body 16", "body 2", ..., "body 9" give the
   // order of the real files: table, cup_red, laiva_shelf, vesken_shelf, plate_blue, jug, goggles,

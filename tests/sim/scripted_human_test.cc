@@ -1142,9 +1142,9 @@ TEST(ScriptedHumanTest, SideGraspsLeanTheHandBackTowardTheBody) {
   for (const double t : tilts(0.0)) EXPECT_NEAR(t, 0.0, 0.5);
 }
 
-// Carried objects stay upright: the hand keeps its grasp's orientation (relative to the body) at
-// the carrying pose, and the place turns it about the vertical only. The carrying pose's own
-// orientation had turned the cups and the jug 163 degrees, nearly upside down.
+// Carried objects stay upright: at the carrying pose the hand has the grasp's orientation for
+// an approach straight ahead, and the place turns it about the vertical only. The carrying pose's
+// own orientation had turned the cups and the jug 163 degrees, nearly upside down.
 TEST(ScriptedHumanTest, CarriedObjectsStayUpright) {
   EpisodeStats stats;
   const Recording rec = SimulateChanged(
@@ -1154,11 +1154,7 @@ TEST(ScriptedHumanTest, CarriedObjectsStayUpright) {
     if (segment.label == "null") continue;
     const RecordedBody* body = rec.FindBody(segment.label);
     ASSERT_NE(body, nullptr) << segment.label;
-    auto R_WB = [&](int f) {
-      return Eigen::Quaterniond(body->poses(f, 6), body->poses(f, 3), body->poses(f, 4),
-                                body->poses(f, 5))
-          .toRotationMatrix();
-    };
+    auto R_WB = [&](int f) { return PoseFromRow(body->poses, f).linear(); };
     // The body axis that points up when the object is lifted.
     const Eigen::Vector3d up_B = R_WB(segment.start).transpose() * Eigen::Vector3d::UnitZ();
     double worst = 0.0;

@@ -25,6 +25,9 @@ namespace intentsim::sim {
 using JointTrajectory = Eigen::Matrix<double, Eigen::Dynamic, kNumJointColumns, Eigen::RowMajor>;
 /// Rigid-body poses, one frame per row (N x 7): x, y, z, qx, qy, qz, qw (MoGaze order).
 using BodyTrajectory = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;
+
+/// The pose in row `index` of `poses` (x y z qx qy qz qw; the quaternion normalised).
+Eigen::Isometry3d PoseFromRow(const BodyTrajectory& poses, int index);
 /// Raw eye-tracker samples, one frame per row (N x C, C >= 6): columns 2..4 the gaze vector in
 /// the eye-tracker frame, the last column the confidence in [0, 1].
 using GazeSamples = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
