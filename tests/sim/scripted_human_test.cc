@@ -1154,7 +1154,8 @@ TEST(ScriptedHumanTest, CarriedObjectsStayUpright) {
     if (segment.label == "null") continue;
     const RecordedBody* body = rec.FindBody(segment.label);
     ASSERT_NE(body, nullptr) << segment.label;
-    auto R_WB = [&](int f) { return PoseFromRow(body->poses, f).linear(); };
+    // A matrix, not the expression: .linear() refers into the temporary pose.
+    auto R_WB = [&](int f) -> Eigen::Matrix3d { return PoseFromRow(body->poses, f).linear(); };
     // The body axis that points up when the object is lifted.
     const Eigen::Vector3d up_B = R_WB(segment.start).transpose() * Eigen::Vector3d::UnitZ();
     double worst = 0.0;
