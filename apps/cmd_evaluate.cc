@@ -14,6 +14,7 @@
 #include "intentsim/render/evaluation_plots.h"
 #include "intentsim/sim/recording.h"
 #include "output.h"
+#include "progress.h"
 
 namespace intentsim::apps {
 namespace {
@@ -44,14 +45,13 @@ int RunEvaluate(const EvaluateOptions& o) {
   std::vector<const predictor::FrameSource*> split;
   for (const auto& s : sources) split.push_back(s.get());
 
-  int last_percent = -1;
+  ProgressLine line;
   auto progress = [&](int done, int total) {
     ThrowIfInterrupted();
     const int percent = 100 * done / total;
-    if (percent == last_percent) return;
-    last_percent = percent;
-    std::cerr << "\rintentsim evaluate: " << done << "/" << total << " pick segments (" << percent
-              << "%)" << (done == total ? "\n" : "") << std::flush;
+    line.Update(percent, "intentsim evaluate: " + std::to_string(done) + "/" +
+                             std::to_string(total) + " pick segments (" + std::to_string(percent) +
+                             "%)");
   };
   predictor::EvaluationOptions options;
   options.features.ray_distance = predictor::ParseRayDistance(o.ray_distance);
@@ -88,7 +88,9 @@ const CommandRegistration kEvaluate(
       sub->add_option("--participants", o->participants, "test participants, e.g. 6,7")
           ->capture_default_str();
       sub->add_option("--models", o->models,
-                      "model files from `intentsim train` (reported by file name)");
+                      "model files from `intentsim train`, separated by spaces or commas "
+                      "(reported by file name)")
+          ->delimiter(',');
       sub->add_option("--json", o->json_out, "results file to write (JSON)")->required();
       sub->add_option("--plots", o->plots_dir,
                       "also write the paper's figures (PNG + CSV) into this directory");

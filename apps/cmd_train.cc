@@ -10,6 +10,7 @@
 #include "intentsim/predictor/training.h"
 #include "intentsim/sim/recording.h"
 #include "output.h"
+#include "progress.h"
 
 namespace intentsim::apps {
 namespace {
@@ -60,18 +61,21 @@ int RunTrain(const TrainCommandOptions& o) {
   std::cerr << "intentsim train: " << o.variant << " on " << split.size()
             << " recordings of participants " << o.participants << "\n";
 
-  int last_percent = -1;
+  ProgressLine line;
   auto progress = [&](const predictor::TrainProgress& p) {
     ThrowIfInterrupted();
     const int percent =
         static_cast<int>(100.0 * ((p.epoch - 1) * static_cast<double>(p.batches) + p.batch) /
                          (static_cast<double>(p.epochs) * p.batches));
-    if (percent == last_percent && p.batch != p.batches) return;
-    last_percent = percent;
-    std::cerr << "\rintentsim train: epoch " << p.epoch << "/" << p.epochs << " batch " << p.batch
-              << "/" << p.batches << " loss " << p.mean_loss << " (" << percent << "%)   "
-              << std::flush;
-    if (p.batch == p.batches) std::cerr << "\n";
+    std::ostringstream text;
+    text << "intentsim train: epoch " << p.epoch << "/" << p.epochs << " batch " << p.batch << "/"
+         << p.batches << " loss " << p.mean_loss << " (" << percent << "%)";
+    // Each epoch's last batch stays as a line of its own: the loss per epoch.
+    if (p.batch == p.batches) {
+      line.Milestone(text.str());
+    } else {
+      line.Update(percent, text.str());
+    }
   };
   predictor::TrainSummary summary;
   const predictor::LstmModel model = predictor::TrainModel(split, options, &summary, progress);

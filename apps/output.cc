@@ -46,31 +46,41 @@ fs::path WithoutTrailingSlash(const std::string& path) {
   return p;
 }
 
-// Why files cannot be created in `folder`, or "" when they can (a probe file is created and
-// removed: permission bits alone do not tell, e.g. for root or a read-only mount).
+// Why files cannot be created in `folder`, or "" when they can. A folder that does not exist
+// yet is judged by its nearest existing ancestor, where its missing parts will be created (as
+// `mkdir -p` would) when the output is written. A probe file is created and removed: permission
+// bits alone do not tell, e.g. for root or a read-only mount.
 std::string FolderProblem(const fs::path& folder) {
   std::error_code ec;
-  const fs::file_status st = fs::status(folder, ec);
-  if (!fs::exists(st)) {
-    // Name the first ancestor that exists when it is not a folder ("out.json/x/y").
-    for (fs::path up = folder.parent_path(); !up.empty(); up = up.parent_path()) {
-      if (fs::exists(up, ec)) {
-        if (!fs::is_directory(up, ec)) return up.string() + " is a file, not a folder";
-        break;
-      }
-      if (up == up.root_path()) break;
-    }
-    return "folder " + folder.string() + " does not exist";
+  fs::path existing = folder;
+  while (!fs::exists(fs::status(existing, ec))) {
+    const fs::path up = FolderOf(existing);
+    if (up == existing) break;  // "/" or "."
+    existing = up;
   }
-  if (!fs::is_directory(st)) return folder.string() + " is not a folder";
-  const fs::path probe = folder / (".intentsim-write-probe-" + Pid());
+  if (!fs::is_directory(existing, ec)) {
+    return existing == folder ? folder.string() + " is not a folder"
+                              : existing.string() + " is a file, not a folder";
+  }
+  const fs::path probe = existing / (".intentsim-write-probe-" + Pid());
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
   if (fd < 0) {
-    return "cannot create files in folder " + folder.string() + ": " + std::strerror(errno);
+    return "cannot create files in folder " + existing.string() + ": " + std::strerror(errno);
   }
   ::close(fd);
   ::unlink(probe.c_str());
   return "";
+}
+
+// Creates `folder` and its missing parents (as `mkdir -p`); throws naming `output` otherwise.
+void CreateMissingFolders(const fs::path& folder, const std::string& output) {
+  std::error_code ec;
+  if (fs::is_directory(folder, ec)) return;
+  fs::create_directories(folder, ec);
+  if (ec) {
+    throw std::runtime_error("cannot write " + output + ": creating folder " + folder.string() +
+                             " failed (" + ec.message() + "); nothing written");
+  }
 }
 
 void RemoveQuietly(const fs::path& path) {
@@ -112,7 +122,7 @@ void CheckOutputFile(const std::string& option, const std::string& path, bool fo
   const std::string problem = FolderProblem(FolderOf(p));
   if (!problem.empty()) {
     throw std::runtime_error(option + " " + path + ": " + problem +
-                             "; hint: choose a writable folder that exists");
+                             "; hint: choose a folder you can write to");
   }
 }
 
@@ -133,13 +143,14 @@ void CheckOutputFolder(const std::string& option, const std::string& dir, bool f
   if (problem.empty() && fs::is_directory(p, ec)) problem = FolderProblem(p);
   if (!problem.empty()) {
     throw std::runtime_error(option + " " + dir + ": " + problem +
-                             "; hint: choose a writable folder that exists");
+                             "; hint: choose a folder you can write to");
   }
 }
 
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmp)>& write) {
   const std::string tmp = path + ".tmp-" + Pid();
+  CreateMissingFolders(FolderOf(path), path);
   try {
     write(tmp);
   } catch (const Interrupted&) {
@@ -179,6 +190,7 @@ std::vector<std::string> WriteFolderAtomically(
   const fs::path target = WithoutTrailingSlash(dir);
   const fs::path tmp = FolderOf(target) / (target.filename().string() + ".tmp-" + Pid());
   RemoveQuietly(tmp);
+  CreateMissingFolders(FolderOf(target), dir);
   std::error_code ec;
   fs::create_directory(tmp, ec);
   if (ec) {

@@ -33,15 +33,20 @@ void ThrowIfInterrupted();
 bool InterruptRequested();
 
 /// Checks, before any work, that `path` (given as `option`, e.g. "--json") may be written:
-/// it must not exist unless `force`, must not be a folder, and its folder must exist and accept
-/// new files (checked by creating and removing a probe file). Throws std::invalid_argument when
-/// it exists, std::runtime_error naming the folder and the reason otherwise.
+/// it must not exist unless `force`, must not be a folder, and its folder must accept new files
+/// (checked by creating and removing a probe file). A folder that does not exist yet is checked
+/// at its nearest existing ancestor: it is created with its missing parents, as `mkdir -p`
+/// would, when the file is written. Throws std::invalid_argument when the file exists,
+/// std::runtime_error naming the folder and the reason otherwise (an ancestor that is a file, no
+/// permission, a read-only file system).
 void CheckOutputFile(const std::string& option, const std::string& path, bool force);
-/// The same for an output folder: it may be missing (it is created), or, unless `force`, an
-/// empty folder; a non-empty folder needs `force` (files of the same name are replaced).
+/// The same for an output folder: it may be missing (it is created with its missing parents when
+/// the output is written), or, unless `force`, an empty folder; a non-empty folder needs `force`
+/// (files of the same name are replaced).
 void CheckOutputFolder(const std::string& option, const std::string& dir, bool force);
 
-/// Calls `write(tmp)` with a temporary name in the folder of `path`, then renames it to `path`.
+/// Calls `write(tmp)` with a temporary name in the folder of `path` (created with its missing
+/// parents first), then renames it to `path`.
 /// On any failure (an exception from `write`, a failed rename) the temporary file is removed and
 /// std::runtime_error naming `path` and the reason is thrown (Interrupted passes through).
 void WriteFileAtomically(const std::string& path,
@@ -49,8 +54,9 @@ void WriteFileAtomically(const std::string& path,
 /// Writes `text` to `path` through WriteFileAtomically, checking every write and the close
 /// (disk full, file size limit).
 void WriteTextFile(const std::string& path, const std::string& text);
-/// Calls `write(tmp_dir)` with a fresh temporary folder beside `dir`, then moves every file it
-/// wrote into `dir` (created when missing; files of the same name replaced). On failure the
+/// Calls `write(tmp_dir)` with a fresh temporary folder beside `dir` (whose missing parents are
+/// created first), then moves every file it wrote into `dir` (created when missing; files of the
+/// same name replaced). On failure the
 /// temporary folder is removed and nothing is moved. Returns the final paths, sorted.
 std::vector<std::string> WriteFolderAtomically(
     const std::string& dir, const std::function<void(const std::string& tmp_dir)>& write);

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -252,6 +253,17 @@ void SaveModel(const LstmModel& model, const std::string& path) {
 
 LstmModel LoadModel(const std::string& path) {
   LstmModel model;
+  // Said plainly before HDF5 is asked (its answer for a missing file is a failed call).
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) {
+    throw std::runtime_error("model " + path +
+                             ": no such file; hint: a model file written by "
+                             "`intentsim train`, e.g. models/lstm-buff.h5");
+  }
+  if (std::filesystem::is_directory(status)) {
+    throw std::runtime_error("model " + path + ": is a folder, expected a model file");
+  }
   try {
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(path)) {

@@ -12,9 +12,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -229,11 +231,104 @@ TEST_F(FaultsTest, OutputFolderThatCannotTakeFilesIsAClearError) {
     ExpectRejected(r, "--");
     EXPECT_THAT(r.err, HasSubstr(out + ": " + file.string() + " is a file, not a folder")) << name;
   }
-  // A folder that does not exist.
-  const auto r = RunIntentsim("predict --model " + Model() + " --data " + Data() +
-                              " --recording p1_1 --json " + (dir / "no_such" / "p.json").string());
-  ExpectRejected(r, "folder " + (dir / "no_such").string() + " does not exist");
   EXPECT_EQ(Listing(dir), std::set<std::string>{"plain_file"});
+  // A folder without write permission (root writes anyway: then the folder is made).
+  const fs::path locked = OutDir("locked");
+  fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
+  const bool root = ::geteuid() == 0;
+  const auto r = RunIntentsim("predict --model " + Model() + " --data " + Data() +
+                              " --recording p1_1 --json " + (locked / "a" / "p.json").string());
+  fs::permissions(locked, fs::perms::owner_all);
+  if (root) {
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  } else {
+    ExpectRejected(r, "cannot create files in folder " + locked.string());
+    EXPECT_TRUE(fs::is_empty(locked));
+  }
+}
+
+// `--models` takes a comma list as well as separate words; each model is reported by its name.
+TEST_F(FaultsTest, ModelsMayBeSeparatedByCommasOrSpaces) {
+  const fs::path dir = OutDir("model_list");
+  fs::copy_file(Model(), dir / "second.h5");
+  const std::string models[] = {Model() + "," + (dir / "second.h5").string(),
+                                Model() + " " + (dir / "second.h5").string()};
+  for (const std::string& list : models) {
+    const fs::path json = dir / "e.json";
+    const auto r = RunIntentsim("evaluate --data " + Data() + " --participants 1 --models " + list +
+                                " --json " + json.string() + " --force");
+    ASSERT_EQ(r.exit_code, 0) << list << ": " << r.err;
+    std::ifstream in(json);
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_TRUE(j["objects"].contains(fs::path(Model()).stem().string())) << list;
+    EXPECT_TRUE(j["objects"].contains("second")) << list;
+  }
+}
+
+// Progress in a log file is whole lines, a few per run; on a terminal one line is rewritten.
+TEST_F(FaultsTest, ProgressIsWholeLinesInALogAndOneLineOnATerminal) {
+  const fs::path dir = OutDir("progress");
+  const std::string evaluate = "evaluate --data " + Data() + " --participants 1 --json ";
+  const auto logged = RunIntentsim(evaluate + (dir / "a.json").string());
+  ASSERT_EQ(logged.exit_code, 0) << logged.err;
+  EXPECT_EQ(logged.err.find('\r'), std::string::npos) << logged.err;
+  int lines = 0;
+  for (size_t at = logged.err.find("pick segments"); at != std::string::npos;
+       at = logged.err.find("pick segments", at + 1)) {
+    ++lines;
+  }
+  EXPECT_GE(lines, 2);
+  EXPECT_LE(lines, 11);
+  EXPECT_THAT(logged.err, HasSubstr("pick segments (100%)\n"));
+  const auto trained = RunIntentsim(
+      "train --data " + Data() + " --participants 1 --epochs 2 --out " + (dir / "m.h5").string());
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_EQ(trained.err.find('\r'), std::string::npos);
+  EXPECT_THAT(trained.err, HasSubstr("epoch 1/2"));
+  EXPECT_THAT(trained.err, HasSubstr("epoch 2/2"));
+  // Under a pseudo-terminal (util-linux `script`), the same run rewrites its line in place.
+  const std::string tty_log = (dir / "tty.log").string();
+  const std::string command =
+      std::string(INTENTSIM_BINARY) + " " + evaluate + (dir / "b.json").string() + " >/dev/null";
+  ASSERT_EQ(std::system(("script -qec '" + command + "' " + tty_log + " >/dev/null").c_str()), 0);
+  const std::string tty = ReadText(tty_log);
+  EXPECT_THAT(tty, HasSubstr("\rintentsim evaluate: "));
+  EXPECT_THAT(tty, HasSubstr("(100%)"));
+}
+
+// Output folders that do not exist are created with their missing parents, as `mkdir -p`
+// would, for files (--json, --out of train and render) and folders (--plots, render --every).
+TEST_F(FaultsTest, MissingOutputFoldersAreCreatedWithTheirParents) {
+  const fs::path dir = OutDir("missing_parents");
+  for (const auto& [name, command] : WritingCommands(Data(), Model())) {
+    const fs::path out = dir / name / "a" / "b" / "result.out";
+    const auto r = RunIntentsim(command + out.string());
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    EXPECT_TRUE(fs::is_regular_file(out)) << name;
+    EXPECT_EQ(Listing(out.parent_path()), std::set<std::string>{"result.out"}) << name;
+  }
+  const fs::path plots = dir / "plots" / "x" / "y";
+  auto r = RunIntentsim("evaluate --data " + Data() + " --participants 1 --json " +
+                        (dir / "e" / "e.json").string() + " --plots " + plots.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(plots / "objects.png"));
+  const fs::path snaps = dir / "snaps" / "deep";
+  r = RunIntentsim("render --data " + Data() +
+                   " --recording p1_1 --frame 10 --every 100 --size 64x48 --out " + snaps.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::is_empty(snaps));
+  // A relative path from a folder without any of it (the README's `demo --out out/demo`).
+  const std::string relative =
+      "cd " + dir.string() + " && " + INTENTSIM_BINARY + " render --data " + Data() +
+      " --recording p1_1 --frame 10 --size 64x48 --out " + "rel/x/snap.png 2>/dev/null";
+  EXPECT_EQ(std::system(relative.c_str()), 0);
+  EXPECT_TRUE(fs::is_regular_file(dir / "rel" / "x" / "snap.png"));
+  // A path that names a file where a folder should be is still refused.
+  std::ofstream(dir / "plain") << "x";
+  r = RunIntentsim("render --data " + Data() +
+                   " --recording p1_1 --frame 10 --every 100 --size 64x48 --out " +
+                   (dir / "plain").string());
+  ExpectRejected(r, "is a file, expected a folder");
 }
 
 TEST_F(FaultsTest, FullDiskLeavesNoPartialOutput) {
@@ -283,7 +378,16 @@ TEST_F(FaultsTest, MissingOrUnreadableInputIsAClearError) {
   // A folder where the model file should be.
   auto r = RunIntentsim("predict --model " + dir.string() + " --data " + Data() +
                         " --recording p1_1 --json " + out);
-  ExpectRejected(r, "model " + dir.string());
+  ExpectRejected(r, "model " + dir.string() + ": is a folder, expected a model file");
+  // A model file that is not there, for each command that reads models.
+  const std::string missing = (dir / "no_such.h5").string();
+  r = RunIntentsim("predict --model " + missing + " --data " + Data() +
+                   " --recording p1_1 --json " + out);
+  ExpectRejected(r, "model " + missing + ": no such file");
+  r = RunIntentsim("evaluate --data " + Data() + " --participants 1 --models " + Model() + "," +
+                   missing + " --json " + out);
+  ExpectRejected(r, "model " + missing + ": no such file");
+  EXPECT_THAT(r.err, Not(HasSubstr("H5F")));
   // A truncated model file.
   const fs::path truncated = dir / "truncated.h5";
   {
