@@ -32,11 +32,14 @@ else()
   message(STATUS "intentsim: INTENTSIM_BUILD_RENDER is OFF, so the intentsim command is not built")
 endif()
 
+if(INTENTSIM_BUILD_TESTS)
+  enable_testing()
+endif()
+
 if(INTENTSIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
 if(INTENTSIM_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()

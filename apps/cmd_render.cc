@@ -81,7 +81,10 @@ FramePlan PlanFrames(const sim::RecordingSource& source, int frame, int every) {
 }
 
 int RunRender(const RenderCommandOptions& o) {
-  const auto [width, height] = ParseSize(o.size);
+  // Plain variables, not a structured binding: the render lambda below captures them, which
+  // clang 14 does not allow for structured bindings.
+  const std::pair<int, int> size = ParseSize(o.size);
+  const int width = size.first, height = size.second;
   if (o.sheet && o.every <= 0) {
     throw std::invalid_argument(
         "--sheet needs --every K; hint: --every 60 --sheet --out sheet.png");

@@ -1,59 +1,77 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan) into build-fuzz and runs each one.
-#   scripts/fuzz.sh            short run: a fixed number of inputs per target, fixed seed
-#   scripts/fuzz.sh --seconds N [TARGET...]   a longer run of N seconds per target
+# Builds the libFuzzer targets (clang, ASan + UBSan, -O2 -g1, the libraries without tests or the
+# renderer) into build-fuzz and fuzzes each one.
+#   scripts/fuzz.sh                 rounds of 200 inputs (seeds 1, 2, ...) while a round still
+#                                   finds new coverage, at most --rounds (default 8) per target
+#   scripts/fuzz.sh --seconds N [TARGET...]   one run of N seconds per target
 # Each target starts from its corpus tests/fuzz/corpus/<target>/ (with the dictionary
-# tests/fuzz/<target>.dict when there is one) and replays every file in
-# tests/fuzz/regressions/<target>/ (inputs that once crashed). New inputs go to a scratch copy.
-# docs/reliability.md lists the targets and what each varies.
+# tests/fuzz/<target>.dict when there is one) and first replays every file in
+# tests/fuzz/regressions/<target>/ (inputs that once failed). New inputs go to a scratch copy.
+# `scripts/test.sh --sanitize` (CI) runs it. docs/reliability.md lists the targets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-runs=400
+runs=200
+rounds=8
 seconds=""
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=$2; shift 2 ;;
     --runs) runs=$2; shift 2 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    --rounds) rounds=$2; shift 2 ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    -*) echo "fuzz.sh: unknown option '$1'; hint: --help" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DINTENTSIM_FUZZ=ON -DINTENTSIM_BUILD_TESTS=OFF -DINTENTSIM_BUILD_RENDER=OFF >/dev/null
 if [ ${#targets[@]} -eq 0 ]; then
   for f in tests/fuzz/*_fuzz.cc; do targets+=("$(basename "$f" .cc)"); done
 fi
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1" -DINTENTSIM_FUZZ=ON -DINTENTSIM_BUILD_TESTS=OFF \
+  -DINTENTSIM_BUILD_RENDER=OFF >/dev/null
 cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
 for t in "${targets[@]}"; do
+  bin=build-fuzz/tests/fuzz/$t
   scratch=$(mktemp -d)
+  trap 'rm -rf "$scratch"' EXIT
   mkdir -p "tests/fuzz/corpus/$t"
   cp -r "tests/fuzz/corpus/$t/." "$scratch/" 2>/dev/null || true
   if [ -d "tests/fuzz/regressions/$t" ] && [ -n "$(ls -A "tests/fuzz/regressions/$t")" ]; then
     echo "fuzz: $t replays $(ls "tests/fuzz/regressions/$t" | wc -l) regression inputs"
-    "build-fuzz/tests/fuzz/$t" "tests/fuzz/regressions/$t"/* >/dev/null 2>&1 ||
-      { echo "fuzz: $t fails on a regression input" >&2; rm -rf "$scratch"; exit 1; }
-  fi
-  if [ -n "$seconds" ]; then
-    limit=(-max_total_time="$seconds")
-  else
-    limit=(-runs="$runs" -seed=1)
+    "$bin" "tests/fuzz/regressions/$t"/* >/dev/null 2>&1 ||
+      { echo "fuzz: $t fails on a regression input" >&2; exit 1; }
   fi
   extra=()
   [ -f "tests/fuzz/$t.dict" ] && extra+=(-dict="tests/fuzz/$t.dict")
   # Scene files are larger than the structured inputs of the HDF5 targets.
   case "$t" in scene_fuzz) extra+=(-max_len=16384) ;; *) extra+=(-max_len=4096) ;; esac
-  echo "fuzz: $t (${limit[*]})"
-  if ! "build-fuzz/tests/fuzz/$t" "${limit[@]}" "${extra[@]}" -timeout=10 -rss_limit_mb=2048 \
-       -print_final_stats=0 \
-       -artifact_prefix="build-fuzz/$t-" "$scratch" > "build-fuzz/$t.log" 2>&1; then
-    echo "fuzz: $t found a failure; see build-fuzz/$t.log and build-fuzz/$t-*" >&2
-    tail -40 "build-fuzz/$t.log" >&2
-    rm -rf "$scratch"
-    exit 1
+  log=build-fuzz/$t.log
+  if [ -n "$seconds" ]; then
+    plan=("-max_total_time=$seconds")
+    round_count=1
+  else
+    round_count=$rounds
   fi
+  found=0
+  for ((round = 1; round <= round_count; round++)); do
+    [ -z "$seconds" ] && plan=("-runs=$runs" "-seed=$round")
+    if ! "$bin" "${plan[@]}" "${extra[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=0 \
+         -artifact_prefix="build-fuzz/$t-" "$scratch" > "$log" 2>&1; then
+      echo "fuzz: $t found a failure; see $log and build-fuzz/$t-*" >&2
+      tail -40 "$log" >&2
+      exit 1
+    fi
+    new=$(grep -c $'\tNEW ' "$log" || true)
+    found=$((found + new))
+    # A round that adds no coverage ends the target's fuzzing.
+    [ "$new" -eq 0 ] && break
+  done
+  echo "fuzz: $t: $((round > round_count ? round_count : round)) round(s), $found inputs with new coverage"
   rm -rf "$scratch"
+  trap - EXIT
 done
 echo "fuzz: ${#targets[@]} targets passed"

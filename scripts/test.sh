@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# The README's test command: install the dependencies, build, run every test, then a short run of
-# every libFuzzer target (scripts/fuzz.sh: a fixed number of inputs from the checked-in corpus with
-# a fixed seed, plus the regression inputs). CI (.ci/run) runs it with --sanitize --tsan.
+# The README's test command: install the dependencies, build (Release, build/), run every test.
+# CI (.ci/run) runs it with --sanitize --tsan.
 #   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
-#               (preset asan) and runs the whole suite there, leak checks on
+#               (preset asan) and runs the whole suite there, leak checks on, then builds the
+#               libFuzzer targets (clang) into build-fuzz and fuzzes each one while it finds new
+#               coverage (scripts/fuzz.sh: corpus and regression inputs first)
 #   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
 #               and runs them (Generate*Test, DemoCommandTest): generation with several threads,
 #               interrupted and rerun, and demo, which also trains in parallel
-# The sanitizer builds are -O1 -g1 with assertions on, without benchmarks or fuzz targets
-# (CMakePresets.json). Each stage's wall time is printed at the end. docs/reliability.md describes
-# the fuzz targets and the sanitizer runs.
+# The sanitizer builds are -O1 -g1 with assertions on, without benchmarks (CMakePresets.json).
+# Each stage's wall time is printed at the end. docs/reliability.md describes the fuzz targets
+# and the sanitizer runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
@@ -18,7 +19,7 @@ for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
-    -h|--help) sed -n 2,12p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "test.sh: unknown option '$arg'; hint: --sanitize, --tsan or --help" >&2; exit 2 ;;
   esac
 done
@@ -56,13 +57,13 @@ jobs=$(nproc)
 stage "install dependencies" scripts/install-deps.sh
 stage "build (Release, everything)" scripts/build.sh
 stage "tests" ctest --test-dir build --output-on-failure -j "$jobs"
-stage "fuzz (build-fuzz, short runs)" scripts/fuzz.sh
 if [ "$sanitize" = 1 ]; then
   stage "ASan+UBSan configure" cmake --preset asan
   stage "ASan+UBSan build" cmake --build --preset asan -j "$jobs"
   # Leak checks on; tests/lsan.supp covers memory OSMesa and fontconfig keep until exit (the test
   # preset sets ASAN_OPTIONS, UBSAN_OPTIONS, LSAN_OPTIONS).
   stage "ASan+UBSan tests (whole suite)" "${san[@]}" ctest --preset asan -j "$jobs"
+  stage "fuzz (build-fuzz; while new coverage)" scripts/fuzz.sh
 fi
 if [ "$tsan" = 1 ]; then
   stage "TSan configure" cmake --preset tsan

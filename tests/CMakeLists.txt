@@ -2,6 +2,22 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/test-tmp")
 
+# A ThreadSanitizer tree (preset tsan) builds one test executable: the files that hold the
+# threaded tests (sim::Generate with several threads, generate interrupted and rerun, demo, which
+# generates and trains two variants at a time), not every suite for nothing.
+if(INTENTSIM_TSAN)
+  find_package(HDF5 REQUIRED COMPONENTS C CXX)
+  find_package(nlohmann_json 3 REQUIRED)
+  intentsim_add_test(NAME threaded_tests
+                     SOURCES sim/generate_test.cc apps/demo_test.cc apps/faults_test.cc
+                     LIBS intentsim::sim nlohmann_json::nlohmann_json)
+  target_include_directories(threaded_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(threaded_tests PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+  target_include_directories(threaded_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+  add_dependencies(threaded_tests intentsim)
+  return()
+endif()
+
 # One test executable per library folder; every *_test.cc in it belongs to it.
 file(GLOB predictor_tests CONFIGURE_DEPENDS predictor/*_test.cc)
 if(predictor_tests)

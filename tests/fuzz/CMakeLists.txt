@@ -1,5 +1,7 @@
 # libFuzzer targets (clang only): configure with -DINTENTSIM_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++.
-# scripts/fuzz.sh builds and runs them; docs/reliability.md lists them with their corpora.
+# scripts/fuzz.sh builds them into build-fuzz and fuzzes them; in a tree that also builds the
+# tests, CTest replays each target's corpus and regression inputs (fuzz_replay_<target>).
+# docs/reliability.md lists them with their corpora.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "INTENTSIM_FUZZ needs clang (libFuzzer); set CMAKE_CXX_COMPILER=clang++")
 endif()
@@ -13,4 +15,11 @@ foreach(src ${fuzz_sources})
   target_include_directories(${name} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  # Every checked-in input once (libFuzzer runs the files it is given and stops): the corpus and
+  # the inputs that once failed.
+  file(GLOB inputs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}/*"
+                                     "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/*")
+  if(inputs AND INTENTSIM_BUILD_TESTS)
+    add_test(NAME fuzz_replay_${name} COMMAND ${name} ${inputs})
+  endif()
 endforeach()

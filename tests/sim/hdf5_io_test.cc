@@ -109,7 +109,9 @@ TEST(WriteStagedTest, WritesTheImageThePiecesAndZerosAcrossChunkBoundaries) {
         << std::strerror(errno);
     EXPECT_EQ(FirstDifference(Bytes(dir / "f"), expected), -1);
     // This test folder's file system takes O_DIRECT (ext4 here and in CI): no fallback.
-    if (direct) EXPECT_TRUE(still_direct);
+    if (direct) {
+      EXPECT_TRUE(still_direct);
+    }
   }
   // An empty file and one within the image.
   ASSERT_TRUE(WriteFile(dir / "g", true, image, {}, 0, nullptr));

@@ -115,7 +115,17 @@ TEST(HugePagesTest, LeavesBuffersSmallerThanAHugePageAlone) {
 }
 #endif
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// GCC says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define INTENTSIM_TEST_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define INTENTSIM_TEST_SANITIZED_ALLOCATOR 1
+#endif
+
+#if defined(__GLIBC__) && !defined(INTENTSIM_TEST_SANITIZED_ALLOCATOR)
 // Without the settings glibc maps a 96 MB block of its own (in any thread: a thread's arena
 // holds at most 64 MiB) and unmaps it when freed; with them the block comes from the heap and
 // stays there, free, for the next one.
