@@ -12,7 +12,7 @@ if(NOT TARGET intentsim_bullet)
   target_link_libraries(intentsim_bullet INTERFACE ${BULLET_LIBRARIES})
 endif()
 
-file(GLOB sim_sources CONFIGURE_DEPENDS src/*.cc)
+file(GLOB sim_sources CONFIGURE_DEPENDS src/*.cc src/scripted/*.cc)
 add_library(intentsim_sim ${sim_sources})
 add_library(intentsim::sim ALIAS intentsim_sim)
 target_include_directories(intentsim_sim PUBLIC include PRIVATE src)

@@ -1,0 +1,471 @@
+#include "scripted/body_moves.h"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "angles.h"
+
+namespace intentsim::sim::scripted {
+namespace {
+
+// A walk begins once the turn toward the path is within this angle (degrees).
+constexpr double kWalkTurnDeg = 80.0;
+// Walks turn toward the stand point's facing over this last stretch, metres.
+constexpr double kFaceTurnDist = 0.6;
+// A retract's last variants draw the hand this much further back and this much higher, metres.
+constexpr double kFarDrawBack = 0.15, kFarDrawUp = 0.05;
+// A retract lasts retract_sec times this; its trunk and feet move from this share of it on.
+constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
+// Reaches, retracts and turns are replanned when a link would go deeper than this into the
+// furniture (checked in the planning world), metres.
+constexpr double kClearance = 0.01;
+// The gait amplitude changes by at most this much a frame (from full to none in 0.25 s): a
+// foot in mid-swing moves with it, by up to ~30 cm from full to none.
+constexpr double kGaitAmpRate = 1.0 / 30.0;
+// Over a walk's last kFaceTurnDist, where the heading filter stiffens, the body turns at most
+// this fast, degrees per second: a corner of the path there turned it at up to ~1,600 deg/s,
+// swinging a foot 10 cm a frame. (Turning at most 360 deg/s all along the walk put hips and
+// elbows into the shelves during arrivals.) A walk that ends short of its final heading by
+// 20 degrees or more turns the rest on the spot (Turn); in the recordings measured (p1_1, p4_1,
+// p6_1 and p6_2 of seed 1) none ended more than 1 degree short.
+constexpr double kFinalTurnRate = 720.0;
+// A walk's shorter steps near its ends: within this far of the start and of the end, easing
+// to full steps over kNearEndBlend beyond, metres.
+constexpr double kNearEndStart = 0.5, kNearEndStop = 0.8, kNearEndBlend = 0.3;
+// Joint sets for the planning checks: every link (empty); the legs and the left arm (what a
+// reach or place that overlaps the end of a walk leaves as the walk made them, but for its
+// crouch's bend of the legs and its lean's share of the left arm's swing; it checks those).
+constexpr std::span<const int> kAllJoints;
+constexpr int kWalkTailJoints[] = {
+    static_cast<int>(HumanJoint::kLInnerShoulder), static_cast<int>(HumanJoint::kLShoulder),
+    static_cast<int>(HumanJoint::kLElbow),         static_cast<int>(HumanJoint::kLWrist),
+    static_cast<int>(HumanJoint::kLHip),           static_cast<int>(HumanJoint::kLKnee),
+    static_cast<int>(HumanJoint::kLAnkle),         static_cast<int>(HumanJoint::kLToe),
+    static_cast<int>(HumanJoint::kRHip),           static_cast<int>(HumanJoint::kRKnee),
+    static_cast<int>(HumanJoint::kRAnkle),         static_cast<int>(HumanJoint::kRToe)};
+// Arm tuck while walking past obstacles (BodyMoves::ArmTuck): full within kTuckFull of the base
+// centre, none beyond kTuckNone (metres), drawn in kTuckLead seconds ahead, not for the
+// furniture at either end within kTuckFreeEnds (metres) of the path's ends; the right hand
+// (IK) moves in to the body and up by kTuckedHandShift_B (base frame: +x left, +z up).
+constexpr double kTuckFull = 0.30, kTuckNone = 0.42, kTuckLead = 0.4, kTuckFreeEnds = 0.8;
+const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
+// Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
+// comes in higher over the front edge of a shelf board.
+constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
+// A reach that rises first does so in front of the right shoulder, this far in front of the
+// stand point, metres.
+constexpr double kRiseFront = 0.10;
+// Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
+constexpr double kShortArrivalStep = 0.3;
+// Share of a reach or place by which the trunk's lean lags its crouch, in their ducking variant.
+constexpr double kDuckLeanLag = 0.6;
+
+}  // namespace
+
+template <typename PhaseFn>
+void BodyMoves::Guarded(int variants, PhaseFn phase, size_t rewrites, int fallbacks, size_t tail) {
+  const State saved = Save();
+  const size_t first = saved.frames - std::min(rewrites, saved.frames);
+  const std::vector<ScriptFrame> before(frames.begin() + first, frames.end());
+  double best = std::numeric_limits<double>::infinity();
+  int best_variant = 0;
+  auto attempt = [&](int v) {
+    Restore(saved);
+    std::copy(before.begin(), before.end(), frames.begin() + first);
+    phase(v);
+  };
+  for (int v = 0; v < variants; ++v) {
+    attempt(v);
+    const bool fallback = fallbacks < 0 || v < fallbacks;
+    // A variant no better than the best so far is not taken: its check may stop there.
+    const size_t tail_from = frames.size() - std::min(tail, frames.size());
+    const double depth = PhasePenetration(first, fallback ? best : kClearance, tail_from);
+    if (depth <= kClearance) return;
+    if (fallback && depth < best) {
+      best = depth;
+      best_variant = v;
+    }
+  }
+  attempt(best_variant);
+}
+
+BodyMoves::State BodyMoves::Save() const {
+  return {base_, yaw_, phase_, lean_, crouch_, hand_rel_, elbow_B_, frames.size()};
+}
+
+void BodyMoves::Restore(const State& s) {
+  base_ = s.base;
+  yaw_ = s.yaw;
+  phase_ = s.phase;
+  lean_ = s.lean;
+  crouch_ = s.crouch;
+  hand_rel_ = s.hand_rel;
+  elbow_B_ = s.elbow_B;
+  frames.resize(s.frames);
+}
+
+double BodyMoves::PhasePenetration(size_t first, double enough, size_t tail_from) {
+  auto at = [&](size_t i) {
+    return planning_->Penetration(frames[i].cmd, enough,
+                                  i >= tail_from ? kWalkTailJoints : kAllJoints);
+  };
+  double worst = 0.0;
+  for (size_t i = first; i < frames.size() && worst < enough; i += 2) {
+    const double depth = at(i);
+    worst = std::max(worst, depth);
+    if (depth > 0.0 && worst < enough) {
+      if (i > first) worst = std::max(worst, at(i - 1));
+      if (i + 1 < frames.size() && worst < enough) worst = std::max(worst, at(i + 1));
+    }
+  }
+  if (frames.size() > first && worst < enough) worst = std::max(worst, at(frames.size() - 1));
+  return worst;
+}
+
+void BodyMoves::Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight,
+                     double motion) {
+  ScriptFrame f;
+  f.cmd.p_W_base = base_;
+  f.cmd.yaw = yaw_;
+  f.cmd.gait_phase = phase_;
+  f.cmd.gait_amplitude = GaitAmp(gait_amp);
+  f.cmd.arm_tuck = tuck_;
+  f.cmd.lean = lean_;
+  f.cmd.crouch = crouch_;
+  f.cmd.right_hand.R_WHand = X_WHand.linear();
+  f.cmd.right_hand.p_WHand = X_WHand.translation();
+  f.cmd.right_hand.elbow_hint_W = ElbowHint();
+  f.held = held_;
+  f.hand_flight = flight;
+  f.motion = motion;
+  frames.push_back(f);
+}
+
+double BodyMoves::GaitAmp(double wanted) const {
+  const double last = frames.empty() ? 0.0 : frames.back().cmd.gait_amplitude;
+  return std::clamp(wanted, last - kGaitAmpRate, last + kGaitAmpRate);
+}
+
+void BodyMoves::EmitStep(double amp, double motion) {
+  const double a = GaitAmp(amp);
+  Emit(WalkingHand(a), a, false, motion);
+}
+
+Eigen::Isometry3d BodyMoves::WalkingHand(double amp) const {
+  Eigen::Isometry3d X = hand_rel_;
+  if (held_ < 0) {
+    // The arm swings as a pendulum about the shoulder, against the left arm (whose hand goes
+    // back while sin(phase) > 0): the hand's orientation swings with it.
+    const double swing =
+        -p_.motion.posture.arm_swing * amp * (1.0 - kArmTuckSwingCut * tuck_) * std::sin(phase_);
+    const Eigen::Vector3d shoulder_B(0.0, 0.0, composer_->shoulder_height());
+    const Eigen::Isometry3d about_shoulder = Eigen::Translation3d(shoulder_B) *
+                                             Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) *
+                                             Eigen::Translation3d(-shoulder_B);
+    X = about_shoulder * X;
+    X.translation() += tuck_ * kTuckedHandShift_B;
+  }
+  return BaseFrame(base_, yaw_) * X;
+}
+
+void BodyMoves::Stand(double duration_sec) {
+  const int n = std::max(1, static_cast<int>(std::lround(duration_sec * kFps)));
+  // The steps of a turn or walk just before ease out (GaitAmp), the hand's swing with them.
+  for (int k = 0; k < n; ++k) EmitStep(0.0, 0.0);
+}
+
+int BodyMoves::Turn(double target_yaw, double leave_deg, int overlap) {
+  double delta = WrapAngle(target_yaw - yaw_);
+  if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return 0;
+  delta -= std::copysign(leave_deg * kDegToRad, delta);
+  overlap = std::clamp(overlap, 0, frame());
+  int used = 0;
+  Guarded(
+      overlap > 0 ? 10 : 5,
+      [&](int v) {
+        static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
+        const int variant = v % 5;
+        const double amp = kStep[variant];
+        const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
+        const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
+        const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+        const int back = v < 5 ? std::min(overlap, n - 1) : 0;
+        used = back;
+        const double yaw0 = yaw_;
+        const size_t onset = frames.size() - back;
+        for (int k = 1; k <= n; ++k) {
+          yaw_ = yaw0 + d * MinimumJerk(static_cast<double>(k) / n).s;
+          if (k <= back) {
+            BodyCommand& c = frames[onset + k - 1].cmd;
+            const Eigen::AngleAxisd turn(yaw_ - c.yaw, Eigen::Vector3d::UnitZ());
+            const Eigen::Vector3d pivot(c.p_W_base.x(), c.p_W_base.y(), 0.0);
+            c.right_hand.p_WHand = pivot + turn * (c.right_hand.p_WHand - pivot);
+            c.right_hand.R_WHand = turn * c.right_hand.R_WHand;
+            c.right_hand.elbow_hint_W = turn * c.right_hand.elbow_hint_W;
+            c.yaw = yaw_;
+            continue;
+          }
+          phase_ += 2.0 * kPi * 0.8 * kDt;
+          EmitStep(amp, 0.3 * amp / 0.25);
+        }
+        yaw_ = WrapAngle(yaw_);
+      },
+      static_cast<size_t>(overlap));
+  return used;
+}
+
+std::vector<double> BodyMoves::ArmTuck(const std::vector<Eigen::Vector2d>& bases,
+                                       const std::vector<double>& dist, double length,
+                                       int from_body, int to_body) const {
+  std::vector<double> raw(bases.size());
+  for (size_t k = 0; k < bases.size(); ++k) {
+    const double c = grid_.HandClearance(bases[k], dist[k] < kTuckFreeEnds ? from_body : -1,
+                                         dist[k] > length - kTuckFreeEnds ? to_body : -1);
+    raw[k] = 1.0 - MinimumJerk(std::clamp((c - kTuckFull) / (kTuckNone - kTuckFull), 0.0, 1.0)).s;
+  }
+  const int lead = static_cast<int>(std::lround(kTuckLead * kFps));
+  // Ramp in and out over the lead: full at the frame itself, none `lead` + 1 frames away.
+  std::vector<double> weight(lead + 1);
+  for (int d = 0; d <= lead; ++d) weight[d] = 1.0 - MinimumJerk(d / (lead + 1.0)).s;
+  std::vector<double> out(bases.size(), 0.0);
+  for (size_t j = 0; j < bases.size(); ++j) {
+    if (raw[j] == 0.0) continue;  // tucks nothing anywhere
+    const size_t lo = j >= static_cast<size_t>(lead) ? j - lead : 0;
+    const size_t hi = std::min(bases.size(), j + lead + 1);
+    for (size_t k = lo; k < hi; ++k) {
+      out[k] = std::max(out[k], raw[j] * weight[k > j ? k - j : j - k]);
+    }
+  }
+  return out;
+}
+
+int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int from_body,
+                    int to_body, int turn_overlap, std::optional<double> final_yaw,
+                    int arrival_rewrite) {
+  Polyline line(path);
+  if (line.length() < 0.02) {
+    base_ = path.back();
+    return 0;
+  }
+  // People set off while still turning: the turn on the spot leaves the last
+  // kWalkTurnDeg to the heading filter of the first steps.
+  const int overlapped = Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg, turn_overlap);
+  WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
+  const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
+  const double alpha = 1.0 - std::exp(-kDt / 0.18);
+  std::vector<Eigen::Vector2d> bases(n);
+  std::vector<double> dist(n);
+  for (int k = 1; k <= n; ++k) {
+    dist[k - 1] = profile.Distance(k * kDt);
+    bases[k - 1] = line.At(dist[k - 1]);
+  }
+  const std::vector<double> tuck = ArmTuck(bases, dist, line.length(), from_body, to_body);
+  // Close to the furniture and chairs at either end of the walk the steps get shorter when
+  // the full stride would put a foot into a chair (variants 1, 2), or all along the walk
+  // (variants 3, 4: passing a chair or a table leg on the way; taken only when they clear
+  // everything, not as the least bad, so a contact they cannot fix keeps the full steps);
+  // last, shuffling steps near the ends (variant 5, a twentieth of the stride, as a turn's
+  // smallest steps; also only when it clears everything).
+  Guarded(
+      6,
+      [&](int variant) {
+        static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2, 0.05};
+        const bool all_along = variant == 3 || variant == 4;
+        for (int k = 1; k <= n; ++k) {
+          const double t = k * kDt;
+          const double d = profile.Distance(t);
+          const double v = profile.Speed(t);
+          base_ = bases[k - 1];
+          tuck_ = tuck[k - 1];
+          double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+          double follow = alpha;
+          if (final_yaw) {
+            // The heading filter stiffens as well, so that the walk ends facing final_yaw.
+            const double w = MinimumJerk(1.0 - (line.length() - d) / kFaceTurnDist).s;
+            heading += w * WrapAngle(*final_yaw - heading);
+            follow += (1.0 - alpha) * std::pow(w, 4);
+          }
+          double turn = follow * WrapAngle(heading - yaw_);
+          if (follow > alpha) {
+            // The stiffened filter would pass a corner of the path straight on.
+            const double max_turn = kFinalTurnRate * kDegToRad * kDt;
+            turn = std::clamp(turn, -max_turn, max_turn);
+          }
+          yaw_ = WrapAngle(yaw_ + turn);
+          phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
+          // Near the ends: within kNearEndStart of the start and kNearEndStop of the end,
+          // easing to full steps over kNearEndBlend beyond.
+          const double outside =
+              std::min(d - kNearEndStart, line.length() - kNearEndStop - d) / kNearEndBlend;
+          const double near_end =
+              all_along ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
+          EmitStep(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
+                       (1.0 - near_end * (1.0 - kNearEndStep[variant])),
+                   std::clamp(v / m_.walk_speed, 0.0, 1.0));
+        }
+        tuck_ = 0.0;
+      },
+      0, 3, static_cast<size_t>(std::clamp(arrival_rewrite, 0, n)));
+  base_ = path.back();
+  return overlapped;
+}
+
+void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target,
+                         double duration, double lean, double crouch, bool flight,
+                         const Eigen::Vector2d& base_shift, double trunk_start,
+                         const Eigen::Vector3d& elbow_mid_B, const Eigen::Vector3d& elbow_end_B,
+                         int overlap, double lean_lag) {
+  const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+  overlap = std::clamp(overlap, 0, std::min(n - 1, frame()));
+  const size_t onset = frames.size() - overlap;
+  // The start pose relative to the body at the onset.
+  Eigen::Isometry3d start_rel = hand_rel_;
+  double lean0 = lean_, crouch0 = crouch_;
+  if (overlap > 0) {
+    const BodyCommand& c = frames[onset].cmd;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = c.right_hand.R_WHand;
+    X.translation() = c.right_hand.p_WHand;
+    start_rel = BaseFrame(c.p_W_base, c.yaw).inverse() * X;
+    lean0 = c.lean;
+    crouch0 = c.crouch;
+  }
+  const Eigen::Vector3d elbow0_B = elbow_B_;
+  const Eigen::Vector2d base0 = base_;
+  const bool stepping = base_shift.norm() > 1e-9;
+  // Once the person stands, the start pose stays where it is in the world (also while
+  // stepping: the hand is drawn out of the shelf first).
+  const Eigen::Isometry3d X_WB0 = BaseFrame(base0, yaw_);
+  const Eigen::Quaterniond q0(start_rel.linear()),
+      q1_B(X_WB0.linear().transpose() * target.linear());
+  for (int k = 1; k <= n; ++k) {
+    const double tau = static_cast<double>(k) / n;
+    ScriptFrame* rewrite = k <= overlap ? &frames[onset + k - 1] : nullptr;
+    const Eigen::Isometry3d X_WB =
+        rewrite != nullptr ? BaseFrame(rewrite->cmd.p_W_base, rewrite->cmd.yaw) : X_WB0;
+    const Eigen::Isometry3d start = X_WB * start_rel;
+    // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
+    const double s1 = MinimumJerk(tau / (flight ? 0.62 : 0.5)).s;
+    const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
+    // Trunk and feet move in [trunk_start, 1] (retracts: only once the hand is out).
+    const double st = MinimumJerk((tau - trunk_start) / (1.0 - trunk_start)).s;
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = start.translation() + (pre.translation() - start.translation()) * s1 +
+                      (target.translation() - pre.translation()) * s2;
+    // The orientation turns from the start's (relative to the body) to the target's
+    // (relative to the body where it stands once there): with the body still turning in an
+    // overlap, a slerp between the moving start and the fixed target could flip to the
+    // other way round as their angle passes 180 degrees.
+    // Reaches turn it with the transport over hand_turn_share of the movement.
+    const double so = flight ? MinimumJerk(tau / m_.hand_turn_share).s : s2;
+    X.linear() = X_WB.linear() * q0.slerp(so, q1_B).toRotationMatrix();
+    // With a `lean_lag` the lean begins that share of the movement after the crouch (the
+    // head goes down before it goes forward, under a board above).
+    const double sl =
+        lean_lag > 0.0
+            ? MinimumJerk((tau - trunk_start - lean_lag) / (1.0 - trunk_start - lean_lag)).s
+            : st;
+    lean_ = lean0 + (lean - lean0) * sl;
+    crouch_ = crouch0 + (crouch - crouch0) * st;
+    // The elbow posture follows the hand: toward elbow_mid_B with the first sub-movement,
+    // then to elbow_end_B.
+    elbow_B_ = elbow0_B + (elbow_mid_B - elbow0_B) * s1 + (elbow_end_B - elbow_mid_B) * s2;
+    if (rewrite != nullptr) {
+      BodyCommand& c = rewrite->cmd;
+      c.right_hand.R_WHand = X.linear();
+      c.right_hand.p_WHand = X.translation();
+      c.right_hand.elbow_hint_W = X_WB.linear() * elbow_B_;
+      c.lean = lean_;
+      c.crouch = crouch_;
+      rewrite->hand_flight = flight;
+      continue;
+    }
+    // The feet step only while the base moves (not while the hand is drawn out first); the
+    // step amplitude rises over the first two fifths of the base's movement, so the foot
+    // that swings forward in a step back does so once the body is on its way back.
+    const bool feet = stepping && tau > trunk_start;
+    const double step =
+        feet ? 0.25 * MinimumJerk((tau - trunk_start) / (0.4 * (1.0 - trunk_start))).s : 0.0;
+    if (feet) {
+      base_ = base0 + base_shift * st;
+      phase_ += 2.0 * kPi * 0.8 * kDt;
+    }
+    Emit(X, step, flight, feet ? 0.2 : 0.0);
+  }
+  // The hand now rests at `target`; keep it relative to the (still) base.
+  hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
+}
+
+int BodyMoves::HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration,
+                          int overlap) {
+  constexpr int kPostures = 3 * kNumElbowVariants;
+  // The variants after the postures (each with the site's own elbow posture).
+  // The last two: the hand first rises in front of the right shoulder to the height of the
+  // highest pre-grasp point, then goes in and down (over a table edge at the height of the
+  // hanging hand, which the straight way to the pre-grasp point meets), with the whole and with
+  // no overlap.
+  constexpr int kShortSteps = kPostures, kDuck = kPostures + 1, kHalfOverlap = kPostures + 2,
+                kNoOverlap = kPostures + 3, kRiseFirst = kPostures + 4,
+                kRiseFirstNoOverlap = kPostures + 5;
+  int used = overlap;
+  Guarded(
+      kRiseFirstNoOverlap + 1,
+      [&](int v) {
+        const int posture = v < kPostures ? v : 0;
+        used = v == kHalfOverlap                             ? overlap / 2
+               : v == kNoOverlap || v == kRiseFirstNoOverlap ? 0
+                                                             : overlap;
+        const Eigen::Vector3d& elbow = kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
+        Eigen::Isometry3d p = pre;
+        p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
+        if (v >= kRiseFirst) {
+          const Eigen::Vector2d facing = -site.outward;
+          p.translation().head<2>() =
+              site.base + kRiseFront * facing - kShoulderOffset * p_.height_scale * LeftOf(facing);
+          p.translation().z() = pre.translation().z() + kPreLiftVariants[2];
+        }
+        const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
+        MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
+                 0.0, elbow, elbow, used, v == kDuck ? kDuckLeanLag : 0.0);
+        // kShortSteps: the last steps of the arrival get short while the trunk bends (the
+        // crouch moves the thighs forward, into a table edge next to the stand point).
+        if (v == kShortSteps) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);
+      },
+      overlap);
+  return used;
+}
+
+void BodyMoves::ShortenSteps(size_t first, size_t count, double scale) {
+  for (size_t k = 0; k < count && first + k < frames.size(); ++k) {
+    const double w = MinimumJerk(2.0 * static_cast<double>(k + 1) / count).s;
+    frames[first + k].cmd.gait_amplitude *= 1.0 - (1.0 - scale) * w;
+  }
+  for (size_t k = first + count; k > 0 && k < frames.size(); ++k) {
+    double& amp = frames[k].cmd.gait_amplitude;
+    if (amp <= frames[k - 1].cmd.gait_amplitude) break;
+    amp = frames[k - 1].cmd.gait_amplitude;
+  }
+}
+
+void BodyMoves::Retract(const Eigen::Isometry3d& out, const Eigen::Isometry3d& to,
+                        const Eigen::Vector2d& step) {
+  Eigen::Vector2d draw = out.translation().head<2>() - HandWorld().translation().head<2>();
+  if (draw.norm() > 1e-6) draw.normalize();
+  Guarded(3 * kNumElbowVariants, [&](int v) {
+    const int lift = v / kNumElbowVariants;
+    Eigen::Isometry3d higher = out;
+    higher.translation().z() += lift == 0 ? 0.0 : (lift == 1 ? 0.03 : kFarDrawUp);
+    if (lift == 2) higher.translation().head<2>() += kFarDrawBack * draw;
+    MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, kRetractTrunkStart,
+             v % kNumElbowVariants == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
+  });
+}
+
+double BodyMoves::RetractSec() const { return m_.retract_sec * kRetractFactor; }
+
+int BodyMoves::RetractTail() const {
+  return static_cast<int>(std::lround(RetractSec() * 0.5 * kFps));
+}
+
+}  // namespace intentsim::sim::scripted

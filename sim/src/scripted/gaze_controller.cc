@@ -1,0 +1,142 @@
+#include "scripted/gaze_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace intentsim::sim::scripted {
+
+GazeControlParams::GazeControlParams(const GazeParams& g)
+    : gaze(g),
+      head_alpha(1.0 - std::exp(-kDt / g.head_time_constant_sec)),
+      eye_range(g.eye_range_deg * kDegToRad),
+      // The eyes rest this far below the head's forward axis (down positive, as the pitch
+      // angles).
+      eye_rest(g.eye_rest_pitch_deg * kDegToRad) {}
+
+GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixation>& fixations,
+                        const GazeTargetFn& target_point, const GazeStepInputs& in,
+                        std::mt19937_64* blink_rng, GazeControlState* state) {
+  const GazeParams& gp = params.gaze;
+  GazeControlState& s = *state;
+  const double t = in.t_sec;
+  const Eigen::Vector3d& p_eye = in.p_WE;
+  GazeStepResult result;
+
+  // Advance the fixation, start a saccade on a switch.
+  bool switched = false, early = false;
+  while (s.fixation + 1 < fixations.size() && fixations[s.fixation + 1].t <= t) {
+    ++s.fixation;
+    switched = true;
+  }
+  if (!switched && s.fixation + 1 < fixations.size() && fixations[s.fixation + 1].arrive) {
+    // A fixation that must arrive at its time: start the saccade when the remaining time is
+    // what the saccade needs to bring the ray within 0.1 m of the target.
+    const Eigen::Vector3d target = target_point(fixations[s.fixation + 1].target);
+    const double dist = (target - p_eye).norm();
+    const double amp = std::acos(std::clamp(s.last_dir_W.dot((target - p_eye) / dist), -1.0, 1.0));
+    const double within = std::atan2(0.1, dist);
+    const double dur = SaccadeDurationSec(gp, amp / kDegToRad);
+    double tau = 0.0;
+    if (amp > within) {
+      // MinimumJerk(tau).s = 1 - within / amp, by bisection (s is monotonic).
+      double lo = 0.0, hi = 1.0;
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (MinimumJerk(mid).s < 1.0 - within / amp ? lo : hi) = mid;
+      }
+      tau = 0.5 * (lo + hi);
+    }
+    if (t + tau * dur >= fixations[s.fixation + 1].t - 0.5 * kDt) {
+      ++s.fixation;
+      switched = early = true;
+    }
+  }
+  if (switched) {
+    const Fixation& now = fixations[s.fixation];
+    s.previous_fixation = s.fixation > 0 ? s.fixation - 1 : 0;
+    const Eigen::Vector3d to_new = (target_point(now.target) - p_eye).normalized();
+    const double amp_deg = std::acos(std::clamp(s.last_dir_W.dot(to_new), -1.0, 1.0)) / kDegToRad;
+    s.saccade_start_sec = early ? t : now.t;
+    s.saccade_sec = SaccadeDurationSec(gp, amp_deg);
+    // Arriving saccades land on the target (no hypometric primary, no blink).
+    s.saccade_gain = amp_deg > 10.0 && !now.arrive ? gp.hypometric_gain : 1.0;
+    s.corrective_sec = SaccadeDurationSec(gp, amp_deg * (1.0 - s.saccade_gain));
+    if (!now.arrive && amp_deg > 40.0 &&
+        std::uniform_real_distribution<double>(0.0, 1.0)(*blink_rng) <
+            gp.blink_on_large_shift_probability) {
+      result.blink_sec = SampleLogNormal(*blink_rng, gp.blink_duration_median_sec,
+                                         gp.blink_duration_sigma_log, 0.08, 0.5);
+    }
+  }
+  const Eigen::Vector3d d_est = GazeDirection(params, fixations, target_point, s, t, p_eye);
+
+  // Head: toward the gaze beyond the dead zone, toward the hand goal in reaches; lagged;
+  // the eye stays within its range.
+  auto angles = [&](const Eigen::Vector3d& v_W) {
+    const Eigen::Vector3d v = in.R_WB.transpose() * v_W;
+    return Eigen::Vector2d(std::atan2(v.x(), -v.y()), std::atan2(-v.z(), v.head<2>().norm()));
+  };
+  const Eigen::Vector2d g_ang = angles(d_est);
+  const double eye_rest = params.eye_rest, eye_range = params.eye_range;
+  Eigen::Vector2d goal(HeadGoalDeg(gp, g_ang.x() / kDegToRad) * kDegToRad,
+                       HeadGoalDeg(gp, (g_ang.y() - eye_rest) / kDegToRad) * kDegToRad);
+  if (in.p_WHandGoal) {
+    const Eigen::Vector2d h_ang = angles((*in.p_WHandGoal - p_eye).normalized());
+    goal = (1.0 - gp.head_hand_weight) * goal +
+           gp.head_hand_weight * Eigen::Vector2d(h_ang.x(), h_ang.y() - eye_rest);
+  }
+  s.head_yaw += params.head_alpha * WrapAngle(goal.x() - s.head_yaw);
+  s.head_pitch += params.head_alpha * (goal.y() - s.head_pitch);
+  s.head_yaw = std::clamp(s.head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
+  // The eyes turn up to eye_range above the head's forward axis and eye_range below their rest.
+  s.head_pitch = std::clamp(s.head_pitch, g_ang.y() - eye_rest - eye_range, g_ang.y() + eye_range);
+  s.head_yaw = std::clamp(s.head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
+  s.head_pitch = std::clamp(s.head_pitch, -40.0 * kDegToRad, kHeadPitchMax);
+  result.gaze_angles = g_ang;
+  return result;
+}
+
+Eigen::Vector3d GazeDirection(const GazeControlParams& params,
+                              const std::vector<Fixation>& fixations,
+                              const GazeTargetFn& target_point, const GazeControlState& s, double t,
+                              const Eigen::Vector3d& eye) {
+  const GazeParams& gp = params.gaze;
+  const Eigen::Vector3d d_new = (target_point(fixations[s.fixation].target) - eye).normalized();
+  if (s.fixation == 0 || !std::isfinite(s.saccade_sec)) return d_new;
+  const double since = t - s.saccade_start_sec;
+  double frac = 1.0;
+  if (since < s.saccade_sec) {
+    frac = s.saccade_gain * MinimumJerk(since / s.saccade_sec).s;
+  } else if (since < s.saccade_sec + gp.corrective_delay_sec) {
+    frac = s.saccade_gain;
+  } else if (since < s.saccade_sec + gp.corrective_delay_sec + s.corrective_sec) {
+    frac = s.saccade_gain +
+           (1.0 - s.saccade_gain) *
+               MinimumJerk((since - s.saccade_sec - gp.corrective_delay_sec) / s.corrective_sec).s;
+  }
+  if (frac >= 1.0) return d_new;
+  const Eigen::Vector3d d_old =
+      (target_point(fixations[s.previous_fixation].target) - eye).normalized();
+  return Slerp(d_old, d_new, frac);
+}
+
+Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Matrix3d& R_WG,
+                                const Eigen::Vector3d& d_W) {
+  // The eye saturates at its range: beyond it the gaze waits for the head and body. The
+  // range reaches eye_rest further down (the share of the offset that points down).
+  const Eigen::Vector3d h_W = R_WG * Eigen::Vector3d(0, -1, 0);
+  const double off = std::acos(std::clamp(h_W.dot(d_W), -1.0, 1.0));
+  const Eigen::Vector3d side_W = d_W - h_W.dot(d_W) * h_W;
+  const double side = side_W.norm();
+  const double down_share = side > 1e-12 ? std::max(0.0, -R_WG.col(2).dot(side_W) / side) : 0.0;
+  const double range = params.eye_range + params.eye_rest * down_share;
+  if (off > range) return Slerp(h_W, d_W, range / off).normalized();
+  return d_W;
+}
+
+void CommandHead(const GazeControlState& state, BodyCommand* cmd) {
+  cmd->head_yaw = state.head_yaw + 0.03 * cmd->gait_amplitude * std::sin(cmd->gait_phase);
+  cmd->head_pitch = state.head_pitch;
+}
+
+}  // namespace intentsim::sim::scripted

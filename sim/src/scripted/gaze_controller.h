@@ -1,0 +1,92 @@
+#pragma once
+// The eyes and the head of the scripted human frame by frame (private to intentsim::sim): which
+// fixation of the timeline is active, the saccade to it (minimum-jerk, hypometric primary and
+// corrective saccade, blinks on large shifts), the head's goal beyond its dead zone with a
+// first-order lag, and the eyes' range about the head. Immutable parameters, mutable state, one
+// step per frame (docs/synthetic-humans.md, "Gaze").
+//
+// Angles: yaw left positive and pitch down positive, relative to the base frame B (level,
+// yawed with the body), radians.
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "angles.h"
+#include "intentsim/sim/gaze_model.h"
+#include "intentsim/sim/motion.h"
+#include "scripted/gaze_timeline.h"
+
+namespace intentsim::sim::scripted {
+
+/// The head's pitch (relative to the level base frame, as the gaze's; down positive) goes from
+/// 40 degrees up to this far down, radians.
+inline constexpr double kHeadPitchMax = 60.0 * kDegToRad;
+
+/// The controller's parameters, derived once from the participant's GazeParams.
+struct GazeControlParams {
+  explicit GazeControlParams(const GazeParams& gaze);
+  GazeParams gaze;
+  double head_alpha;  ///< share of the head's remaining turn per frame (head_time_constant_sec)
+  double eye_range;   ///< GazeParams::eye_range_deg, radians
+  double eye_rest;    ///< GazeParams::eye_rest_pitch_deg (below the head's forward axis), radians
+};
+
+/// The eyes' and the head's state, carried from frame to frame.
+struct GazeControlState {
+  size_t fixation = 0;                                ///< index of the active fixation
+  size_t previous_fixation = 0;                       ///< the one the saccade comes from
+  double saccade_start_sec = 0.0, saccade_sec = 0.0;  ///< primary saccade: start, duration
+  double saccade_gain = 1.0;    ///< share of the shift the primary saccade covers
+  double corrective_sec = 0.0;  ///< duration of the corrective saccade
+  Eigen::Vector3d last_dir_W = Eigen::Vector3d(0, -1, 0);  ///< last frame's gaze, world, unit
+  double head_yaw = 0.0, head_pitch = 0.0;                 ///< radians
+};
+
+/// The world point of a gaze target in the current frame.
+using GazeTargetFn = std::function<Eigen::Vector3d(const GazeTarget&)>;
+
+/// What one frame's step needs of the body.
+struct GazeStepInputs {
+  double t_sec = 0.0;                                  ///< time of the frame
+  Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();      ///< eye position (last frame's goggles)
+  Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();  ///< rotation of the base frame
+  /// The right hand's target while it moves to a grasp or place: the head turns toward it too
+  /// (GazeParams::head_hand_weight).
+  std::optional<Eigen::Vector3d> p_WHandGoal;
+};
+
+/// What one frame's step gives besides the state.
+struct GazeStepResult {
+  Eigen::Vector2d gaze_angles = Eigen::Vector2d::Zero();  ///< the gaze's yaw and pitch
+  /// A blink comes with the saccade that starts in this frame: its duration, seconds.
+  std::optional<double> blink_sec;
+};
+
+/// One frame: moves to the fixation due at `in.t_sec` (early for one that must arrive at its
+/// time), starts the saccade to it (drawing a blink from `blink_rng` for large shifts), then
+/// turns the head toward the gaze with its lag, keeping the eyes within their range of the head
+/// and the head within its limits. `fixations` non-empty, ordered by time.
+GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixation>& fixations,
+                        const GazeTargetFn& target_point, const GazeStepInputs& in,
+                        std::mt19937_64* blink_rng, GazeControlState* state);
+
+/// The direction of the eyes from `p_WE` at `t_sec` (world, unit): toward the active target,
+/// between the previous target and it while the saccades of `state` are under way.
+Eigen::Vector3d GazeDirection(const GazeControlParams& params,
+                              const std::vector<Fixation>& fixations,
+                              const GazeTargetFn& target_point, const GazeControlState& state,
+                              double t_sec, const Eigen::Vector3d& p_WE);
+
+/// `d_W` (unit) limited to the eyes' range about the goggles' forward axis (-Y of R_WG): beyond
+/// it the gaze waits for the head and body. The range reaches eye_rest further down.
+Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Matrix3d& R_WG,
+                                const Eigen::Vector3d& d_W);
+
+/// Writes the head's angles of `state` into `cmd`, the yaw with the stride-locked oscillation
+/// of the gait (+-1.7 degrees at full amplitude).
+void CommandHead(const GazeControlState& state, BodyCommand* cmd);
+
+}  // namespace intentsim::sim::scripted

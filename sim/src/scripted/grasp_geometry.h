@@ -1,0 +1,64 @@
+#pragma once
+// How the scripted human's right hand takes an object (private to intentsim::sim): the object's
+// size, the natural hand pose of a side or top grasp, the elbow postures the guarded movements
+// try, and the distances of the hand and arm around a grasp.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <iterator>
+
+#include "intentsim/sim/scene_model.h"
+
+namespace intentsim::sim::scripted {
+
+/// The size of a goal object at rest and how it is grasped.
+struct ObjectGeometry {
+  double radius = 0.05;    ///< horizontal footprint radius, metres
+  double height = 0.1;     ///< vertical extent at rest, metres
+  bool top_grasp = false;  ///< plates (< 3 cm high) are picked at the rim from above
+};
+
+/// The geometry of scene body `body` (a goal) in its rest orientation.
+ObjectGeometry GeometryOf(const SceneModel& scene, int body);
+
+/// Supports higher than this (world z of the surface, metres) are high boards: an object picked
+/// from or placed on one is side-grasped near its top, so that the forearm passes over the
+/// board's front edge instead of through it.
+inline constexpr double kHighBoardZ = 1.40;
+
+/// The natural right-hand pose (rWrist frame, hand centre) in world for an object standing with
+/// its footprint centre at p_floor (on the support surface), approached along the horizontal
+/// unit direction `a2`. `high_grip`: a side grasp takes the object up to 3 cm higher, nearer
+/// its top (kHighBoardZ). `tilt_rad`: a side grasp's hand plane leans back this much from the
+/// vertical (MotionParams::side_grasp_tilt_deg).
+Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_floor,
+                              const Eigen::Vector2d& a2, bool high_grip, double tilt_rad);
+
+/// Footprint centre of an object on placement `placement`: PoseAtPlacement puts the object's
+/// lowest point on the placement point p_WP.
+Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement);
+
+/// Preferred elbow direction in the base frame: down, a little back and out to the right.
+inline const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
+/// Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
+/// the preferred one, closer to the body, further out, lower and back, forward; then two that
+/// raise the elbow out to the side, as people do for high shelves, and two that raise it
+/// higher still (up and out, up and back) for the top boards.
+inline const Eigen::Vector3d kElbowVariants_B[] = {kElbowHint_B,
+                                                   Eigen::Vector3d(0.0, 0.3, -1.0),
+                                                   Eigen::Vector3d(-0.7, 0.3, -1.0),
+                                                   Eigen::Vector3d(-0.15, 0.8, -1.0),
+                                                   Eigen::Vector3d(-0.3, -0.2, -1.0),
+                                                   Eigen::Vector3d(-1.0, 0.3, -0.3),
+                                                   Eigen::Vector3d(-1.0, 0.2, 0.2),
+                                                   Eigen::Vector3d(-0.6, 0.0, 0.8),
+                                                   Eigen::Vector3d(-0.2, 0.4, 0.9)};
+inline constexpr int kNumElbowVariants = 9;
+static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
+
+/// The right shoulder is this far right of the base centre (MoGaze p1_1 skeleton), metres.
+inline constexpr double kShoulderOffset = 0.17;
+/// After a grasp or a release the hand is first drawn back this far along the approach, metres.
+inline constexpr double kDrawBack = 0.28;
+
+}  // namespace intentsim::sim::scripted
