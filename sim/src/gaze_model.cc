@@ -79,6 +79,18 @@ void GazeParams::Validate() const {
   Check(eye_range_deg, 5.0, 60.0, "eye_range_deg");
   Check(eye_rest_pitch_deg, -30.0, 30.0, "eye_rest_pitch_deg");
   Check(head_hand_weight, 0.0, 1.0, "head_hand_weight");
+  Check(head_yaw_max_deg, 0.0, 180.0, "head_yaw_max_deg");
+  Check(head_pitch_up_max_deg, 0.0, 90.0, "head_pitch_up_max_deg");
+  Check(head_pitch_down_max_deg, 0.0, 90.0, "head_pitch_down_max_deg");
+  Check(stride_head_yaw_rad, 0.0, 0.5, "stride_head_yaw_rad");
+  Check(hypometric_min_deg, 0.0, 180.0, "hypometric_min_deg");
+  Check(blink_shift_min_deg, 0.0, 180.0, "blink_shift_min_deg");
+  Check(shift_blink_min_sec, 0.0, 2.0, "shift_blink_min_sec");
+  Check(shift_blink_max_sec, 0.0, 2.0, "shift_blink_max_sec");
+  CheckOrder(shift_blink_min_sec, shift_blink_max_sec, "shift_blink_min_sec",
+             "shift_blink_max_sec");
+  Check(arrive_radius_m, 0.001, 1.0, "arrive_radius_m");
+  Check(path_fixation_end_sec, 0.0, 5.0, "path_fixation_end_sec");
   Check(blink_rate_per_min, 0.0, 120.0, "blink_rate_per_min");
   Check(blink_duration_median_sec, 0.01, 2.0, "blink_duration_median_sec");
   Check(blink_duration_sigma_log, 0.0, 2.0, "blink_duration_sigma_log");

@@ -53,6 +53,115 @@ void MotionParams::Validate() const {
   CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
   CheckRange(t, "reach_overlap_sec", reach_overlap_sec, 0.0, 2.0);
   posture.Validate();
+  grasp.Validate();
+  walking.Validate();
+  hands.Validate();
+  site.Validate();
+  clearance.Validate();
+}
+
+void GraspParams::Validate() const {
+  const char* t = "GraspParams";
+  CheckRange(t, "top_grasp_height_m", top_grasp_height_m, 0.0, 0.5);
+  CheckRange(t, "rim_inset_m", rim_inset_m, 0.0, 0.2);
+  CheckRange(t, "palm_offset_m", palm_offset_m, 0.0, 0.1);
+  CheckRange(t, "grip_share", grip_share, 0.0, 1.0);
+  CheckRange(t, "grip_min_m", grip_min_m, 0.0, 0.5);
+  CheckRange(t, "grip_max_m", grip_max_m, grip_min_m, 0.5);
+  CheckRange(t, "high_grip_raise_m", high_grip_raise_m, 0.0, 0.2);
+  CheckRange(t, "high_grip_max_share", high_grip_max_share, 0.0, 1.0);
+}
+
+void WalkParams::Validate() const {
+  const char* t = "WalkParams";
+  CheckRange(t, "grid_cell_m", grid_cell_m, 0.01, 0.5);
+  CheckRange(t, "margin_legs_m", margin_legs_m, 0.0, 1.0);
+  CheckRange(t, "margin_low_m", margin_low_m, 0.0, 1.0);
+  CheckRange(t, "margin_high_m", margin_high_m, 0.0, 1.0);
+  CheckRange(t, "carry_margin_high_m", carry_margin_high_m, 0.0, 1.0);
+  CheckRange(t, "soft_margin_m", soft_margin_m, 0.0, 1.0);
+  CheckRange(t, "set_off_turn_deg", set_off_turn_deg, 0.0, 180.0);
+  CheckRange(t, "min_turn_deg", min_turn_deg, 0.0, 180.0);
+  CheckRange(t, "turn_settle_sec", turn_settle_sec, 0.0, 5.0);
+  CheckRange(t, "step_hz", step_hz, 0.1, 5.0);
+  CheckRange(t, "speed_factor_min", speed_factor_min, 0.1, 1.0);
+  CheckRange(t, "speed_factor_max", speed_factor_max, speed_factor_min, 3.0);
+  CheckRange(t, "heading_lookahead_m", heading_lookahead_m, 0.0, 2.0);
+  CheckRange(t, "heading_time_constant_sec", heading_time_constant_sec, 0.01, 5.0);
+  CheckRange(t, "face_turn_m", face_turn_m, 0.01, 5.0);
+  CheckRange(t, "final_turn_rate_deg_per_sec", final_turn_rate_deg_per_sec, 10.0, 10000.0);
+  CheckRange(t, "gait_amplitude_rate", gait_amplitude_rate, 1e-3, 1.0);
+  CheckRange(t, "near_end_start_m", near_end_start_m, 0.0, 5.0);
+  CheckRange(t, "near_end_stop_m", near_end_stop_m, 0.0, 5.0);
+  CheckRange(t, "near_end_blend_m", near_end_blend_m, 0.01, 5.0);
+  CheckRange(t, "tuck_full_m", tuck_full_m, 0.0, 2.0);
+  CheckRange(t, "tuck_none_m", tuck_none_m, tuck_full_m + 1e-3, 2.0);
+  CheckRange(t, "tuck_lead_sec", tuck_lead_sec, 0.0, 5.0);
+  CheckRange(t, "tuck_free_ends_m", tuck_free_ends_m, 0.0, 5.0);
+  CheckRange(t, "tucked_hand_shift_B.norm()", tucked_hand_shift_B.norm(), 0.0, 0.5);
+}
+
+void HandMoveParams::Validate() const {
+  const char* t = "HandMoveParams";
+  CheckRange(t, "min_reach_sec", min_reach_sec, 0.05, 5.0);
+  CheckRange(t, "max_reach_sec", max_reach_sec, min_reach_sec, 10.0);
+  CheckRange(t, "reach_first_share", reach_first_share, 0.05, 1.0);
+  CheckRange(t, "retract_first_share", retract_first_share, 0.05, 1.0);
+  CheckRange(t, "second_start_share", second_start_share, 0.0, 0.95);
+  CheckRange(t, "pre_lift_step_m", pre_lift_step_m, 0.0, 0.3);
+  CheckRange(t, "rise_front_m", rise_front_m, 0.0, 1.0);
+  CheckRange(t, "short_arrival_step", short_arrival_step, 0.0, 1.0);
+  CheckRange(t, "duck_lean_lag", duck_lean_lag, 0.0, 0.95);
+  CheckRange(t, "retract_factor", retract_factor, 0.1, 5.0);
+  CheckRange(t, "retract_trunk_start", retract_trunk_start, 0.0, 0.95);
+  CheckRange(t, "retract_lift_m", retract_lift_m, 0.0, 0.5);
+  CheckRange(t, "far_draw_up_m", far_draw_up_m, 0.0, 0.5);
+  CheckRange(t, "far_draw_back_m", far_draw_back_m, 0.0, 1.0);
+  CheckRange(t, "pre_grasp_rise_m", pre_grasp_rise_m, 0.0, 0.5);
+  CheckRange(t, "pre_grasp_rise_top_m", pre_grasp_rise_top_m, 0.0, 0.5);
+  CheckRange(t, "lift_m", lift_m, 0.0, 0.5);
+  CheckRange(t, "release_rise_m", release_rise_m, 0.0, 0.5);
+}
+
+void StandSiteParams::Validate() const {
+  const char* t = "StandSiteParams";
+  CheckRange(t, "toward_side_weight_m", toward_side_weight_m, 0.0, 5.0);
+  CheckRange(t, "step_back_m", step_back_m, 0.0, 2.0);
+  CheckRange(t, "high_board_z_m", high_board_z_m, 0.0, 5.0);
+  CheckRange(t, "clean_depth_m", clean_depth_m, 0.0, 0.5);
+  CheckRange(t, "clear_depth_m", clear_depth_m, 0.0, 0.5);
+  CheckRange(t, "closer_step_m", closer_step_m, 0.0, 0.5);
+  CheckRange(t, "lean_step_deg", lean_step_deg, 0.5, 45.0);
+  CheckRange(t, "max_lean_deg", max_lean_deg, 0.0, 90.0);
+  CheckRange(t, "lean_slack_deg", lean_slack_deg, 0.0, 45.0);
+  CheckRange(t, "unreachable_lean_deg", unreachable_lean_deg, 0.0, 90.0);
+  CheckRange(t, "reach_tolerance_m", reach_tolerance_m, 1e-6, 0.1);
+  CheckRange(t, "crouch_top_m", crouch_top_m, 0.0, 3.0);
+  CheckRange(t, "crouch_gain", crouch_gain, 0.0, 2.0);
+  CheckRange(t, "max_crouch_m", max_crouch_m, 0.0, 1.0);
+  CheckRange(t, "squat_top_m", squat_top_m, 0.0, 3.0);
+  CheckRange(t, "squat_step_m", squat_step_m, 0.0, 1.0);
+  CheckRange(t, "squat_gain", squat_gain, 0.0, 2.0);
+  CheckRange(t, "max_squat_m", max_squat_m, 0.0, 1.0);
+  CheckRange(t, "lateral_min_m", lateral_min_m, -2.0, 0.0);
+  CheckRange(t, "lateral_max_m", lateral_max_m, 0.0, 2.0);
+  CheckRange(t, "pre_grasp_lift_m", pre_grasp_lift_m, 0.0, 0.5);
+  CheckRange(t, "draw_back_lift_m", draw_back_lift_m, 0.0, 0.5);
+}
+
+void ClearanceParams::Validate() const {
+  const char* t = "ClearanceParams";
+  CheckRange(t, "plan_clearance_m", plan_clearance_m, 0.0, 0.5);
+  CheckRange(t, "head_check_motion", head_check_motion, 0.0, 1.0);
+  CheckRange(t, "head_check_pitch_deg", head_check_pitch_deg, 0.0, 90.0);
+  CheckRange(t, "head_check_turn_deg", head_check_turn_deg, 0.0, 90.0);
+  CheckRange(t, "head_back_factor", head_back_factor, 0.0, 1.0);
+  CheckRange(t, "head_back_steps", head_back_steps, 0, 20);
+  CheckRange(t, "head_clearance_m", head_clearance_m, 0.0, 0.5);
+  CheckRange(t, "head_down_lean_deg", head_down_lean_deg, 0.0, 90.0);
+  CheckRange(t, "max_elbow_swivel_deg_per_sec", max_elbow_swivel_deg_per_sec, 1.0, 100000.0);
+  CheckRange(t, "arm_clearance_m", arm_clearance_m, 0.0, 0.5);
+  CheckRange(t, "settle_rest_frames", settle_rest_frames, 1, 1200);
 }
 
 ParticipantParams ParticipantParams::Default(int participant) {
@@ -77,7 +186,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
   if (participant <= 7) {
     r = kRows[participant - 1];
   } else {
-    std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, 99));
+    std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, scripted::kParticipantStream));
     std::uniform_real_distribution<double> u(0.0, 1.0);
     r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.35 + 0.25 * u(rng), 0.45 + 0.25 * u(rng),
          19.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.544 + 0.16 * u(rng),

@@ -48,7 +48,7 @@ double DistanceToTallBox(const Eigen::Vector2d& p) {
 
 TEST(FloorGridTest, HardMarginDependsOnHowHighTheShapeReaches) {
   const SceneModel scene = SceneModel::Parse(kTwoBoxes, "two_boxes");
-  const FloorGrid grid(scene, FloorGrid::Margins{}, 0.10, 0.05);
+  const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   // 0.28 m from either box: inside the tall box's 0.32 m margin, outside the low box's 0.24 m.
   EXPECT_EQ(grid.HardBodyAt(Eigen::Vector2d(0.5 + 0.28, 0.0)), 0);
   EXPECT_EQ(grid.HardBodyAt(Eigen::Vector2d(3.2 + 0.28, 0.0)), -1);
@@ -63,7 +63,7 @@ TEST(FloorGridTest, HardMarginDependsOnHowHighTheShapeReaches) {
 
 TEST(FloorGridTest, PlanGoesAroundTheBoxOutsideItsHardMargin) {
   const SceneModel scene = SceneModel::Parse(kTwoBoxes, "two_boxes");
-  const FloorGrid grid(scene, FloorGrid::Margins{}, 0.10, 0.05);
+  const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   const Eigen::Vector2d start(-1.5, 0.05), goal(1.5, 0.05);
   const std::vector<Eigen::Vector2d> path = grid.Plan(start, goal);
   ASSERT_GE(path.size(), 3u);  // the straight line crosses the box
@@ -82,7 +82,7 @@ TEST(FloorGridTest, PlanGoesAroundTheBoxOutsideItsHardMargin) {
 
 TEST(FloorGridTest, PlanIsEmptyWhenTheGoalIsInTheHardMargin) {
   const SceneModel scene = SceneModel::Parse(kTwoBoxes, "two_boxes");
-  const FloorGrid grid(scene, FloorGrid::Margins{}, 0.10, 0.05);
+  const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   EXPECT_TRUE(grid.Plan(Eigen::Vector2d(-1.5, 0.0), Eigen::Vector2d(0.6, 0.0)).empty());
   EXPECT_FALSE(grid.Plan(Eigen::Vector2d(-1.5, 0.0), Eigen::Vector2d(1.0, 0.0)).empty());
 }
@@ -111,7 +111,7 @@ TEST(FloorGridTest, PolylineIsParametrisedByArcLength) {
 
 TEST(FloorGridTest, PathToAStandPointEndsThereFromTheApproachSide) {
   const SceneModel scene = SceneModel::Parse(kTwoBoxes, "two_boxes");
-  const FloorGrid grid(scene, FloorGrid::Margins{}, 0.10, 0.05);
+  const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   // A stand point 0.28 m in front of the tall box's +y side, walked to from behind the box.
   const Eigen::Vector2d stand(0.0, 0.2 + 0.28), outward(0, 1);
   const std::vector<Eigen::Vector2d> path =
@@ -126,7 +126,7 @@ TEST(FloorGridTest, PathToAStandPointEndsThereFromTheApproachSide) {
 
 TEST(FloorGridTest, PathToAStandPointThrowsWhenTheWallsCloseItIn) {
   const SceneModel scene = SceneModel::Parse(kWalls, "walls");
-  const FloorGrid grid(scene, FloorGrid::Margins{}, 0.10, 0.05);
+  const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   EXPECT_THAT(
       [&] {
         PathToStandPoint(grid, Eigen::Vector2d(0, 0), Eigen::Vector2d(3, 0), Eigen::Vector2d(1, 0),

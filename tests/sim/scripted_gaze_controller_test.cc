@@ -137,8 +137,8 @@ TEST(GazeControllerTest, HeadCommandAddsTheStrideLockedYaw) {
   BodyCommand cmd;
   cmd.gait_amplitude = 1.0;
   cmd.gait_phase = 0.5 * kPi;
-  CommandHead(state, &cmd);
-  EXPECT_DOUBLE_EQ(cmd.head_yaw, 0.2 + 0.03);
+  CommandHead(GazeParams{}, state, &cmd);
+  EXPECT_DOUBLE_EQ(cmd.head_yaw, 0.2 + GazeParams{}.stride_head_yaw_rad);
   EXPECT_DOUBLE_EQ(cmd.head_pitch, 0.1);
 }
 

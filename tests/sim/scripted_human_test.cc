@@ -1,6 +1,7 @@
 // Scripted human: motion primitives, arm IK, determinism, physical plausibility, segments, gaze.
 #include "intentsim/sim/scripted_human.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -1192,6 +1193,35 @@ TEST(ParticipantParamsTest, ValidateNamesTheField) {
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
+  }
+}
+
+TEST(ParticipantParamsTest, ValidateNamesTheFieldsOfTheModuleParameters) {
+  using ::testing::HasSubstr;
+  using ::testing::ThrowsMessage;
+  const std::vector<std::pair<std::function<void(ParticipantParams&)>, std::string>> cases = {
+      {[](ParticipantParams& p) { p.motion.walking.tuck_none_m = 0.2; },
+       "WalkParams::tuck_none_m = 0.200000. Violated constraint: 0.301000 <= tuck_none_m <= "
+       "2.000000"},
+      {[](ParticipantParams& p) { p.motion.hands.reach_first_share = 0.0; },
+       "HandMoveParams::reach_first_share = 0.000000. Violated constraint: 0.050000 <= "
+       "reach_first_share <= 1.000000"},
+      {[](ParticipantParams& p) { p.motion.site.max_lean_deg = 120.0; },
+       "StandSiteParams::max_lean_deg = 120.000000. Violated constraint: 0.000000 <= "
+       "max_lean_deg <= 90.000000"},
+      {[](ParticipantParams& p) { p.motion.clearance.head_back_steps = -1; },
+       "ClearanceParams::head_back_steps = -1.000000. Violated constraint"},
+      {[](ParticipantParams& p) { p.motion.grasp.grip_max_m = 0.01; },
+       "GraspParams::grip_max_m = 0.010000. Violated constraint: 0.045000 <= grip_max_m"},
+      {[](ParticipantParams& p) { p.gaze.shift_blink_max_sec = 0.01; },
+       "GazeParams::shift_blink_min_sec = 0.080000, shift_blink_max_sec = 0.010000. Violated "
+       "constraint: shift_blink_min_sec <= shift_blink_max_sec"},
+  };
+  for (const auto& [set, message] : cases) {
+    ParticipantParams p = ParticipantParams::Default(1);
+    EXPECT_NO_THROW(p.Validate());
+    set(p);
+    EXPECT_THAT([&] { p.Validate(); }, ThrowsMessage<std::invalid_argument>(HasSubstr(message)));
   }
 }
 

@@ -46,7 +46,7 @@ class StandSiteTest : public ::testing::Test {
       : scene_(SceneModel::Parse(kOneShelf, "one_shelf")),
         participant_(ParticipantParams::Default(1)),
         composer_(HumanModel::MoGaze(), participant_.Offsets(), participant_.motion.posture),
-        grid_(scene_, FloorGrid::Margins{}, 0.10, 0.05),
+        grid_(WalkingGrid(scene_, participant_.motion.walking, false)),
         planning_(scene_, HumanModel::MoGaze(), &composer_),
         search_(scene_, participant_, grid_, &planning_) {}
 
@@ -54,7 +54,9 @@ class StandSiteTest : public ::testing::Test {
   int Cup() const { return *scene_.FindBody("cup"); }
   // The cup's natural side grasp on `placement`, approached along `a`.
   Eigen::Isometry3d CupHand(int placement, const Eigen::Vector2d& a) const {
-    return NaturalHand(GeometryOf(scene_, Cup()), FootprintCentre(scene_, placement), a, false,
+    return NaturalHand(participant_.motion.grasp,
+                       GeometryOf(scene_, Cup(), participant_.motion.grasp),
+                       FootprintCentre(scene_, placement), a, false,
                        participant_.motion.side_grasp_tilt_deg * kDegToRad);
   }
 

@@ -9,30 +9,6 @@
 namespace intentsim::sim::scripted {
 namespace {
 
-// A walk begins once the turn toward the path is within this angle (degrees).
-constexpr double kWalkTurnDeg = 80.0;
-// Walks turn toward the stand point's facing over this last stretch, metres.
-constexpr double kFaceTurnDist = 0.6;
-// A retract's last variants draw the hand this much further back and this much higher, metres.
-constexpr double kFarDrawBack = 0.15, kFarDrawUp = 0.05;
-// A retract lasts retract_sec times this; its trunk and feet move from this share of it on.
-constexpr double kRetractFactor = 1.2, kRetractTrunkStart = 0.45;
-// Reaches, retracts and turns are replanned when a link would go deeper than this into the
-// furniture (checked in the planning world), metres.
-constexpr double kClearance = 0.01;
-// The gait amplitude changes by at most this much a frame (from full to none in 0.25 s): a
-// foot in mid-swing moves with it, by up to ~30 cm from full to none.
-constexpr double kGaitAmpRate = 1.0 / 30.0;
-// Over a walk's last kFaceTurnDist, where the heading filter stiffens, the body turns at most
-// this fast, degrees per second: a corner of the path there turned it at up to ~1,600 deg/s,
-// swinging a foot 10 cm a frame. (Turning at most 360 deg/s all along the walk put hips and
-// elbows into the shelves during arrivals.) A walk that ends short of its final heading by
-// 20 degrees or more turns the rest on the spot (Turn); in the recordings measured (p1_1, p4_1,
-// p6_1 and p6_2 of seed 1) none ended more than 1 degree short.
-constexpr double kFinalTurnRate = 720.0;
-// A walk's shorter steps near its ends: within this far of the start and of the end, easing
-// to full steps over kNearEndBlend beyond, metres.
-constexpr double kNearEndStart = 0.5, kNearEndStop = 0.8, kNearEndBlend = 0.3;
 // Joint sets for the planning checks: every link (empty); the legs and the left arm (what a
 // reach or place that overlaps the end of a walk leaves as the walk made them, but for its
 // crouch's bend of the legs and its lean's share of the left arm's swing; it checks those).
@@ -44,22 +20,6 @@ constexpr int kWalkTailJoints[] = {
     static_cast<int>(HumanJoint::kLAnkle),         static_cast<int>(HumanJoint::kLToe),
     static_cast<int>(HumanJoint::kRHip),           static_cast<int>(HumanJoint::kRKnee),
     static_cast<int>(HumanJoint::kRAnkle),         static_cast<int>(HumanJoint::kRToe)};
-// Arm tuck while walking past obstacles (BodyMoves::ArmTuck): full within kTuckFull of the base
-// centre, none beyond kTuckNone (metres), drawn in kTuckLead seconds ahead, not for the
-// furniture at either end within kTuckFreeEnds (metres) of the path's ends; the right hand
-// (IK) moves in to the body and up by kTuckedHandShift_B (base frame: +x left, +z up).
-constexpr double kTuckFull = 0.30, kTuckNone = 0.42, kTuckLead = 0.4, kTuckFreeEnds = 0.8;
-const Eigen::Vector3d kTuckedHandShift_B(0.11, -0.02, 0.10);
-// Extra height of the pre-grasp point tried by guarded reaches and places, metres: the hand
-// comes in higher over the front edge of a shelf board.
-constexpr double kPreLiftVariants[] = {0.0, 0.06, 0.12};
-// A reach that rises first does so in front of the right shoulder, this far in front of the
-// stand point, metres.
-constexpr double kRiseFront = 0.10;
-// Gait amplitude of the arrival steps that a reach overlaps, in its short-step variant.
-constexpr double kShortArrivalStep = 0.3;
-// Share of a reach or place by which the trunk's lean lags its crouch, in their ducking variant.
-constexpr double kDuckLeanLag = 0.6;
 
 }  // namespace
 
@@ -80,8 +40,9 @@ void BodyMoves::Guarded(int variants, PhaseFn phase, size_t rewrites, int fallba
     const bool fallback = fallbacks < 0 || v < fallbacks;
     // A variant no better than the best so far is not taken: its check may stop there.
     const size_t tail_from = frames.size() - std::min(tail, frames.size());
-    const double depth = PhasePenetration(first, fallback ? best : kClearance, tail_from);
-    if (depth <= kClearance) return;
+    const double depth =
+        PhasePenetration(first, fallback ? best : m_.clearance.plan_clearance_m, tail_from);
+    if (depth <= m_.clearance.plan_clearance_m) return;
     if (fallback && depth < best) {
       best = depth;
       best_variant = v;
@@ -144,7 +105,7 @@ void BodyMoves::Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool fli
 
 double BodyMoves::GaitAmp(double wanted) const {
   const double last = frames.empty() ? 0.0 : frames.back().cmd.gait_amplitude;
-  return std::clamp(wanted, last - kGaitAmpRate, last + kGaitAmpRate);
+  return std::clamp(wanted, last - walk_.gait_amplitude_rate, last + walk_.gait_amplitude_rate);
 }
 
 void BodyMoves::EmitStep(double amp, double motion) {
@@ -164,7 +125,7 @@ Eigen::Isometry3d BodyMoves::WalkingHand(double amp) const {
                                              Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) *
                                              Eigen::Translation3d(-shoulder_B);
     X = about_shoulder * X;
-    X.translation() += tuck_ * kTuckedHandShift_B;
+    X.translation() += tuck_ * walk_.tucked_hand_shift_B;
   }
   return BaseFrame(base_, yaw_) * X;
 }
@@ -177,7 +138,7 @@ void BodyMoves::Stand(double duration_sec) {
 
 int BodyMoves::Turn(double target_yaw, double leave_deg, int overlap) {
   double delta = WrapAngle(target_yaw - yaw_);
-  if (std::abs(delta) < std::max(20.0, leave_deg) * kDegToRad) return 0;
+  if (std::abs(delta) < std::max(walk_.min_turn_deg, leave_deg) * kDegToRad) return 0;
   delta -= std::copysign(leave_deg * kDegToRad, delta);
   overlap = std::clamp(overlap, 0, frame());
   int used = 0;
@@ -188,7 +149,8 @@ int BodyMoves::Turn(double target_yaw, double leave_deg, int overlap) {
         const int variant = v % 5;
         const double amp = kStep[variant];
         const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
-        const double duration = std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + 0.2;
+        const double duration =
+            std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + walk_.turn_settle_sec;
         const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
         const int back = v < 5 ? std::min(overlap, n - 1) : 0;
         used = back;
@@ -206,7 +168,7 @@ int BodyMoves::Turn(double target_yaw, double leave_deg, int overlap) {
             c.yaw = yaw_;
             continue;
           }
-          phase_ += 2.0 * kPi * 0.8 * kDt;
+          phase_ += 2.0 * kPi * walk_.step_hz * kDt;
           EmitStep(amp, 0.3 * amp / 0.25);
         }
         yaw_ = WrapAngle(yaw_);
@@ -220,11 +182,15 @@ std::vector<double> BodyMoves::ArmTuck(const std::vector<Eigen::Vector2d>& bases
                                        int from_body, int to_body) const {
   std::vector<double> raw(bases.size());
   for (size_t k = 0; k < bases.size(); ++k) {
-    const double c = grid_.HandClearance(bases[k], dist[k] < kTuckFreeEnds ? from_body : -1,
-                                         dist[k] > length - kTuckFreeEnds ? to_body : -1);
-    raw[k] = 1.0 - MinimumJerk(std::clamp((c - kTuckFull) / (kTuckNone - kTuckFull), 0.0, 1.0)).s;
+    const double c =
+        grid_.HandClearance(bases[k], dist[k] < walk_.tuck_free_ends_m ? from_body : -1,
+                            dist[k] > length - walk_.tuck_free_ends_m ? to_body : -1);
+    raw[k] = 1.0 - MinimumJerk(
+                       std::clamp((c - walk_.tuck_full_m) / (walk_.tuck_none_m - walk_.tuck_full_m),
+                                  0.0, 1.0))
+                       .s;
   }
-  const int lead = static_cast<int>(std::lround(kTuckLead * kFps));
+  const int lead = static_cast<int>(std::lround(walk_.tuck_lead_sec * kFps));
   // Ramp in and out over the lead: full at the frame itself, none `lead` + 1 frames away.
   std::vector<double> weight(lead + 1);
   for (int d = 0; d <= lead; ++d) weight[d] = 1.0 - MinimumJerk(d / (lead + 1.0)).s;
@@ -249,11 +215,11 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
     return 0;
   }
   // People set off while still turning: the turn on the spot leaves the last
-  // kWalkTurnDeg to the heading filter of the first steps.
-  const int overlapped = Turn(YawFacing(line.Tangent(0.0)), kWalkTurnDeg, turn_overlap);
+  // WalkParams::set_off_turn_deg to the heading filter of the first steps.
+  const int overlapped = Turn(YawFacing(line.Tangent(0.0)), walk_.set_off_turn_deg, turn_overlap);
   WalkProfile profile(line.length(), speed, m_.walk_ramp_sec);
   const int n = std::max(2, static_cast<int>(std::ceil(profile.duration_sec() * kFps)));
-  const double alpha = 1.0 - std::exp(-kDt / 0.18);
+  const double alpha = 1.0 - std::exp(-kDt / walk_.heading_time_constant_sec);
   std::vector<Eigen::Vector2d> bases(n);
   std::vector<double> dist(n);
   for (int k = 1; k <= n; ++k) {
@@ -278,26 +244,28 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
           const double v = profile.Speed(t);
           base_ = bases[k - 1];
           tuck_ = tuck[k - 1];
-          double heading = YawFacing(line.Tangent(std::min(d + 0.15, line.length())));
+          double heading =
+              YawFacing(line.Tangent(std::min(d + walk_.heading_lookahead_m, line.length())));
           double follow = alpha;
           if (final_yaw) {
             // The heading filter stiffens as well, so that the walk ends facing final_yaw.
-            const double w = MinimumJerk(1.0 - (line.length() - d) / kFaceTurnDist).s;
+            const double w = MinimumJerk(1.0 - (line.length() - d) / walk_.face_turn_m).s;
             heading += w * WrapAngle(*final_yaw - heading);
             follow += (1.0 - alpha) * std::pow(w, 4);
           }
           double turn = follow * WrapAngle(heading - yaw_);
           if (follow > alpha) {
             // The stiffened filter would pass a corner of the path straight on.
-            const double max_turn = kFinalTurnRate * kDegToRad * kDt;
+            const double max_turn = walk_.final_turn_rate_deg_per_sec * kDegToRad * kDt;
             turn = std::clamp(turn, -max_turn, max_turn);
           }
           yaw_ = WrapAngle(yaw_ + turn);
           phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
-          // Near the ends: within kNearEndStart of the start and kNearEndStop of the end,
-          // easing to full steps over kNearEndBlend beyond.
+          // Near the ends: within near_end_start_m of the start and near_end_stop_m of the end,
+          // easing to full steps over near_end_blend_m beyond.
           const double outside =
-              std::min(d - kNearEndStart, line.length() - kNearEndStop - d) / kNearEndBlend;
+              std::min(d - walk_.near_end_start_m, line.length() - walk_.near_end_stop_m - d) /
+              walk_.near_end_blend_m;
           const double near_end =
               all_along ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
           EmitStep(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
@@ -346,8 +314,10 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
         rewrite != nullptr ? BaseFrame(rewrite->cmd.p_W_base, rewrite->cmd.yaw) : X_WB0;
     const Eigen::Isometry3d start = X_WB * start_rel;
     // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
-    const double s1 = MinimumJerk(tau / (flight ? 0.62 : 0.5)).s;
-    const double s2 = MinimumJerk((tau - 0.5) / 0.5).s;
+    const double s1 =
+        MinimumJerk(tau / (flight ? hands_.reach_first_share : hands_.retract_first_share)).s;
+    const double s2 =
+        MinimumJerk((tau - hands_.second_start_share) / (1.0 - hands_.second_start_share)).s;
     // Trunk and feet move in [trunk_start, 1] (retracts: only once the hand is out).
     const double st = MinimumJerk((tau - trunk_start) / (1.0 - trunk_start)).s;
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -389,7 +359,7 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
         feet ? 0.25 * MinimumJerk((tau - trunk_start) / (0.4 * (1.0 - trunk_start))).s : 0.0;
     if (feet) {
       base_ = base0 + base_shift * st;
-      phase_ += 2.0 * kPi * 0.8 * kDt;
+      phase_ += 2.0 * kPi * walk_.step_hz * kDt;
     }
     Emit(X, step, flight, feet ? 0.2 : 0.0);
   }
@@ -418,19 +388,20 @@ int BodyMoves::HandToSite(const Site& site, const Eigen::Isometry3d& pre, double
                                                              : overlap;
         const Eigen::Vector3d& elbow = kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
         Eigen::Isometry3d p = pre;
-        p.translation().z() += kPreLiftVariants[posture / kNumElbowVariants];
+        p.translation().z() += (posture / kNumElbowVariants) * hands_.pre_lift_step_m;
         if (v >= kRiseFirst) {
           const Eigen::Vector2d facing = -site.outward;
-          p.translation().head<2>() =
-              site.base + kRiseFront * facing - kShoulderOffset * p_.height_scale * LeftOf(facing);
-          p.translation().z() = pre.translation().z() + kPreLiftVariants[2];
+          p.translation().head<2>() = site.base + hands_.rise_front_m * facing -
+                                      kShoulderOffset * p_.height_scale * LeftOf(facing);
+          p.translation().z() = pre.translation().z() + 2 * hands_.pre_lift_step_m;
         }
         const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
         MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
-                 0.0, elbow, elbow, used, v == kDuck ? kDuckLeanLag : 0.0);
+                 0.0, elbow, elbow, used, v == kDuck ? hands_.duck_lean_lag : 0.0);
         // kShortSteps: the last steps of the arrival get short while the trunk bends (the
         // crouch moves the thighs forward, into a table edge next to the stand point).
-        if (v == kShortSteps) ShortenSteps(onset, static_cast<size_t>(used), kShortArrivalStep);
+        if (v == kShortSteps)
+          ShortenSteps(onset, static_cast<size_t>(used), hands_.short_arrival_step);
       },
       overlap);
   return used;
@@ -455,14 +426,15 @@ void BodyMoves::Retract(const Eigen::Isometry3d& out, const Eigen::Isometry3d& t
   Guarded(3 * kNumElbowVariants, [&](int v) {
     const int lift = v / kNumElbowVariants;
     Eigen::Isometry3d higher = out;
-    higher.translation().z() += lift == 0 ? 0.0 : (lift == 1 ? 0.03 : kFarDrawUp);
-    if (lift == 2) higher.translation().head<2>() += kFarDrawBack * draw;
-    MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, kRetractTrunkStart,
+    higher.translation().z() +=
+        lift == 0 ? 0.0 : (lift == 1 ? hands_.retract_lift_m : hands_.far_draw_up_m);
+    if (lift == 2) higher.translation().head<2>() += hands_.far_draw_back_m * draw;
+    MoveHand(higher, to, RetractSec(), 0.0, 0.0, false, step, hands_.retract_trunk_start,
              v % kNumElbowVariants == 0 ? elbow_B_ : kElbowVariants_B[v % kNumElbowVariants]);
   });
 }
 
-double BodyMoves::RetractSec() const { return m_.retract_sec * kRetractFactor; }
+double BodyMoves::RetractSec() const { return m_.retract_sec * hands_.retract_factor; }
 
 int BodyMoves::RetractTail() const {
   return static_cast<int>(std::lround(RetractSec() * 0.5 * kFps));

@@ -33,6 +33,8 @@ class BodyMoves {
             PlanningWorld* planning)
       : p_(participant),
         m_(participant.motion),
+        walk_(participant.motion.walking),
+        hands_(participant.motion.hands),
         composer_(composer),
         grid_(grid),
         planning_(planning) {}
@@ -72,7 +74,7 @@ class BodyMoves {
   /// Walks along `path` (from the current base to its end) at cruise `speed` (m/s), from
   /// furniture `from_body` to `to_body` (-1: none).
   /// `turn_overlap`: frames of the movement before the walk that its first turn overlaps
-  /// (Turn). With a `final_yaw` the person turns toward it over the last kFaceTurnDist metres
+  /// (Turn). With a `final_yaw` the person turns toward it over the last WalkParams::face_turn_m
   /// (the last steps go sideways where the path arrives along the furniture).
   /// `arrival_rewrite`: frames at the end that the next hand movement rewrites but for the legs
   /// and the left arm (a reach or place that begins while the person arrives); the walk checks
@@ -94,7 +96,8 @@ class BodyMoves {
   /// `to` while the person steps by `step` (world, metres), with the grasp's elbow posture or
   /// another one, higher if need be, then drawn out further and higher (a hand that put
   /// something down far across a table is still over it after the usual draw-back, and would
-  /// come down through its edge). The trunk and feet move from kRetractTrunkStart of it on.
+  /// come down through its edge). The trunk and feet move from HandMoveParams::retract_trunk_start
+  /// of it on.
   void Retract(const Eigen::Isometry3d& out, const Eigen::Isometry3d& to,
                const Eigen::Vector2d& step);
   /// The duration of a retract, seconds.
@@ -125,7 +128,7 @@ class BodyMoves {
   double PhasePenetration(size_t first, double enough = std::numeric_limits<double>::infinity(),
                           size_t tail_from = std::numeric_limits<size_t>::max());
 
-  // Runs `phase(variant)` for variant 0, 1, ... until one keeps every link within kClearance
+  // Runs `phase(variant)` for variant 0, 1, ... until one keeps every link within plan_clearance_m
   // of the furniture surfaces; when none does, the variant that penetrates least.
   // A phase that rewrites the last `rewrites` frames before it (an overlapping movement) gets
   // them back before each attempt, and they are checked too. With `fallbacks` >= 0 only the
@@ -138,7 +141,7 @@ class BodyMoves {
 
   // One frame with the hand at X_WHand and the body's present state.
   void Emit(const Eigen::Isometry3d& X_WHand, double gait_amp, bool flight, double motion);
-  // `wanted` as the next frame's gait amplitude: within kGaitAmpRate of the last frame's.
+  // `wanted` as the next frame's gait amplitude: within gait_amplitude_rate of the last one.
   double GaitAmp(double wanted) const;
   // A frame of stepping toward gait amplitude `amp` (within GaitAmp's limit), the hand in its
   // walking pose with the swing of the amplitude reached.
@@ -148,9 +151,9 @@ class BodyMoves {
 
   // How much the arms are drawn in at each of the walk's frames (bases at path distances
   // `dist` of a path `length` long): fully where a footprint that reaches up to the hands is
-  // within kTuckFull of the base centre, none beyond kTuckNone; drawn in kTuckLead seconds
-  // ahead and let out as long after. The furniture the walk leaves (`from_body`) does not
-  // count over the first kTuckFreeEnds metres, the one it goes to over the last.
+  // within tuck_full_m of the base centre, none beyond tuck_none_m; drawn in tuck_lead_sec
+  // ahead and let out as long after (WalkParams). The furniture the walk leaves (`from_body`)
+  // does not count over the first tuck_free_ends_m, the one it goes to over the last.
   std::vector<double> ArmTuck(const std::vector<Eigen::Vector2d>& bases,
                               const std::vector<double>& dist, double length, int from_body,
                               int to_body) const;
@@ -176,6 +179,8 @@ class BodyMoves {
 
   const ParticipantParams& p_;
   const MotionParams& m_;
+  const WalkParams& walk_;
+  const HandMoveParams& hands_;
   PostureComposer* composer_;
   const FloorGrid& grid_;
   PlanningWorld* planning_;

@@ -15,15 +15,7 @@
 #include "scripted/stand_site.h"
 
 namespace intentsim::sim::scripted {
-namespace {
-
-// Walking margins while carrying: the object is held in front of the body at chest height,
-// where it would sweep through the corners of shelves.
-constexpr FloorGrid::Margins kCarryMargins{.high = 0.42};
-// Shortest reach or place, seconds (the sampled durations are clamped to it).
-constexpr double kMinReachSec = 0.45;
-
-}  // namespace
+namespace {}  // namespace
 
 class BodyScripter::Impl {
  public:
@@ -33,8 +25,8 @@ class BodyScripter::Impl {
         m_(participant.motion),
         composer_(composer),
         rng_(*rng),
-        grid_(scene, FloorGrid::Margins{}, 0.10, 0.05),
-        carry_grid_(scene, kCarryMargins, 0.10, 0.05),
+        grid_(WalkingGrid(scene, participant.motion.walking, false)),
+        carry_grid_(WalkingGrid(scene, participant.motion.walking, true)),
         planning_(scene, model, composer),
         sites_(scene, participant, grid_, &planning_),
         moves_(participant, composer, grid_, &planning_) {}
@@ -75,6 +67,10 @@ class BodyScripter::Impl {
     return std::uniform_real_distribution<double>(lo, hi)(rng_);
   }
   double Normal(double mean, double sd) { return std::normal_distribution<double>(mean, sd)(rng_); }
+  // A walk's speed factor (WalkParams::speed_factor_min..max).
+  double WalkSpeedFactor() {
+    return Uniform(m_.walking.speed_factor_min, m_.walking.speed_factor_max);
+  }
   double GraspTilt() const { return m_.side_grasp_tilt_deg * kDegToRad; }
 
   // Frames of the arrival (the walk since `walk_start` and the final turn) that the next hand
@@ -82,9 +78,10 @@ class BodyScripter::Impl {
   int ArrivalOverlap(int walk_start) const {
     return std::min(ReachOverlapFrames(), moves_.frame() - walk_start);
   }
-  // A reach's or place's base duration, sampled and clamped to [kMinReachSec, 1.3] s.
+  // A reach's or place's base duration, sampled and clamped to [min_reach_sec, max_reach_sec].
   double SampleReachSec() {
-    return std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec), kMinReachSec, 1.3);
+    return std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec),
+                      m_.hands.min_reach_sec, m_.hands.max_reach_sec);
   }
   int ReachOverlapFrames() const {
     return static_cast<int>(std::lround(m_.reach_overlap_sec * kFps));
@@ -92,7 +89,8 @@ class BodyScripter::Impl {
   // Frames at the end of a walk that the reach or place after it rewrites whatever its sampled
   // duration (a movement of n frames rewrites at most n - 1 frames before it).
   int ArrivalRewriteFrames() const {
-    return std::min(ReachOverlapFrames(), static_cast<int>(std::lround(kMinReachSec * kFps)) - 1);
+    return std::min(ReachOverlapFrames(),
+                    static_cast<int>(std::lround(m_.hands.min_reach_sec * kFps)) - 1);
   }
 
   // The path from the current base to `site` over the free floor of `grid`.
@@ -109,11 +107,11 @@ class BodyScripter::Impl {
     ev.goal = static_cast<int>(
         std::find(scene_.goal_bodies().begin(), scene_.goal_bodies().end(), action.body) -
         scene_.goal_bodies().begin());
-    const ObjectGeometry geo = GeometryOf(scene_, action.body);
+    const ObjectGeometry geo = GeometryOf(scene_, action.body, m_.grasp);
     const Eigen::Isometry3d X_WObj_pick = object_pose_[action.body];
     const Eigen::Vector3d floor_pick = FootprintCentre(scene_, action.from);
     const Eigen::Vector3d floor_place = FootprintCentre(scene_, action.to);
-    const bool high_grip = std::max(floor_pick.z(), floor_place.z()) > kHighBoardZ;
+    const bool high_grip = std::max(floor_pick.z(), floor_place.z()) > m_.site.high_board_z_m;
 
     // Idle. A sampled idle (the decision time) begins during the second half of the hand's
     // return from the last placement, when the person steps back; the walk sets off (turning
@@ -142,7 +140,7 @@ class BodyScripter::Impl {
     const Site pick = sites_.Find(
         action.from,
         [&](const Eigen::Vector2d& a) {
-          return NaturalHand(geo, floor_pick, a, high_grip, GraspTilt());
+          return NaturalHand(m_.grasp, geo, floor_pick, a, high_grip, GraspTilt());
         },
         moves_.base(), &rng_);
     if (choices.scripted && !pick.reachable) {
@@ -155,9 +153,9 @@ class BodyScripter::Impl {
     const bool decides = !choices.scripted && m_.decide_max_sec > 0.0;
     const int walk_call = moves_.frame();
     ev.walk_pick_start =
-        walk_call - moves_.Walk(PathTo(grid_, pick), m_.walk_speed * Uniform(0.92, 1.08),
-                                walk_from_, scene_.placements()[action.from].body, walk_overlap,
-                                pick.yaw, decides ? 0 : ArrivalRewriteFrames());
+        walk_call - moves_.Walk(PathTo(grid_, pick), m_.walk_speed * WalkSpeedFactor(), walk_from_,
+                                scene_.placements()[action.from].body, walk_overlap, pick.yaw,
+                                decides ? 0 : ArrivalRewriteFrames());
     moves_.set_base(pick.base);
     moves_.Turn(pick.yaw);
     ev.walk_pick_end = moves_.frame();
@@ -182,7 +180,8 @@ class BodyScripter::Impl {
     Eigen::Isometry3d pre = pick.X_WHand;
     pre.translation() -= a3 * m_.pre_grasp_distance;
     // The hand comes in slightly from above (clear of support edges), then descends.
-    pre.translation().z() += geo.top_grasp ? 0.06 : 0.05;
+    pre.translation().z() +=
+        geo.top_grasp ? m_.hands.pre_grasp_rise_top_m : m_.hands.pre_grasp_rise_m;
     const double reach_sec = SampleReachSec();
     const int reach_start = moves_.frame();
     ev.reach_onset = reach_start - moves_.HandToSite(pick, pre, reach_sec, reach_overlap);
@@ -194,7 +193,7 @@ class BodyScripter::Impl {
     ev.hand_pick = pick.X_WHand.translation();
     Eigen::Isometry3d lift = pick.X_WHand;
     // Lift a little and draw the object out of the shelf horizontally first.
-    lift.translation() += Eigen::Vector3d(0, 0, 0.015) - a3 * kDrawBack;
+    lift.translation() += Eigen::Vector3d(0, 0, m_.hands.lift_m) - a3 * kDrawBack;
     // Step back from the furniture while the hand comes to the carrying pose.
     const Eigen::Vector2d step_back =
         pick.outward *
@@ -204,7 +203,8 @@ class BodyScripter::Impl {
     // most the site's approach angle, so the object only turns about the vertical).
     Eigen::Isometry3d carry_W =
         BaseFrame(moves_.base() + step_back, moves_.yaw()) * composer_->carry_hand_B();
-    carry_W.linear() = NaturalHand(geo, floor_pick, a3.head<2>(), high_grip, GraspTilt()).linear();
+    carry_W.linear() =
+        NaturalHand(m_.grasp, geo, floor_pick, a3.head<2>(), high_grip, GraspTilt()).linear();
     moves_.set_hand_rel(BaseFrame(moves_.base(), moves_.yaw()).inverse() * pick.X_WHand);
     moves_.Retract(lift, carry_W, step_back);
 
@@ -214,7 +214,8 @@ class BodyScripter::Impl {
         action.to,
         [&](const Eigen::Vector2d& a) {
           // The hand's natural pose at the placement; the object keeps its grip in the hand.
-          Eigen::Isometry3d X_WHand = NaturalHand(geo, floor_place, a, high_grip, GraspTilt());
+          Eigen::Isometry3d X_WHand =
+              NaturalHand(m_.grasp, geo, floor_place, a, high_grip, GraspTilt());
           // The object keeps its grip; move the hand so that the object's origin lands on the
           // resting pose's origin (same height and footprint).
           X_WHand.translation() +=
@@ -233,7 +234,7 @@ class BodyScripter::Impl {
     const int carry_call = moves_.frame();
     ev.walk_place_start =
         carry_call -
-        moves_.Walk(PathTo(carry_grid_, place), m_.walk_speed * carry_factor * Uniform(0.92, 1.08),
+        moves_.Walk(PathTo(carry_grid_, place), m_.walk_speed * carry_factor * WalkSpeedFactor(),
                     scene_.placements()[action.from].body, scene_.placements()[action.to].body,
                     moves_.RetractTail(), place.yaw, ArrivalRewriteFrames());
     walk_from_ = scene_.placements()[action.to].body;
@@ -245,7 +246,8 @@ class BodyScripter::Impl {
     const Eigen::Vector3d b3 =
         (BaseFrame(moves_.base(), moves_.yaw()).linear() * Eigen::Vector3d(0, -1, 0));
     Eigen::Isometry3d pre_place = place.X_WHand;
-    pre_place.translation() += Eigen::Vector3d(0, 0, 0.06) - b3 * m_.pre_grasp_distance;
+    pre_place.translation() +=
+        Eigen::Vector3d(0, 0, m_.hands.pre_grasp_rise_top_m) - b3 * m_.pre_grasp_distance;
     const int place_overlap = ArrivalOverlap(ev.walk_place_start);
     const double place_sec = SampleReachSec() * m_.place_duration_factor;
     const int place_start = moves_.frame();
@@ -254,7 +256,7 @@ class BodyScripter::Impl {
     moves_.set_held(-1);
     moves_.Stand(m_.release_hold_sec);
     Eigen::Isometry3d back = place.X_WHand;
-    back.translation() += Eigen::Vector3d(0, 0, 0.03) - b3 * kDrawBack;
+    back.translation() += Eigen::Vector3d(0, 0, m_.hands.release_rise_m) - b3 * kDrawBack;
     const Eigen::Vector2d step_back_place =
         place.outward *
         sites_.StepBack(moves_.base(), place.outward, scene_.placements()[action.to].body);

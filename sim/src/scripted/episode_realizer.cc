@@ -17,30 +17,6 @@ namespace {
 
 constexpr int kCancelPollFrames = 1200;  // EpisodeSpec::cancel is asked every 10 s of frames
 
-// The head pitch limit where the head meets furniture: checked when standing or reaching with
-// the head pitched down by more than kHeadCheckPitch; the pitch shrinks by kHeadPitchBack up to
-// kHeadPitchSteps times while the head or neck is deeper than kHeadClearance (metres). A head
-// turned by more than kHeadCheckTurn (yaw or pitch) that those steps did not leave clear, or
-// that was not pitched down that far, is checked as well: yaw and pitch shrink together in the
-// same steps, back toward the trunk's facing (the head pose the planner checked).
-constexpr double kHeadCheckPitch = 10.0 * kDegToRad;
-constexpr double kHeadCheckTurn = 10.0 * kDegToRad;
-constexpr double kHeadPitchBack = 0.7;
-constexpr int kHeadPitchSteps = 4;
-constexpr double kHeadClearance = 0.005;
-// The head pitches down out of a board above only with the trunk leaning more than this, radians.
-constexpr double kHeadDownLean = 20.0 * kDegToRad;
-
-// Fastest turn of the right elbow about the shoulder-wrist line between two recorded frames,
-// radians per second: where the elbow hint passes close to that line (the wrist folding up
-// beside the head after a high board, a straight arm hanging along the hint) its projection
-// swings round the line within a frame or two, and the elbow follows at this rate instead.
-// Held back, the arm is not where the planner checked it: where that puts the right upper arm
-// or forearm deeper than kArmClearance into furniture, the elbow takes the hint's direction
-// after all (unless that is deeper still).
-constexpr double kMaxElbowSwivelRate = 360.0 * kDegToRad;
-constexpr double kArmClearance = 0.01;
-
 // Deepest penetration of the right upper arm and forearm (the links the elbow's swivel moves;
 // the hand follows its target) into furniture in the world's current human pose.
 double ArmPenetration(const World& world) {
@@ -145,16 +121,17 @@ struct Posing {
 };
 
 // The body of `cmd` with the elbow's swivel held back from the last frame's direction, unless
-// that puts the right arm deeper than kArmClearance into furniture and the planned arm (the
+// that puts the right arm deeper than arm_clearance_m into furniture and the planned arm (the
 // hint's direction) is less deep: then `cmd` becomes the planned one.
-void ComposeWithArmClear(const std::optional<Eigen::Vector3d>& previous_elbow_dir, BodyCommand* cmd,
+void ComposeWithArmClear(const ClearanceParams& c,
+                         const std::optional<Eigen::Vector3d>& previous_elbow_dir, BodyCommand* cmd,
                          Posing* posing) {
   cmd->right_hand.previous_elbow_dir_W = previous_elbow_dir;
-  cmd->right_hand.max_swivel_step = kMaxElbowSwivelRate * kDt;
+  cmd->right_hand.max_swivel_step = c.max_elbow_swivel_deg_per_sec * kDegToRad * kDt;
   posing->Compose(*cmd);
   if (!posing->ik.swivel_limited) return;
   const double held_depth = ArmPenetration(*posing->world);
-  if (held_depth <= kArmClearance) return;
+  if (held_depth <= c.arm_clearance_m) return;
   // The arm as planned, unless it is deeper still.
   BodyCommand planned = *cmd;
   planned.right_hand.previous_elbow_dir_W.reset();
@@ -166,49 +143,57 @@ void ComposeWithArmClear(const std::optional<Eigen::Vector3d>& previous_elbow_di
   }
 }
 
+// The head pitch limit where the head meets furniture (ClearanceParams), checked while the
+// person stands or reaches: pitched down by more than head_check_pitch_deg, the pitch shrinks
+// while the head or neck is too deep; a head turned by more than head_check_turn_deg that this
+// did not leave clear, or that was not pitched down that far, is checked as well: yaw and pitch
+// shrink together, back toward the trunk's facing (the head pose the planner checked).
 // Looking down into a shelf moves the head forward: where that puts the head or neck into
 // a board, the head pitches less (the eyes look down the rest). Checked while standing and
 // while the hand moves to a grasp or place, also in the last steps of the arrival.
 // A head turned toward the gaze (sideways, or up and down by less than that) can meet a
 // board too: then it turns back toward the trunk's facing. `gaze_pitch`: the gaze's pitch.
-void KeepHeadClear(const GazeControlParams& params, double gaze_pitch, ScriptFrame* sf,
-                   GazeControlState* head, Posing* posing) {
-  const bool head_checked = sf->motion < 0.3 || sf->hand_flight;
+void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, double gaze_pitch,
+                   ScriptFrame* sf, GazeControlState* head, Posing* posing) {
+  const bool head_checked = sf->motion < c.head_check_motion || sf->hand_flight;
   if (!head_checked) return;
   const World& world = *posing->world;
   // The body again with the head's present yaw and pitch.
   auto recompose = [&] {
-    CommandHead(*head, &sf->cmd);
+    CommandHead(params.gaze, *head, &sf->cmd);
     posing->Compose(sf->cmd);
   };
-  // The pitch (with `turn`, yaw and pitch) × kHeadPitchBack, up to kHeadPitchSteps times, while
-  // the head or neck is deeper than kHeadClearance; returns their depth at the end.
+  // The pitch (with `turn`, yaw and pitch) × head_back_factor, up to head_back_steps times,
+  // while the head or neck is deeper than head_clearance_m; returns their depth at the end.
   auto head_back = [&](bool turn) {
     for (int k = 0;; ++k) {
       const double depth = HeadPenetration(world);
-      if (depth <= kHeadClearance || k == kHeadPitchSteps) return depth;
-      if (turn) head->head_yaw *= kHeadPitchBack;
-      head->head_pitch *= kHeadPitchBack;
+      if (depth <= c.head_clearance_m || k == c.head_back_steps) return depth;
+      if (turn) head->head_yaw *= c.head_back_factor;
+      head->head_pitch *= c.head_back_factor;
       recompose();
     }
   };
   std::optional<double> head_depth;  // of the head pose as it is now, once measured
-  if (head->head_pitch > kHeadCheckPitch) head_depth = head_back(false);
-  const auto clear = [&] { return head_depth && *head_depth <= kHeadClearance; };
-  if (!clear() && std::max(std::abs(head->head_yaw), std::abs(head->head_pitch)) > kHeadCheckTurn) {
+  if (head->head_pitch > c.head_check_pitch_deg * kDegToRad) head_depth = head_back(false);
+  const auto clear = [&] { return head_depth && *head_depth <= c.head_clearance_m; };
+  if (!clear() && std::max(std::abs(head->head_yaw), std::abs(head->head_pitch)) >
+                      c.head_check_turn_deg * kDegToRad) {
     head_depth = head_back(true);
   }
   // A head still in a board above a trunk that leans far forward under it (more than
-  // kHeadDownLean) goes down from under the board when it pitches down: toward the farthest
-  // down the eyes' range allows (the eyes looking up eye_range_deg to the gaze, at most
-  // kHeadPitchMax), in kHeadPitchSteps steps, until clear; the shallowest of these if none is.
-  if (!clear() && sf->cmd.lean > kHeadDownLean) {
+  // head_down_lean_deg) goes down from under the board when it pitches down: toward the
+  // farthest down the eyes' range allows (the eyes looking up eye_range_deg to the gaze, at most
+  // head_pitch_down_max_deg), in head_back_steps steps, until clear; the shallowest of these if
+  // none is.
+  if (!clear() && sf->cmd.lean > c.head_down_lean_deg * kDegToRad) {
     double depth = head_depth ? *head_depth : HeadPenetration(world);
     const double from = head->head_pitch;
-    const double down = std::min(kHeadPitchMax, gaze_pitch + params.eye_range);
+    const double down =
+        std::min(params.gaze.head_pitch_down_max_deg * kDegToRad, gaze_pitch + params.eye_range);
     double best = from;
-    for (int k = 1; k <= kHeadPitchSteps && depth > kHeadClearance && down > from; ++k) {
-      head->head_pitch = from + (down - from) * k / kHeadPitchSteps;
+    for (int k = 1; k <= c.head_back_steps && depth > c.head_clearance_m && down > from; ++k) {
+      head->head_pitch = from + (down - from) * k / c.head_back_steps;
       recompose();
       const double d = HeadPenetration(world);
       if (d < depth) {
@@ -229,8 +214,8 @@ ObjectState::ObjectState(const SceneModel& scene) : rest_count(scene.num_bodies(
   settling.reserve(scene.num_goals());
 }
 
-int StepObjects(const ActionEvents* ev, int f, const Eigen::Isometry3d& X_WHand, World* world,
-                ObjectState* state) {
+int StepObjects(const ActionEvents* ev, int f, const Eigen::Isometry3d& X_WHand,
+                int settle_rest_frames, World* world, ObjectState* state) {
   ObjectState& s = *state;
   if (ev && f == ev->lift) {
     s.held = ev->body;
@@ -254,7 +239,7 @@ int StepObjects(const ActionEvents* ev, int f, const Eigen::Isometry3d& X_WHand,
     const int b = s.settling[k];
     s.rest_count[b] = world->IsAtRest(b) ? s.rest_count[b] + 1 : 0;
     // Settled: at rest for 0.2 s, or asleep (WorldOptions::sleep_after_rest_sec).
-    if (s.rest_count[b] >= 24 || world->IsAsleep(b)) {
+    if (s.rest_count[b] >= settle_rest_frames || world->IsAsleep(b)) {
       s.settling.erase(s.settling.begin() + static_cast<long>(k));
     } else {
       ++k;
@@ -277,15 +262,14 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
   GazeSamples gaze_samples(n, 6);
   AdviseHugePagesFor(&gaze_samples);
   const Eigen::Quaterniond calibration = [&] {
-    std::mt19937_64 rng(DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream + 10));
+    std::mt19937_64 rng(DeriveSeed(spec.seed, spec.participant, spec.session, kCalibrationStream));
     std::normal_distribution<double> nd(0.0, 3.0 * kDegToRad);
     return TrackerCalibration(Eigen::Vector3d(nd(rng), nd(rng), nd(rng)));
   }();
   const Eigen::Matrix3d R_GT = calibration.toRotationMatrix();
   TrackerErrorModel tracker(participant.gaze, n, kFps,
                             DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream));
-  std::mt19937_64 blink_rng(
-      DeriveSeed(spec.seed, spec.participant, spec.session, kTrackerStream + 20));
+  std::mt19937_64 blink_rng(DeriveSeed(spec.seed, spec.participant, spec.session, kBlinkStream));
 
   World world(scene, model);
   for (int b : scene.goal_bodies()) {
@@ -296,6 +280,7 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
   for (int g = 0; g < scene.num_goals(); ++g) goal_of_body[scene.goal_bodies()[g]] = g;
   ObjectState objects(scene);
   const GazeControlParams gaze_params(participant.gaze);
+  const ClearanceParams& clearance = participant.motion.clearance;
   GazeControlState gaze;
   size_t next_event = 0;
 
@@ -345,11 +330,11 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
     const GazeStepResult step =
         StepGaze(gaze_params, fixations, target_point, in, &blink_rng, &gaze);
     if (step.blink_sec) tracker.AddBlink(f, *step.blink_sec);
-    CommandHead(gaze, &sf.cmd);
+    CommandHead(participant.gaze, gaze, &sf.cmd);
 
     // Body.
-    ComposeWithArmClear(previous_elbow_dir, &sf.cmd, &posing);
-    KeepHeadClear(gaze_params, step.gaze_angles.y(), &sf, &gaze, &posing);
+    ComposeWithArmClear(clearance, previous_elbow_dir, &sf.cmd, &posing);
+    KeepHeadClear(clearance, gaze_params, step.gaze_angles.y(), &sf, &gaze, &posing);
     const HumanPose& pose = posing.pose;
     const ArmIkSolution& ik = posing.ik;
     rec.joints.row(f) = posing.row.transpose();
@@ -366,7 +351,8 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
     X_WHand.translation() = pose.p_WRHand;
 
     // Objects: attach at lift-off, follow the hand, release onto the placement.
-    stats.settle_steps += StepObjects(ev, f, X_WHand, &world, &objects);
+    stats.settle_steps +=
+        StepObjects(ev, f, X_WHand, clearance.settle_rest_frames, &world, &objects);
     for (int g = 0; g < scene.num_goals(); ++g) {
       // Most objects lie still: an unchanged pose repeats the last row (no quaternion).
       const int b = scene.goal_bodies()[g];

@@ -35,9 +35,10 @@ struct ObjectState {
 /// attached at its lift frame, follows the hand pose `X_WHand` (world, rWrist frame at the hand
 /// centre), and at its release frame is put exactly on its placement pose and let go. While a
 /// released object is settling the world advances one frame; an object is settled once at rest
-/// for 0.2 s or asleep. Returns the Bullet steps spent (2 per frame advanced).
+/// for `settle_rest_frames` frames in a row (ClearanceParams::settle_rest_frames) or asleep.
+/// Returns the Bullet steps spent (2 per frame advanced).
 int StepObjects(const ActionEvents* action, int frame, const Eigen::Isometry3d& X_WHand,
-                World* world, ObjectState* state);
+                int settle_rest_frames, World* world, ObjectState* state);
 
 /// Plays `script` and `fixations` of one episode (pass 3) and returns its recording (bodies in
 /// file key order, ids from AssignBodyIds). `start_poses`: every scene body's pose at the start;

@@ -176,6 +176,12 @@ std::vector<Eigen::Vector2d> FloorGrid::Plan(const Eigen::Vector2d& start,
   return out;
 }
 
+FloorGrid WalkingGrid(const SceneModel& scene, const WalkParams& walk, bool carrying) {
+  const FloorGrid::Margins margins{walk.margin_legs_m, walk.margin_low_m,
+                                   carrying ? walk.carry_margin_high_m : walk.margin_high_m};
+  return FloorGrid(scene, margins, walk.soft_margin_m, walk.grid_cell_m);
+}
+
 std::vector<Eigen::Vector2d> CutCorners(const std::vector<Eigen::Vector2d>& in, int iterations) {
   std::vector<Eigen::Vector2d> p = in;
   for (int it = 0; it < iterations && p.size() > 2; ++it) {

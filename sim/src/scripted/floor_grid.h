@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "intentsim/sim/scene_model.h"
+#include "intentsim/sim/scripted_human.h"
 
 namespace intentsim::sim::scripted {
 
@@ -33,9 +34,7 @@ class FloorGrid {
   static constexpr int kBlocked = 1 << 20;
   /// The hard margins (metres) of shapes up to kLegTop, up to kLowTop and above it.
   struct Margins {
-    double legs = 0.24;
-    double low = 0.22;
-    double high = 0.32;
+    double legs, low, high;
   };
 
   /// A grid of square cells `cell` metres wide over the scene's footprints and 2 m around them.
@@ -92,6 +91,10 @@ class FloorGrid {
   std::vector<uint8_t> occ_;    // 0 clear, 1 soft margin, 2 hard margin
   std::vector<int> hard_body_;  // body whose hard margin holds the cell, or -1
 };
+
+/// The walking grid of WalkParams; with `carrying`, the carrying grid (the object held in front
+/// of the chest would sweep through the corners of shelves: WalkParams::carry_margin_high_m).
+FloorGrid WalkingGrid(const SceneModel& scene, const WalkParams& walk, bool carrying);
 
 /// Cuts the corners of a polyline (Chaikin, `iterations` rounds), keeping the end points and the
 /// first and last segments' outer ends.

@@ -34,7 +34,7 @@ GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixat
     const Eigen::Vector3d target = target_point(fixations[s.fixation + 1].target);
     const double dist = (target - p_eye).norm();
     const double amp = std::acos(std::clamp(s.last_dir_W.dot((target - p_eye) / dist), -1.0, 1.0));
-    const double within = std::atan2(0.1, dist);
+    const double within = std::atan2(gp.arrive_radius_m, dist);
     const double dur = SaccadeDurationSec(gp, amp / kDegToRad);
     double tau = 0.0;
     if (amp > within) {
@@ -59,13 +59,14 @@ GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixat
     s.saccade_start_sec = early ? t : now.t;
     s.saccade_sec = SaccadeDurationSec(gp, amp_deg);
     // Arriving saccades land on the target (no hypometric primary, no blink).
-    s.saccade_gain = amp_deg > 10.0 && !now.arrive ? gp.hypometric_gain : 1.0;
+    s.saccade_gain = amp_deg > gp.hypometric_min_deg && !now.arrive ? gp.hypometric_gain : 1.0;
     s.corrective_sec = SaccadeDurationSec(gp, amp_deg * (1.0 - s.saccade_gain));
-    if (!now.arrive && amp_deg > 40.0 &&
+    if (!now.arrive && amp_deg > gp.blink_shift_min_deg &&
         std::uniform_real_distribution<double>(0.0, 1.0)(*blink_rng) <
             gp.blink_on_large_shift_probability) {
-      result.blink_sec = SampleLogNormal(*blink_rng, gp.blink_duration_median_sec,
-                                         gp.blink_duration_sigma_log, 0.08, 0.5);
+      result.blink_sec =
+          SampleLogNormal(*blink_rng, gp.blink_duration_median_sec, gp.blink_duration_sigma_log,
+                          gp.shift_blink_min_sec, gp.shift_blink_max_sec);
     }
   }
   const Eigen::Vector3d d_est = GazeDirection(params, fixations, target_point, s, t, p_eye);
@@ -90,8 +91,10 @@ GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixat
   s.head_yaw = std::clamp(s.head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
   // The eyes turn up to eye_range above the head's forward axis and eye_range below their rest.
   s.head_pitch = std::clamp(s.head_pitch, g_ang.y() - eye_rest - eye_range, g_ang.y() + eye_range);
-  s.head_yaw = std::clamp(s.head_yaw, -80.0 * kDegToRad, 80.0 * kDegToRad);
-  s.head_pitch = std::clamp(s.head_pitch, -40.0 * kDegToRad, kHeadPitchMax);
+  s.head_yaw =
+      std::clamp(s.head_yaw, -gp.head_yaw_max_deg * kDegToRad, gp.head_yaw_max_deg * kDegToRad);
+  s.head_pitch = std::clamp(s.head_pitch, -gp.head_pitch_up_max_deg * kDegToRad,
+                            gp.head_pitch_down_max_deg * kDegToRad);
   result.gaze_angles = g_ang;
   return result;
 }
@@ -134,8 +137,9 @@ Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Ma
   return d_W;
 }
 
-void CommandHead(const GazeControlState& state, BodyCommand* cmd) {
-  cmd->head_yaw = state.head_yaw + 0.03 * cmd->gait_amplitude * std::sin(cmd->gait_phase);
+void CommandHead(const GazeParams& params, const GazeControlState& state, BodyCommand* cmd) {
+  cmd->head_yaw =
+      state.head_yaw + params.stride_head_yaw_rad * cmd->gait_amplitude * std::sin(cmd->gait_phase);
   cmd->head_pitch = state.head_pitch;
 }
 

@@ -21,10 +21,6 @@
 
 namespace intentsim::sim::scripted {
 
-/// The head's pitch (relative to the level base frame, as the gaze's; down positive) goes from
-/// 40 degrees up to this far down, radians.
-inline constexpr double kHeadPitchMax = 60.0 * kDegToRad;
-
 /// The controller's parameters, derived once from the participant's GazeParams.
 struct GazeControlParams {
   explicit GazeControlParams(const GazeParams& gaze);
@@ -86,7 +82,7 @@ Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Ma
                                 const Eigen::Vector3d& d_W);
 
 /// Writes the head's angles of `state` into `cmd`, the yaw with the stride-locked oscillation
-/// of the gait (+-1.7 degrees at full amplitude).
-void CommandHead(const GazeControlState& state, BodyCommand* cmd);
+/// of the gait (GazeParams::stride_head_yaw_rad at full amplitude).
+void CommandHead(const GazeParams& params, const GazeControlState& state, BodyCommand* cmd);
 
 }  // namespace intentsim::sim::scripted

@@ -11,9 +11,6 @@
 namespace intentsim::sim::scripted {
 namespace {
 
-// The last steps of a walk, seconds: the eyes do not fixate the floor ahead in them.
-constexpr double kLastStepsSec = 0.8;
-
 class TimelineBuilder {
  public:
   TimelineBuilder(const SceneModel& scene, const GazeParams& g, std::mt19937_64* rng)
@@ -62,7 +59,7 @@ class TimelineBuilder {
       }
       if (avoid) near.clear();
       Walk(std::min(t_walk, t_obj), t_obj, avoid ? e.look_away : e.pick_destination, e.goal,
-           t_switch, near, e.walk_pick_end * kDt - kLastStepsSec);
+           t_switch, near, e.walk_pick_end * kDt - g_.path_fixation_end_sec);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
       // The gaze leaves the object shortly after grasp completion (contact) or after lift-off.
       const int exit_ref =
@@ -130,7 +127,7 @@ class TimelineBuilder {
       t_spot = std::min(t_spot, e.release * kDt - g_.place_lead_min_sec);
       t_spot = std::max(t_spot, t_exit);
       Walk(t_exit, t_spot, e.place_destination, e.goal, 1e18, {},
-           e.walk_place_end * kDt - kLastStepsSec);
+           e.walk_place_end * kDt - g_.path_fixation_end_sec);
       GazeTarget spot;
       spot.point = e.place_spot;
       const double t_end = e.release * kDt + g_.release_hold_sec;

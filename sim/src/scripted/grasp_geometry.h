@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "intentsim/sim/scene_model.h"
+#include "intentsim/sim/scripted_human.h"
 
 namespace intentsim::sim::scripted {
 
@@ -15,24 +16,21 @@ namespace intentsim::sim::scripted {
 struct ObjectGeometry {
   double radius = 0.05;    ///< horizontal footprint radius, metres
   double height = 0.1;     ///< vertical extent at rest, metres
-  bool top_grasp = false;  ///< plates (< 3 cm high) are picked at the rim from above
+  bool top_grasp = false;  ///< low objects (plates) are picked at the rim from above
 };
 
 /// The geometry of scene body `body` (a goal) in its rest orientation.
-ObjectGeometry GeometryOf(const SceneModel& scene, int body);
-
-/// Supports higher than this (world z of the surface, metres) are high boards: an object picked
-/// from or placed on one is side-grasped near its top, so that the forearm passes over the
-/// board's front edge instead of through it.
-inline constexpr double kHighBoardZ = 1.40;
+ObjectGeometry GeometryOf(const SceneModel& scene, int body, const GraspParams& grasp);
 
 /// The natural right-hand pose (rWrist frame, hand centre) in world for an object standing with
 /// its footprint centre at p_floor (on the support surface), approached along the horizontal
 /// unit direction `a2`. `high_grip`: a side grasp takes the object up to 3 cm higher, nearer
-/// its top (kHighBoardZ). `tilt_rad`: a side grasp's hand plane leans back this much from the
-/// vertical (MotionParams::side_grasp_tilt_deg).
-Eigen::Isometry3d NaturalHand(const ObjectGeometry& g, const Eigen::Vector3d& p_floor,
-                              const Eigen::Vector2d& a2, bool high_grip, double tilt_rad);
+/// its top (near high boards, StandSiteParams::high_board_z_m: the forearm passes over the
+/// board's front edge instead of through it). `tilt_rad`: a side grasp's hand plane leans back this
+/// much from the vertical (MotionParams::side_grasp_tilt_deg).
+Eigen::Isometry3d NaturalHand(const GraspParams& grasp, const ObjectGeometry& g,
+                              const Eigen::Vector3d& p_floor, const Eigen::Vector2d& a2,
+                              bool high_grip, double tilt_rad);
 
 /// Footprint centre of an object on placement `placement`: PoseAtPlacement puts the object's
 /// lowest point on the placement point p_WP.

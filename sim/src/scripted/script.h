@@ -18,8 +18,18 @@ namespace intentsim::sim::scripted {
 inline constexpr double kFps = predictor::kMoGazeFps;
 inline constexpr double kDt = 1.0 / kFps;
 
-/// Components of a recording's random streams (DeriveSeed).
-enum Component : int { kTaskStream = 1, kMotionStream = 2, kGazeStream = 3, kTrackerStream = 4 };
+/// Components of the random streams (DeriveSeed): a recording's, and the one that draws the
+/// parameters of participants beyond the seven of the table. The values are part of the seeds:
+/// changing one changes the data set.
+enum Component : int {
+  kTaskStream = 1,          ///< the task program
+  kMotionStream = 2,        ///< the body script (pass 1)
+  kGazeStream = 3,          ///< the gaze timeline (pass 2)
+  kTrackerStream = 4,       ///< the eye tracker's errors (TrackerErrorModel)
+  kCalibrationStream = 14,  ///< the tracker's mounting rotation
+  kBlinkStream = 24,        ///< blinks with large gaze shifts
+  kParticipantStream = 99,  ///< ParticipantParams::Default of participants > 7 (seed 0x5eed)
+};
 
 /// One frame of the body script.
 struct ScriptFrame {

@@ -9,23 +9,14 @@
 #include "scripted/grasp_geometry.h"
 
 namespace intentsim::sim::scripted {
-namespace {
-
-// A stand point on a high board is usable when the body stays this clear of the furniture.
-constexpr double kCleanDepth = 0.02;
-// How much a table side facing the person is preferred (metres of edge distance, ChooseSide).
-constexpr double kTowardSideWeight = 0.45;
-// After a grasp or a release the person steps back this far from the stand point, metres.
-constexpr double kStepBack = 0.3;
-// The squat candidates of the stand point search crouch 0.9 × (top − hand height), at most
-// 0.45 m, with top = kSquatTop for the first and kSquatStep higher for the second (metres).
-constexpr double kSquatTop = 1.05, kSquatStep = 0.2;
-
-}  // namespace
-
 StandSiteSearch::StandSiteSearch(const SceneModel& scene, const ParticipantParams& participant,
                                  const FloorGrid& grid, PlanningWorld* planning)
-    : scene_(scene), p_(participant), m_(participant.motion), grid_(grid), planning_(planning) {
+    : scene_(scene),
+      p_(participant),
+      m_(participant.motion),
+      site_(participant.motion.site),
+      grid_(grid),
+      planning_(planning) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (int b : scene.location_bodies()) c += scene.body(b).X_WB.translation().head<2>();
   room_centre_ = scene.location_bodies().empty()
@@ -35,15 +26,16 @@ StandSiteSearch::StandSiteSearch(const SceneModel& scene, const ParticipantParam
 
 bool StandSiteSearch::CanPlace(int body, int placement) {
   const Eigen::Vector3d floor = FootprintCentre(scene_, placement);
-  if (floor.z() <= kHighBoardZ) return true;
-  const ObjectGeometry geo = GeometryOf(scene_, body);
+  if (floor.z() <= site_.high_board_z_m) return true;
+  const ObjectGeometry geo = GeometryOf(scene_, body, m_.grasp);
   const auto key = std::make_tuple(geo.radius, geo.height, geo.top_grasp, placement);
   if (const auto it = can_place_.find(key); it != can_place_.end()) return it->second;
   const double tilt = m_.side_grasp_tilt_deg * kDegToRad;
   const Site site = FindAt(
-      placement, [&](const Eigen::Vector2d& a) { return NaturalHand(geo, floor, a, true, tilt); },
+      placement,
+      [&](const Eigen::Vector2d& a) { return NaturalHand(m_.grasp, geo, floor, a, true, tilt); },
       ChooseSide(placement), 1.0);
-  return can_place_[key] = site.reachable && site.depth <= kCleanDepth;
+  return can_place_[key] = site.reachable && site.depth <= site_.clean_depth_m;
 }
 
 FurnitureSide StandSiteSearch::ChooseSide(int placement,
@@ -87,10 +79,11 @@ FurnitureSide StandSiteSearch::ChooseSide(int placement,
         score = -edge + 0.05 * n.dot(to_room.normalized());
         if (toward) {
           const Eigen::Vector2d to_person = *toward - f.X_WB.translation().head<2>();
-          if (to_person.norm() > 1e-6) score += kTowardSideWeight * n.dot(to_person.normalized());
+          if (to_person.norm() > 1e-6)
+            score += site_.toward_side_weight_m * n.dot(to_person.normalized());
         }
         const Eigen::Vector2d stand = pl.p_WP.head<2>() + n * (std::max(0.0, edge) + m_.stand_off);
-        for (double d = 0.0; d <= kStepBack + 1e-9; d += 0.1) {
+        for (double d = 0.0; d <= site_.step_back_m + 1e-9; d += 0.1) {
           const int other = grid_.HardBodyAt(stand + n * d);
           if (other >= 0 && other != pl.body) score -= 10.0;
         }
@@ -113,7 +106,7 @@ Site StandSiteSearch::Find(int placement, const HandPoseFn& hand_of,
     const FurnitureSide toward_side = ChooseSide(placement, p_W_person);
     const FurnitureSide nearest_side = ChooseSide(placement);
     Site toward = FindAt(placement, hand_of, toward_side, drawn_lateral);
-    if ((toward.reachable && toward.depth < 0.005) ||
+    if ((toward.reachable && toward.depth < site_.clear_depth_m) ||
         toward_side.outward.isApprox(nearest_side.outward)) {
       return toward;
     }
@@ -127,10 +120,10 @@ Site StandSiteSearch::Find(int placement, const HandPoseFn& hand_of,
 
 double StandSiteSearch::DrawLateral(std::mt19937_64* rng) const {
   return m_.stand_lateral_sd_m > 0.0
-             ? std::clamp(std::normal_distribution<double>(0.17 * p_.height_scale,
+             ? std::clamp(std::normal_distribution<double>(kShoulderOffset * p_.height_scale,
                                                            m_.stand_lateral_sd_m)(*rng),
-                          -0.25, 0.45) /
-                   (0.17 * p_.height_scale)
+                          site_.lateral_min_m, site_.lateral_max_m) /
+                   (kShoulderOffset * p_.height_scale)
              : 1.0;
 }
 
@@ -160,14 +153,18 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
         const double h = site.X_WHand.translation().z();
         const double crouch =
             crouch_share >= 0.0
-                ? crouch_share * std::clamp((0.85 - h) * 0.6, 0.0, 0.22)
-                : 0.9 * std::clamp(kSquatTop - kSquatStep * (crouch_share + 1.0) - h, 0.0, 0.5);
+                ? crouch_share * std::clamp((site_.crouch_top_m - h) * site_.crouch_gain, 0.0,
+                                            site_.max_crouch_m)
+                : site_.squat_gain *
+                      std::clamp(site_.squat_top_m - site_.squat_step_m * (crouch_share + 1.0) - h,
+                                 0.0, site_.max_squat_m);
         if (crouch_share < -1.0 && crouch <= site.crouch) continue;
         site.crouch = crouch;
         for (int closer = crouch_share < 0.0 ? -4 : -2, found = 0; closer < 6 && !found; ++closer) {
-          const double dist = edge + m_.stand_off - 0.04 * closer;
+          const double dist = edge + m_.stand_off - site_.closer_step_m * closer;
           site.base = p_WP.head<2>() + n * dist + LeftOf(facing) * lateral;
-          for (double lean_deg = 0.0; lean_deg <= 70.0 && !found; lean_deg += 5.0) {
+          for (double lean_deg = 0.0; lean_deg <= site_.max_lean_deg && !found;
+               lean_deg += site_.lean_step_deg) {
             BodyCommand c;
             c.p_W_base = site.base;
             c.yaw = site.yaw;
@@ -179,9 +176,11 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
             Eigen::Vector3d p_WRHand;
             const ArmIkSolution ik = planning_->Reach(c, &p_WRHand);
             const double err = (p_WRHand - site.X_WHand.translation()).norm();
-            if (ik.reachable && err < 2e-3) {
+            if (ik.reachable && err < site_.reach_tolerance_m) {
               // A little slack so the arm is not fully stretched.
-              site.lean = std::min(70.0, lean_deg + (lean_deg > 0.0 ? 5.0 : 0.0)) * kDegToRad;
+              site.lean = std::min(site_.max_lean_deg,
+                                   lean_deg + (lean_deg > 0.0 ? site_.lean_slack_deg : 0.0)) *
+                          kDegToRad;
               c.lean = site.lean;
               site.reachable = planning_->Reach(c, &p_WRHand).reachable;
               if (!site.reachable) {
@@ -201,8 +200,10 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
                 // A depth of best_depth or more only says "not better".
                 double depth = planning_->Penetration(c, best_depth);
                 for (const Eigen::Vector3d& d :
-                     {Eigen::Vector3d(-f3 * m_.pre_grasp_distance + Eigen::Vector3d(0, 0, 0.05)),
-                      Eigen::Vector3d(-f3 * kDrawBack + Eigen::Vector3d(0, 0, 0.03))}) {
+                     {Eigen::Vector3d(-f3 * m_.pre_grasp_distance +
+                                      Eigen::Vector3d(0, 0, site_.pre_grasp_lift_m)),
+                      Eigen::Vector3d(-f3 * kDrawBack +
+                                      Eigen::Vector3d(0, 0, site_.draw_back_lift_m))}) {
                   // No better than the best candidate already: the other postures cannot
                   // make it one (the depth is their maximum).
                   if (depth >= best_depth) break;
@@ -216,12 +217,12 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
                   best.elbow = elbow;
                   best.depth = depth;
                 }
-                if (depth < 0.005) break;
+                if (depth < site_.clear_depth_m) break;
               }
             }
           }
         }
-        if (best_depth < 0.005) return best;
+        if (best_depth < site_.clear_depth_m) return best;
       }
     }
   if (std::isfinite(best_depth)) return best;
@@ -229,7 +230,7 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
   best.yaw = YawFacing(facing);
   best.base = p_WP.head<2>() + n * (edge + m_.stand_off) + LeftOf(facing) * kShoulderOffset;
   best.X_WHand = hand_of(facing);
-  best.lean = 60.0 * kDegToRad;
+  best.lean = site_.unreachable_lean_deg * kDegToRad;
   best.reachable = false;
   best.depth = std::numeric_limits<double>::infinity();
   return best;
@@ -238,7 +239,7 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
 double StandSiteSearch::StepBack(const Eigen::Vector2d& stand, const Eigen::Vector2d& outward,
                                  int body) const {
   double ok = 0.0;
-  for (double d = 0.05; d <= kStepBack + 1e-9; d += 0.05) {
+  for (double d = 0.05; d <= site_.step_back_m + 1e-9; d += 0.05) {
     const int other = grid_.HardBodyAt(stand + outward * d);
     if (other >= 0 && other != body) break;
     ok = d;

@@ -55,8 +55,8 @@ class StandSiteSearch {
   /// The side of the furniture under `placement` to stand at. Shelves: their open side (local
   /// +y toward the room). Tables: the edge nearest the placement, avoiding sides where another
   /// body leaves no room to stand and step back; with `toward`, sides facing that point score
-  /// up to kTowardSideWeight metres of edge distance more (people reach across from the side
-  /// they arrive at).
+  /// up to StandSiteParams::toward_side_weight_m of edge distance more (people reach across from
+  /// the side they arrive at).
   FurnitureSide ChooseSide(int placement, std::optional<Eigen::Vector2d> toward = {}) const;
 
   /// The site from which the hand reaches `hand_of(approach)` at `placement` for a person now
@@ -76,9 +76,10 @@ class StandSiteSearch {
               double lateral_share);
 
   /// Whether this person can put `body` on `placement` and take it from there with the body
-  /// within 2 cm of the furniture: true for supports up to kHighBoardZ; above, FindAt decides
-  /// (with the shoulder-aligned lateral offset in place of the random one, so no random numbers
-  /// are drawn). Searched once for each (object geometry, placement).
+  /// within StandSiteParams::clean_depth_m (2 cm) of the furniture: true for supports up to
+  /// StandSiteParams::high_board_z_m; above, FindAt decides (with the shoulder-aligned lateral
+  /// offset in place of the random one, so no random numbers are drawn). Searched once for each
+  /// (object geometry, placement).
   bool CanPlace(int body, int placement);
 
   /// How far to step back from a stand point at furniture `body` along `outward`: up to 0.3 m,
@@ -92,6 +93,7 @@ class StandSiteSearch {
   const SceneModel& scene_;
   const ParticipantParams& p_;
   const MotionParams& m_;
+  const StandSiteParams& site_;
   const FloorGrid& grid_;
   PlanningWorld* planning_;
   Eigen::Vector2d room_centre_;

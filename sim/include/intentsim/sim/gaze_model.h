@@ -70,6 +70,21 @@ struct GazeParams {
   /// sight, 10-15 deg below the horizontal with the head erect). The head's dead zone is about
   /// it; the eyes reach eye_range_deg above the forward axis and eye_range_deg below the rest.
   double eye_rest_pitch_deg = 15.0;
+  /// The head's limits relative to the base frame: yaw either way, pitch up and down.
+  double head_yaw_max_deg = 80.0, head_pitch_up_max_deg = 40.0, head_pitch_down_max_deg = 60.0;
+  /// Stride-locked head yaw at full gait amplitude, radians (1.7 deg).
+  double stride_head_yaw_rad = 0.03;
+  /// Saccades larger than this land at hypometric_gain; shifts larger than blink_shift_min_deg
+  /// may come with a blink of blink_on_large_shift_probability, lasting (lognormal, blink_*)
+  /// shift_blink_min_sec to shift_blink_max_sec.
+  double hypometric_min_deg = 10.0, blink_shift_min_deg = 40.0;
+  double shift_blink_min_sec = 0.08, shift_blink_max_sec = 0.5;
+  /// A fixation that must arrive (a scripted lead) has arrived when the ray is this close to
+  /// its target, metres.
+  double arrive_radius_m = 0.1;
+  /// No path fixation lasts into a walk's last path_fixation_end_sec (the floor ahead is under
+  /// the furniture there).
+  double path_fixation_end_sec = 0.8;
   // Blinks and dropouts (Bentivoglio et al. 1997; Stern et al. 1984; Nyström et al. 2024).
   double blink_rate_per_min = 15.0;
   double blink_duration_median_sec = 0.20, blink_duration_sigma_log = 0.35;

@@ -32,6 +32,151 @@ namespace intentsim::sim {
 /// Version of the generator, written into every synthetic recording and manifest.
 inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
 
+/// Walking: the floor grid the paths are planned on, the heading, the steps near the ends of a
+/// walk and the arms drawn in past furniture (docs/synthetic-humans.md, "Paths", "Arms drawn
+/// in").
+struct WalkParams {
+  double grid_cell_m = 0.05;  ///< floor grid cell size
+  /// Hard margins of the floor grid by how high a shape reaches: below the hanging hands
+  /// (0.5 m), up to the hands (0.8 m), above them; while carrying, above the hands.
+  double margin_legs_m = 0.24, margin_low_m = 0.22, margin_high_m = 0.32;
+  double carry_margin_high_m = 0.42;
+  double soft_margin_m = 0.10;  ///< the costly margin beyond the hard one
+  /// A walk sets off once the turn on the spot toward the path is within this angle.
+  double set_off_turn_deg = 80.0;
+  double min_turn_deg = 20.0;  ///< smaller turns on the spot are not made
+  /// A turn on the spot lasts its angle at turn_rate_deg_per_sec plus turn_settle_sec, with
+  /// small steps at step_hz (as while stepping back).
+  double turn_settle_sec = 0.2, step_hz = 0.8;
+  /// Each walk's speed is walk_speed times a factor drawn uniformly from this range.
+  double speed_factor_min = 0.92, speed_factor_max = 1.08;
+  /// The heading follows the path this far ahead with a first-order filter of this time
+  /// constant.
+  double heading_lookahead_m = 0.15;
+  double heading_time_constant_sec = 0.18;
+  /// Over the walk's last face_turn_m the heading turns to the stand point's facing and its
+  /// filter stiffens; the body turns at most final_turn_rate_deg_per_sec there (a corner of the
+  /// path turned it at up to ~1,600 deg/s, swinging a foot 10 cm a frame; 360 deg/s all along
+  /// the walk put hips and elbows into the shelves during arrivals). A walk that ends 20 deg or
+  /// more short of its final heading turns the rest on the spot.
+  double face_turn_m = 0.6;
+  double final_turn_rate_deg_per_sec = 720.0;
+  /// The gait amplitude changes by at most this much a frame (full to none in 0.25 s).
+  double gait_amplitude_rate = 1.0 / 30.0;
+  /// Shorter steps near the ends of a walk: within near_end_start_m of the start and
+  /// near_end_stop_m of the end, easing to full steps over near_end_blend_m beyond.
+  double near_end_start_m = 0.5, near_end_stop_m = 0.8, near_end_blend_m = 0.3;
+  /// Arms drawn in where a shape reaching the hands is within tuck_full_m of the base centre
+  /// (none beyond tuck_none_m), from tuck_lead_sec ahead; not for the furniture at either end
+  /// within tuck_free_ends_m of the path's ends.
+  double tuck_full_m = 0.30, tuck_none_m = 0.42, tuck_lead_sec = 0.4, tuck_free_ends_m = 0.8;
+  /// The right hand drawn in moves by this much, base frame (+x left, +y back, +z up), metres.
+  Eigen::Vector3d tucked_hand_shift_B = Eigen::Vector3d(0.11, -0.02, 0.10);
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// The hand movements: reach, place and retract (docs/synthetic-humans.md, "Reach", "Retract").
+struct HandMoveParams {
+  double min_reach_sec = 0.45;  ///< the sampled reach and place durations are clamped to
+  double max_reach_sec = 1.3;   ///< [min_reach_sec, max_reach_sec]
+  /// The two sub-movements: the first (to the pre-grasp point, or the draw-back of a retract)
+  /// ends at this share of a reach or place (of a retract); the second starts at
+  /// second_start_share.
+  double reach_first_share = 0.62, retract_first_share = 0.5, second_start_share = 0.5;
+  /// Extra heights of the pre-grasp point the guarded reaches and places try, metres.
+  double pre_lift_step_m = 0.06;
+  /// A reach that rises first does so this far in front of the stand point, metres.
+  double rise_front_m = 0.10;
+  /// Gait amplitude of the arrival's last steps in the short-step variant.
+  double short_arrival_step = 0.3;
+  /// Share of the movement by which the lean lags the crouch in the ducking variant.
+  double duck_lean_lag = 0.6;
+  /// The retract lasts retract_sec times retract_factor; trunk and feet move from
+  /// retract_trunk_start of it on.
+  double retract_factor = 1.2, retract_trunk_start = 0.45;
+  /// Retract variants: the draw-back point retract_lift_m higher, then far_draw_up_m higher and
+  /// far_draw_back_m further back, metres.
+  double retract_lift_m = 0.03, far_draw_up_m = 0.05, far_draw_back_m = 0.15;
+  /// The pre-grasp point is this much above the grasp (side grasps; top grasps and places:
+  /// pre_grasp_rise_top_m); the object is lifted by lift_m as it is drawn out; after a release
+  /// the hand is drawn out release_rise_m higher, metres.
+  double pre_grasp_rise_m = 0.05, pre_grasp_rise_top_m = 0.06, lift_m = 0.015;
+  double release_rise_m = 0.03;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// How the right hand takes an object (docs/synthetic-humans.md, "Grasp").
+struct GraspParams {
+  double top_grasp_height_m = 0.03;  ///< objects lower than this (plates) are grasped from above
+  /// Top grasps hold the rim rim_inset_m in from the edge; the hand's centre is palm_offset_m
+  /// off the object's surface (above a plate, out from a cup's side).
+  double rim_inset_m = 0.035, palm_offset_m = 0.016;
+  /// Side grasps hold the object at grip_share of its height, clamped to [grip_min_m,
+  /// grip_max_m]; near a high board up to high_grip_raise_m higher, at most at
+  /// high_grip_max_share of the height.
+  double grip_share = 0.5, grip_min_m = 0.045, grip_max_m = 0.13;
+  double high_grip_raise_m = 0.03, high_grip_max_share = 0.9;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// Where to stand for a reach or a placement (docs/synthetic-humans.md, "Stand points").
+struct StandSiteParams {
+  /// A table side facing the person scores this much more (metres of edge distance).
+  double toward_side_weight_m = 0.45;
+  double step_back_m = 0.3;  ///< after a grasp or a release the person steps back up to this
+  /// Supports higher than this are high boards: side grasps near the top, and CanPlace asks the
+  /// search whether the body stays within clean_depth_m of the furniture there.
+  double high_board_z_m = 1.40;
+  double clean_depth_m = 0.02;
+  double clear_depth_m = 0.005;  ///< a candidate this shallow ends the search
+  double closer_step_m = 0.04;   ///< the stand point moves closer in these steps
+  /// The trunk leans forward in lean_step_deg steps up to max_lean_deg, with lean_slack_deg
+  /// more once the hand reaches; an unreachable site leans unreachable_lean_deg.
+  double lean_step_deg = 5.0, max_lean_deg = 70.0, lean_slack_deg = 5.0;
+  double unreachable_lean_deg = 60.0;
+  double reach_tolerance_m = 2e-3;  ///< the IK's hand this close to its target reaches it
+  /// Crouch for low targets: crouch_gain x (crouch_top_m - hand height), at most max_crouch_m.
+  double crouch_top_m = 0.85, crouch_gain = 0.6, max_crouch_m = 0.22;
+  /// Squats under a board: squat_gain x (squat_top_m (+ squat_step_m) - hand height), the
+  /// clamped difference at most max_squat_m.
+  double squat_top_m = 1.05, squat_step_m = 0.2, squat_gain = 0.9, max_squat_m = 0.5;
+  /// The random lateral offset of the stand point is clamped to [lateral_min_m, lateral_max_m].
+  double lateral_min_m = -0.25, lateral_max_m = 0.45;
+  /// The pre-grasp and draw-back postures checked with a site are this much higher, metres.
+  double pre_grasp_lift_m = 0.05, draw_back_lift_m = 0.03;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// The checks against the furniture: in the planning world (pass 1) and of the head and the
+/// elbow in the recorded frames (pass 3; docs/synthetic-humans.md, "Arm IK", GazeParams'
+/// head pitch limit).
+struct ClearanceParams {
+  double plan_clearance_m = 0.01;  ///< movements deeper than this into furniture are replanned
+  /// The head is checked while the walking intensity is below head_check_motion (or the hand
+  /// moves to a grasp or place): pitched down more than head_check_pitch_deg, turned more than
+  /// head_check_turn_deg; while the head or neck is deeper than head_clearance_m the angles
+  /// shrink by head_back_factor, up to head_back_steps times.
+  double head_check_motion = 0.3;
+  double head_check_pitch_deg = 10.0, head_check_turn_deg = 10.0;
+  double head_back_factor = 0.7;
+  int head_back_steps = 4;
+  double head_clearance_m = 0.005;
+  /// A head still in a board pitches down from under it with the trunk leaning more than this.
+  double head_down_lean_deg = 20.0;
+  /// The elbow turns about the shoulder-wrist line at most this fast between frames, unless
+  /// held back the right arm would be deeper than arm_clearance_m in furniture.
+  double max_elbow_swivel_deg_per_sec = 360.0;
+  double arm_clearance_m = 0.01;
+  /// A released object is settled once at rest for this many frames in a row (or asleep).
+  int settle_rest_frames = 24;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
 /// Timing and speed of the body (defaults: GAZE.md section 6, docs/synthetic-humans.md).
 struct MotionParams {
   double walk_speed = 1.35;              ///< cruise walking speed, m/s (Bohannon 1997)
@@ -72,6 +217,11 @@ struct MotionParams {
   /// one: people stand roughly in front of the shelf section, not of each object.
   double stand_lateral_sd_m = 0.25;
   PostureParams posture;
+  GraspParams grasp;
+  WalkParams walking;
+  HandMoveParams hands;
+  StandSiteParams site;
+  ClearanceParams clearance;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
