@@ -8,6 +8,8 @@ file(GLOB render_sources CONFIGURE_DEPENDS src/*.cc)
 add_library(intentsim_render ${render_sources})
 add_library(intentsim::render ALIAS intentsim_render)
 target_include_directories(intentsim_render PUBLIC include PRIVATE src)
+# The angle helpers of intentsim::sim (sim/src/angles.h, header-only).
+target_include_directories(intentsim_render PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 target_link_libraries(intentsim_render
   PUBLIC intentsim::sim Eigen3::Eigen
   PRIVATE PkgConfig::OSMESA PkgConfig::CAIRO)

@@ -5,103 +5,85 @@
 #include <stdexcept>
 #include <string>
 
+#include "angles.h"
+#include "check.h"
+
 namespace intentsim::sim {
-namespace {
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-
-void Check(double v, double lo, double hi, const char* name) {
-  if (!(std::isfinite(v) && v >= lo && v <= hi)) {
-    throw std::invalid_argument(std::string("GazeParams::") + name + " = " + std::to_string(v) +
-                                ". Violated constraint: " + std::to_string(lo) + " <= " + name +
-                                " <= " + std::to_string(hi));
-  }
-}
-
-void CheckOrder(double lo, double hi, const char* lo_name, const char* hi_name) {
-  if (!(lo <= hi)) {
-    throw std::invalid_argument(std::string("GazeParams::") + lo_name + " = " + std::to_string(lo) +
-                                ", " + hi_name + " = " + std::to_string(hi) +
-                                ". Violated constraint: " + lo_name + " <= " + hi_name);
-  }
-}
-
-}  // namespace
 
 void GazeParams::Validate() const {
-  Check(lead_median_sec, 0.0, 5.0, "lead_median_sec");
-  Check(lead_sigma_log, 0.0, 2.0, "lead_sigma_log");
-  Check(lead_min_sec, 0.0, 5.0, "lead_min_sec");
-  Check(lead_max_sec, 0.0, 5.0, "lead_max_sec");
-  CheckOrder(lead_min_sec, lead_max_sec, "lead_min_sec", "lead_max_sec");
-  Check(short_lead_probability, 0.0, 1.0, "short_lead_probability");
-  Check(short_lead_min_sec, 0.0, 5.0, "short_lead_min_sec");
-  Check(short_lead_max_sec, 0.0, 5.0, "short_lead_max_sec");
-  CheckOrder(short_lead_min_sec, short_lead_max_sec, "short_lead_min_sec", "short_lead_max_sec");
-  Check(late_lead_probability, 0.0, 1.0, "late_lead_probability");
-  Check(late_lead_min_sec, -2.0, 5.0, "late_lead_min_sec");
-  Check(late_lead_max_sec, -2.0, 5.0, "late_lead_max_sec");
-  CheckOrder(late_lead_min_sec, late_lead_max_sec, "late_lead_min_sec", "late_lead_max_sec");
+  const char* t = "GazeParams";
+  CheckRange(t, "lead_median_sec", lead_median_sec, 0.0, 5.0);
+  CheckRange(t, "lead_sigma_log", lead_sigma_log, 0.0, 2.0);
+  CheckRange(t, "lead_min_sec", lead_min_sec, 0.0, 5.0);
+  CheckRange(t, "lead_max_sec", lead_max_sec, 0.0, 5.0);
+  CheckOrder(t, "lead_min_sec", lead_min_sec, "lead_max_sec", lead_max_sec);
+  CheckRange(t, "short_lead_probability", short_lead_probability, 0.0, 1.0);
+  CheckRange(t, "short_lead_min_sec", short_lead_min_sec, 0.0, 5.0);
+  CheckRange(t, "short_lead_max_sec", short_lead_max_sec, 0.0, 5.0);
+  CheckOrder(t, "short_lead_min_sec", short_lead_min_sec, "short_lead_max_sec", short_lead_max_sec);
+  CheckRange(t, "late_lead_probability", late_lead_probability, 0.0, 1.0);
+  CheckRange(t, "late_lead_min_sec", late_lead_min_sec, -2.0, 5.0);
+  CheckRange(t, "late_lead_max_sec", late_lead_max_sec, -2.0, 5.0);
+  CheckOrder(t, "late_lead_min_sec", late_lead_min_sec, "late_lead_max_sec", late_lead_max_sec);
   if (short_lead_probability + late_lead_probability > 1.0) {
-    throw std::invalid_argument("GazeParams::short_lead_probability + late_lead_probability = " +
-                                std::to_string(short_lead_probability + late_lead_probability) +
-                                ". Violated constraint: <= 1");
+    ThrowViolated(t, "short_lead_probability + late_lead_probability",
+                  short_lead_probability + late_lead_probability, "<= 1");
   }
-  Check(exit_at_contact_probability, 0.0, 1.0, "exit_at_contact_probability");
-  Check(exit_delay_median_sec, 0.0, 2.0, "exit_delay_median_sec");
-  Check(exit_delay_sigma_log, 0.0, 2.0, "exit_delay_sigma_log");
-  Check(place_lead_min_sec, 0.0, 5.0, "place_lead_min_sec");
-  Check(release_hold_sec, 0.0, 2.0, "release_hold_sec");
-  Check(fixation_median_sec, 0.01, 5.0, "fixation_median_sec");
-  Check(fixation_sigma_log, 0.0, 2.0, "fixation_sigma_log");
-  Check(fixation_min_sec, 0.01, 5.0, "fixation_min_sec");
-  Check(fixation_max_sec, 0.01, 10.0, "fixation_max_sec");
-  CheckOrder(fixation_min_sec, fixation_max_sec, "fixation_min_sec", "fixation_max_sec");
-  Check(refixation_amplitude_deg, 0.0, 10.0, "refixation_amplitude_deg");
-  Check(saccade_slope_ms_per_deg, 0.0, 10.0, "saccade_slope_ms_per_deg");
-  Check(saccade_intercept_ms, 0.0, 200.0, "saccade_intercept_ms");
-  Check(hypometric_gain, 0.5, 1.0, "hypometric_gain");
-  Check(corrective_delay_sec, 0.0, 1.0, "corrective_delay_sec");
-  Check(distractor_rate_hz, 0.0, 10.0, "distractor_rate_hz");
-  Check(idle_distractor_rate_hz, 0.0, 10.0, "idle_distractor_rate_hz");
-  Check(idle_next_object_share, 0.0, 1.0, "idle_next_object_share");
-  Check(look_ahead_probability, 0.0, 1.0, "look_ahead_probability");
-  Check(path_fixation_share, 0.0, 1.0, "path_fixation_share");
-  Check(path_lookahead_m, 0.0, 10.0, "path_lookahead_m");
-  Check(destination_switch_sec, 0.0, 10.0, "destination_switch_sec");
-  Check(neighbour_share, 0.0, 1.0, "neighbour_share");
-  Check(neighbour_radius_m, 0.0, 10.0, "neighbour_radius_m");
-  Check(switch_object_share, 0.0, 1.0, "switch_object_share");
-  Check(previous_spot_probability, 0.0, 1.0, "previous_spot_probability");
-  Check(head_dead_zone_deg, 0.0, 90.0, "head_dead_zone_deg");
-  Check(head_gain, 0.0, 1.0, "head_gain");
-  Check(head_time_constant_sec, 0.001, 2.0, "head_time_constant_sec");
-  Check(eye_range_deg, 5.0, 60.0, "eye_range_deg");
-  Check(eye_rest_pitch_deg, -30.0, 30.0, "eye_rest_pitch_deg");
-  Check(head_hand_weight, 0.0, 1.0, "head_hand_weight");
-  Check(head_yaw_max_deg, 0.0, 180.0, "head_yaw_max_deg");
-  Check(head_pitch_up_max_deg, 0.0, 90.0, "head_pitch_up_max_deg");
-  Check(head_pitch_down_max_deg, 0.0, 90.0, "head_pitch_down_max_deg");
-  Check(stride_head_yaw_rad, 0.0, 0.5, "stride_head_yaw_rad");
-  Check(hypometric_min_deg, 0.0, 180.0, "hypometric_min_deg");
-  Check(blink_shift_min_deg, 0.0, 180.0, "blink_shift_min_deg");
-  Check(shift_blink_min_sec, 0.0, 2.0, "shift_blink_min_sec");
-  Check(shift_blink_max_sec, 0.0, 2.0, "shift_blink_max_sec");
-  CheckOrder(shift_blink_min_sec, shift_blink_max_sec, "shift_blink_min_sec",
-             "shift_blink_max_sec");
-  Check(arrive_radius_m, 0.001, 1.0, "arrive_radius_m");
-  Check(path_fixation_end_sec, 0.0, 5.0, "path_fixation_end_sec");
-  Check(blink_rate_per_min, 0.0, 120.0, "blink_rate_per_min");
-  Check(blink_duration_median_sec, 0.01, 2.0, "blink_duration_median_sec");
-  Check(blink_duration_sigma_log, 0.0, 2.0, "blink_duration_sigma_log");
-  Check(blink_on_large_shift_probability, 0.0, 1.0, "blink_on_large_shift_probability");
-  Check(dropout_rate_per_min, 0.0, 120.0, "dropout_rate_per_min");
-  Check(dropout_max_sec, 0.0, 10.0, "dropout_max_sec");
-  Check(bias_deg, 0.0, 20.0, "bias_deg");
-  Check(noise_deg, 0.0, 20.0, "noise_deg");
-  Check(drift_deg_per_10min, 0.0, 20.0, "drift_deg_per_10min");
-  Check(motion_noise_deg, 0.0, 20.0, "motion_noise_deg");
-  Check(confidence_mean, 0.6, 1.0, "confidence_mean");
+  CheckRange(t, "exit_at_contact_probability", exit_at_contact_probability, 0.0, 1.0);
+  CheckRange(t, "exit_delay_median_sec", exit_delay_median_sec, 0.0, 2.0);
+  CheckRange(t, "exit_delay_sigma_log", exit_delay_sigma_log, 0.0, 2.0);
+  CheckRange(t, "place_lead_min_sec", place_lead_min_sec, 0.0, 5.0);
+  CheckRange(t, "release_hold_sec", release_hold_sec, 0.0, 2.0);
+  CheckRange(t, "fixation_median_sec", fixation_median_sec, 0.01, 5.0);
+  CheckRange(t, "fixation_sigma_log", fixation_sigma_log, 0.0, 2.0);
+  CheckRange(t, "fixation_min_sec", fixation_min_sec, 0.01, 5.0);
+  CheckRange(t, "fixation_max_sec", fixation_max_sec, 0.01, 10.0);
+  CheckOrder(t, "fixation_min_sec", fixation_min_sec, "fixation_max_sec", fixation_max_sec);
+  CheckRange(t, "refixation_amplitude_deg", refixation_amplitude_deg, 0.0, 10.0);
+  CheckRange(t, "saccade_slope_ms_per_deg", saccade_slope_ms_per_deg, 0.0, 10.0);
+  CheckRange(t, "saccade_intercept_ms", saccade_intercept_ms, 0.0, 200.0);
+  CheckRange(t, "hypometric_gain", hypometric_gain, 0.5, 1.0);
+  CheckRange(t, "corrective_delay_sec", corrective_delay_sec, 0.0, 1.0);
+  CheckRange(t, "distractor_rate_hz", distractor_rate_hz, 0.0, 10.0);
+  CheckRange(t, "idle_distractor_rate_hz", idle_distractor_rate_hz, 0.0, 10.0);
+  CheckRange(t, "idle_next_object_share", idle_next_object_share, 0.0, 1.0);
+  CheckRange(t, "look_ahead_probability", look_ahead_probability, 0.0, 1.0);
+  CheckRange(t, "path_fixation_share", path_fixation_share, 0.0, 1.0);
+  CheckRange(t, "path_lookahead_m", path_lookahead_m, 0.0, 10.0);
+  CheckRange(t, "destination_switch_sec", destination_switch_sec, 0.0, 10.0);
+  CheckRange(t, "neighbour_share", neighbour_share, 0.0, 1.0);
+  CheckRange(t, "neighbour_radius_m", neighbour_radius_m, 0.0, 10.0);
+  CheckRange(t, "switch_object_share", switch_object_share, 0.0, 1.0);
+  CheckRange(t, "previous_spot_probability", previous_spot_probability, 0.0, 1.0);
+  CheckRange(t, "head_dead_zone_deg", head_dead_zone_deg, 0.0, 90.0);
+  CheckRange(t, "head_gain", head_gain, 0.0, 1.0);
+  CheckRange(t, "head_time_constant_sec", head_time_constant_sec, 0.001, 2.0);
+  CheckRange(t, "eye_range_deg", eye_range_deg, 5.0, 60.0);
+  CheckRange(t, "eye_rest_pitch_deg", eye_rest_pitch_deg, -30.0, 30.0);
+  CheckRange(t, "head_hand_weight", head_hand_weight, 0.0, 1.0);
+  CheckRange(t, "head_yaw_max_deg", head_yaw_max_deg, 0.0, 180.0);
+  CheckRange(t, "head_pitch_up_max_deg", head_pitch_up_max_deg, 0.0, 90.0);
+  CheckRange(t, "head_pitch_down_max_deg", head_pitch_down_max_deg, 0.0, 90.0);
+  CheckRange(t, "stride_head_yaw_rad", stride_head_yaw_rad, 0.0, 0.5);
+  CheckRange(t, "hypometric_min_deg", hypometric_min_deg, 0.0, 180.0);
+  CheckRange(t, "blink_shift_min_deg", blink_shift_min_deg, 0.0, 180.0);
+  CheckRange(t, "shift_blink_min_sec", shift_blink_min_sec, 0.0, 2.0);
+  CheckRange(t, "shift_blink_max_sec", shift_blink_max_sec, 0.0, 2.0);
+  CheckOrder(t, "shift_blink_min_sec", shift_blink_min_sec, "shift_blink_max_sec",
+             shift_blink_max_sec);
+  CheckRange(t, "arrive_radius_m", arrive_radius_m, 0.001, 1.0);
+  CheckRange(t, "path_fixation_end_sec", path_fixation_end_sec, 0.0, 5.0);
+  CheckRange(t, "blink_rate_per_min", blink_rate_per_min, 0.0, 120.0);
+  CheckRange(t, "blink_duration_median_sec", blink_duration_median_sec, 0.01, 2.0);
+  CheckRange(t, "blink_duration_sigma_log", blink_duration_sigma_log, 0.0, 2.0);
+  CheckRange(t, "blink_on_large_shift_probability", blink_on_large_shift_probability, 0.0, 1.0);
+  CheckRange(t, "dropout_rate_per_min", dropout_rate_per_min, 0.0, 120.0);
+  CheckRange(t, "dropout_max_sec", dropout_max_sec, 0.0, 10.0);
+  CheckRange(t, "bias_deg", bias_deg, 0.0, 20.0);
+  CheckRange(t, "noise_deg", noise_deg, 0.0, 20.0);
+  CheckRange(t, "drift_deg_per_10min", drift_deg_per_10min, 0.0, 20.0);
+  CheckRange(t, "motion_noise_deg", motion_noise_deg, 0.0, 20.0);
+  CheckRange(t, "confidence_mean", confidence_mean, 0.6, 1.0);
 }
 
 double SaccadeDurationSec(const GazeParams& params, double amplitude_deg) {
@@ -138,7 +120,7 @@ TrackerErrorModel::TrackerErrorModel(const GazeParams& params, int num_frames, d
     : params_(params), fps_(fps), rng_(seed) {
   params_.Validate();
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  const double angle = uni(rng_) * 2.0 * 3.14159265358979323846;
+  const double angle = uni(rng_) * 2.0 * kPi;
   const double magnitude = params_.bias_deg * (0.5 + uni(rng_)) * kDegToRad;
   bias_rad_ = magnitude * Eigen::Vector2d(std::cos(angle), std::sin(angle));
   loss_.assign(static_cast<size_t>(std::max(0, num_frames)), 0.0f);

@@ -5,10 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "angles.h"
+#include "check.h"
+
 namespace intentsim::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The left arm fully tucked (BodyCommand::arm_tuck = 1): the extra shoulder flexion, shoulder
 // adduction and elbow flexion, radians (the swing shrinks by kArmTuckSwingCut).
 constexpr double kTuckShoulderFlex = 0.15, kTuckShoulderIn = 0.22, kTuckElbowFlex = 0.6;
@@ -40,10 +42,6 @@ Eigen::Matrix3d AlignFrames(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   local << a, b, a.cross(b);
   world << A, B, A.cross(B);
   return world * local.transpose();
-}
-
-void Require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
 }
 
 }  // namespace
@@ -177,18 +175,13 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
 }
 
 void PostureParams::Validate() const {
-  auto check = [](double v, double lo, double hi, const char* name) {
-    Require(std::isfinite(v) && v >= lo && v <= hi,
-            std::string("PostureParams::") + name + " = " + std::to_string(v) +
-                ". Violated constraint: " + std::to_string(lo) + " <= " + name +
-                " <= " + std::to_string(hi));
-  };
-  check(hip_swing, 0.0, 1.0, "hip_swing");
-  check(knee_swing, 0.0, 1.6, "knee_swing");
-  check(arm_swing, 0.0, 1.0, "arm_swing");
-  check(pelvis_bob, 0.0, 0.1, "pelvis_bob");
-  check(trunk_sway, 0.0, 0.5, "trunk_sway");
-  check(head_share, 0.0, 1.0, "head_share");
+  const char* t = "PostureParams";
+  CheckRange(t, "hip_swing", hip_swing, 0.0, 1.0);
+  CheckRange(t, "knee_swing", knee_swing, 0.0, 1.6);
+  CheckRange(t, "arm_swing", arm_swing, 0.0, 1.0);
+  CheckRange(t, "pelvis_bob", pelvis_bob, 0.0, 0.1);
+  CheckRange(t, "trunk_sway", trunk_sway, 0.0, 0.5);
+  CheckRange(t, "head_share", head_share, 0.0, 1.0);
 }
 
 Eigen::Isometry3d BaseFrame(const Eigen::Vector2d& p_W_base, double yaw) {

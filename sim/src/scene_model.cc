@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "angles.h"
+
 namespace intentsim::embedded {
 std::string_view MoGazeSceneJson();
 std::string_view TwoTablesSceneJson();
@@ -22,7 +24,6 @@ constexpr double kSupportHeightTolerance = 0.003;  // placement point vs support
 constexpr double kFootprintTolerance = 0.005;      // object footprint vs placement radius
 constexpr double kPenetrationTolerance = 0.001;    // object at start vs furniture shapes
 constexpr double kSameSurfaceHeight = 0.01;        // placements closer in z share a surface
-constexpr double kPi = 3.14159265358979323846;
 
 using nlohmann::json;
 

@@ -6,25 +6,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "check.h"
 #include "scripted/body_script.h"
 #include "scripted/episode_realizer.h"
 #include "scripted/gaze_timeline.h"
 #include "scripted/script.h"
 
 namespace intentsim::sim {
-namespace {
-
-void Require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
-}
-void CheckRange(const char* type, const char* name, double v, double lo, double hi) {
-  Require(std::isfinite(v) && v >= lo && v <= hi,
-          std::string(type) + "::" + name + " = " + std::to_string(v) + ". Violated constraint: " +
-              std::to_string(lo) + " <= " + name + " <= " + std::to_string(hi));
-}
-
-}  // namespace
-
 // ------------------------------------------------------------------------------------------------
 
 void MotionParams::Validate() const {

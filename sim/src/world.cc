@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bullet_convert.h"
+#include "check.h"
 
 namespace intentsim::sim {
 namespace {
@@ -117,9 +118,8 @@ bool RayEntry(const Primitive& s, const Eigen::Vector3d& p, const Eigen::Vector3
 }  // namespace
 
 void WorldOptions::Validate() const {
-  auto fail = [](const std::string& field, double value, const std::string& constraint) {
-    throw std::invalid_argument("WorldOptions::" + field + " = " + std::to_string(value) +
-                                ". Violated constraint: " + constraint);
+  auto fail = [](const char* field, double value, const char* constraint) {
+    ThrowViolated("WorldOptions", field, value, constraint);
   };
   if (!(time_step_sec > 0) || !std::isfinite(time_step_sec)) {
     fail("time_step_sec", time_step_sec, "time_step_sec > 0");

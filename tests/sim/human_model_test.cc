@@ -8,13 +8,13 @@
 #include <random>
 #include <utility>
 
+#include "angles.h"
+
 namespace intentsim::sim {
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::VectorXd ZeroRow() { return Eigen::VectorXd::Zero(kNumJointColumns); }
 

@@ -19,14 +19,14 @@
 #include <fstream>
 #include <thread>
 
+#include "angles.h"
+
 namespace intentsim::sim {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-constexpr double kPi = 3.14159265358979323846;
 
 fs::path FreshDir(const std::string& name) {
   fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "recording_test" / name;

@@ -11,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "angles.h"
 #include "intentsim/predictor/features.h"
 #include "intentsim/predictor/stream.h"
 #include "intentsim/sim/motion.h"
@@ -20,8 +21,6 @@
 
 namespace intentsim::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // One small episode shared by the tests of this file (simulated once).
 const Recording& SmallEpisode() {

@@ -4,10 +4,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "angles.h"
+
 namespace intentsim::render {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sim::kPi;
 
 std::string Num(double v) {
   std::ostringstream out;

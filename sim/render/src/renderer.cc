@@ -8,13 +8,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include "angles.h"
 #include "cairo_util.h"
 #include "overlay.h"
 
 namespace intentsim::render {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sim::kPi;
 constexpr int kCylinderSegments = 32;
 constexpr int kSphereStacks = 12;
 constexpr int kSphereSlices = 20;
