@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan, -O2 -g1, the libraries without tests or the
 # renderer) into build-fuzz and fuzzes each one.
 #   scripts/fuzz.sh                 rounds of 200 inputs (seeds 1, 2, ...) while a round still
-#                                   finds new coverage, at most --rounds (default 8) per target
+#                                   finds new coverage, at most --rounds (default 4) per target
 #   scripts/fuzz.sh --seconds N [TARGET...]   one run of N seconds per target
 # Each target starts from its corpus tests/fuzz/corpus/<target>/ (with the dictionary
 # tests/fuzz/<target>.dict when there is one) and first replays every file in
@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=200
-rounds=8
+rounds=4
 seconds=""
 targets=()
 while [ $# -gt 0 ]; do

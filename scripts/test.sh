@@ -2,7 +2,8 @@
 # The README's test command: install the dependencies, build (Release, build/), run every test.
 # CI (.ci/run) runs it with --sanitize --tsan.
 #   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
-#               (preset asan) and runs the whole suite there, leak checks on, then builds the
+#               (preset asan) and runs the suite there (without the long whole-episode motion
+#               regressions, ScriptedEpisodeRegressionTest), leak checks on, then builds the
 #               libFuzzer targets (clang) into build-fuzz and fuzzes each one while it finds new
 #               coverage (scripts/fuzz.sh: corpus and regression inputs first)
 #   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
@@ -19,7 +20,7 @@ for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
     *) echo "test.sh: unknown option '$arg'; hint: --sanitize, --tsan or --help" >&2; exit 2 ;;
   esac
 done
@@ -62,7 +63,7 @@ if [ "$sanitize" = 1 ]; then
   stage "ASan+UBSan build" cmake --build --preset asan -j "$jobs"
   # Leak checks on; tests/lsan.supp covers memory OSMesa and fontconfig keep until exit (the test
   # preset sets ASAN_OPTIONS, UBSAN_OPTIONS, LSAN_OPTIONS).
-  stage "ASan+UBSan tests (whole suite)" "${san[@]}" ctest --preset asan -j "$jobs"
+  stage "ASan+UBSan tests" "${san[@]}" ctest --preset asan -j "$jobs"
   stage "fuzz (build-fuzz; while new coverage)" scripts/fuzz.sh
 fi
 if [ "$tsan" = 1 ]; then

@@ -569,11 +569,16 @@ TEST(ScriptedHumanTest, NoLinkPenetratesFurnitureByMoreThanTwoCentimetres) {
   EXPECT_LE(probe.Deepest(&where, 3), 0.02) << where;
 }
 
+// ScriptedEpisodeRegressionTest: motion regressions over long seeded episodes (contacts with the
+// furniture, flips between frames, in the places where they were once found). They run in the
+// Release suite; the ASan preset leaves them out (each simulates minutes of motion, 10-30 s
+// under the sanitizer, through the code the shorter ScriptedHumanTest episodes already run).
+
 // Short people (p3, p7) do not put objects on the top board where their arm or trunk would
 // go into the shelf (the jug on the laiva top board): over a long session (100 actions) the
 // body stays within 2 cm of the furniture while they place things up there and while they
 // take them back from there, they still put some objects (cups, plates) there, never the jug.
-TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) {
+TEST(ScriptedEpisodeRegressionTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) {
   const SceneModel& scene = SceneModel::Default();
   for (const int participant : {3, 7}) {
     EpisodeSpec spec;
@@ -621,7 +626,7 @@ TEST(ScriptedHumanTest, ShortPeoplePlaceOnTheTopBoardOnlyWhereTheyReachCleanly) 
 
 // What the scene starts on the laiva top board (a cup and two plates), the short participants
 // take from there with the arm clear of the board: the high side grasp nears the cup's rim.
-TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
+TEST(ScriptedEpisodeRegressionTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
   const SceneModel& scene = SceneModel::Default();
   for (const int participant : {3, 7}) {
     EpisodeSpec spec;
@@ -648,7 +653,7 @@ TEST(ScriptedHumanTest, ShortPeopleTakeWhatStartsOnTheTopBoardCleanly) {
 // (the reach rewrites the hand there), found no variant clear and kept the full steps, which put
 // the right toe 4.9 cm into the corner leg; now the walk checks only the legs and the left arm
 // where the reach takes over, and shortens the last steps.
-TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
+TEST(ScriptedEpisodeRegressionTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 2, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[140]), "plate_red");
@@ -660,7 +665,7 @@ TEST(ScriptedHumanTest, FeetStayOutOfTheTableLegsWhenTheReachBeginsOnTheWay) {
 // frame: p1 (seed 2, the 8th carry) arrived at the vesken shelf past the blue chair with the
 // right toe in its corner leg, 0.8 cm in one checked frame and 4.0 cm in the next, unchecked.
 // Both neighbours of a checked frame in contact are checked too.
-TEST(ScriptedHumanTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
+TEST(ScriptedEpisodeRegressionTest, FeetStayOutOfAChairLegBetweenTwoCheckedFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(1, 1, 2, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[7]), "cup_green");
@@ -694,7 +699,7 @@ std::vector<double> JointSpeeds(const Recording& rec, HumanJoint joint, Keep kee
 // foot moves ~7 m/s at most at these walking speeds. And where a corner of the path came within
 // the walk's last 0.6 m, the body turned at up to ~1,600 deg/s and swung a foot at up to 12 m/s:
 // it now turns at 720 deg/s at most there.
-TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
+TEST(ScriptedEpisodeRegressionTest, FeetSwingWithoutJumpsBetweenFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
   for (const HumanJoint joint :
@@ -714,7 +719,7 @@ TEST(ScriptedHumanTest, FeetSwingWithoutJumpsBetweenFrames) {
 // the middle of places that begin in the final turn (the start pose goes round with the body at
 // up to 720 deg/s): 21 frames, up to 9.6 m/s, since the carried object is held upright (at most
 // 10 before; the hand carries with another orientation); the flips went past 10 m/s.
-TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
+TEST(ScriptedEpisodeRegressionTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
   const auto arriving = [&](int f) {
@@ -737,7 +742,7 @@ TEST(ScriptedHumanTest, HandTurnsWithoutFlipsInReachesDuringTheArrival) {
 // projection swung round the line, and the right elbow crossed its circle within a frame or two
 // (p6, seed 1: 52 frames of a bent arm with the elbow above 8 m/s, up to 59 m/s). Now the elbow
 // turns about the line at 360 deg/s at most between recorded frames.
-TEST(ScriptedHumanTest, ElbowTurnsWithoutFlipsBetweenFrames) {
+TEST(ScriptedEpisodeRegressionTest, ElbowTurnsWithoutFlipsBetweenFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
   const double reach = rec.offsets.col(static_cast<int>(HumanJoint::kRElbow)).norm() +
@@ -765,7 +770,7 @@ TEST(ScriptedHumanTest, ElbowTurnsWithoutFlipsBetweenFrames) {
 // short way round it put the upper arm 6.3 cm into the small shelf here (p3, seed 3, the 61st
 // action's reach; 133 such frames over seeds 1-5). Where the arm goes deeper than 1 cm, the
 // elbow takes the hint's direction after all.
-TEST(ScriptedHumanTest, ElbowHeldBackStaysOutOfTheSmallShelf) {
+TEST(ScriptedEpisodeRegressionTest, ElbowHeldBackStaysOutOfTheSmallShelf) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(3, 1, 3, &stats);
   const ActionFrames& a = stats.action_frames[60];
@@ -778,7 +783,7 @@ TEST(ScriptedHumanTest, ElbowHeldBackStaysOutOfTheSmallShelf) {
 // Setting off from next to the blue chair with the pink cup (p6, session 2, seed 6, the 78th
 // carry), even a fifth of the stride put the right toe 2.1 cm into a chair leg: the walk's last
 // variant shuffles near its ends (a twentieth of the stride).
-TEST(ScriptedHumanTest, FeetShuffleAwayFromAChairLegRightNextToThem) {
+TEST(ScriptedEpisodeRegressionTest, FeetShuffleAwayFromAChairLegRightNextToThem) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 2, 6, &stats);
   const ActionFrames& a = stats.action_frames[77];
@@ -790,7 +795,7 @@ TEST(ScriptedHumanTest, FeetShuffleAwayFromAChairLegRightNextToThem) {
 // drawn back the usual 0.28 m and would come down through its edge: the retract's last variants
 // draw it back further and higher (p5, seed 1, the return after the 84th placement: the wrist
 // 2.1 cm in the table before).
-TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
+TEST(ScriptedEpisodeRegressionTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(5, 1, 1, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[83]), "cup_green");
@@ -802,7 +807,7 @@ TEST(ScriptedHumanTest, HandComesBackOverTheTableEdgeAfterPlacingFarAcrossIt) {
 // pre-grasp point meets the table's edge, whatever the elbow and however high that point. The
 // reach's last variants rise in front of the body first (p7, session 3, seed 3, the 25th reach:
 // the wrist 2.7 cm in the table's edge before).
-TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
+TEST(ScriptedEpisodeRegressionTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(7, 3, 3, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[24]), "cup_pink");
@@ -814,7 +819,7 @@ TEST(ScriptedHumanTest, HandRisesOverTheTableEdgeAtTheHeightOfTheHangingHand) {
 // that avoids the board above for the lowest board's objects was too shallow here (the hand at
 // 0.9 m), and leaning 57° in put the head 3.0 cm into the board above (seed 1, 136th action).
 // The stand point search has a deeper squat last.
-TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
+TEST(ScriptedEpisodeRegressionTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(3, 1, 1, &stats);
   ASSERT_EQ(Lifted(rec, stats.action_frames[135]), "cup_pink");
@@ -834,7 +839,7 @@ TEST(ScriptedHumanTest, ShortPeopleSquatToReachDeepIntoTheSecondBoard) {
 // - later, p3 placing on that board with the head turned 20-25° toward the gaze (and pitched
 //   down less than the 10° from which the pitch limit applied) put it 2.2 cm into the board
 //   above; a turned head now turns back toward the trunk's facing there.
-TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
+TEST(ScriptedEpisodeRegressionTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
   for (const int participant : {2, 3}) {
     EpisodeSpec spec;
     spec.participant = participant;
@@ -854,7 +859,7 @@ TEST(ScriptedHumanTest, HeadStaysOutOfTheBoardAboveWhenReachingOrPlacingLow) {
 // down the rest), went 2.3 cm into the board above; the planner's neutral head does too in
 // every reach variant. Pitched down toward the gaze it clears the board: the head now tries
 // that when turning back leaves it in a board.
-TEST(ScriptedHumanTest, HeadPitchesDownFromUnderTheBoardAboveWhenLeaningFarIn) {
+TEST(ScriptedEpisodeRegressionTest, HeadPitchesDownFromUnderTheBoardAboveWhenLeaningFarIn) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(4, 1, 3, &stats);
   const ActionFrames& a = stats.action_frames[80];
