@@ -9,6 +9,7 @@
 
 #include "angles.h"
 #include "intentsim/sim/gaze_model.h"
+#include "intentsim/sim/generator.h"
 #include "intentsim/sim/huge_pages.h"
 #include "scripted/gaze_controller.h"
 

@@ -16,7 +16,7 @@ namespace intentsim::sim {
 /// and the exact normalize(R g) agree to ~0.1 degree.
 inline constexpr double kGazeVectorLength = 1000.0;
 
-/// Per-participant gaze parameters (defaults: GAZE.md digest, docs/synthetic-humans.md).
+/// Per-participant gaze parameters (defaults and their sources: docs/synthetic-humans.md).
 struct GazeParams {
   // Eye-hand timing (Land et al. 1999; Johansson et al. 2001; Bowman et al. 2009).
   double lead_median_sec = 0.55;  ///< gaze on the object before reach onset, median

@@ -14,6 +14,9 @@
 
 namespace intentsim::sim {
 
+/// Version of the generator, written into every synthetic recording and manifest.
+inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
+
 /// One recording of a data set.
 struct RecordingSpec {
   int participant = 1;

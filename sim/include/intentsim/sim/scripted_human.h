@@ -29,9 +29,6 @@
 
 namespace intentsim::sim {
 
-/// Version of the generator, written into every synthetic recording and manifest.
-inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
-
 /// Walking: the floor grid the paths are planned on, the heading, the steps near the ends of a
 /// walk and the arms drawn in past furniture (docs/synthetic-humans.md, "Paths", "Arms drawn
 /// in").
@@ -177,7 +174,7 @@ struct ClearanceParams {
   void Validate() const;
 };
 
-/// Timing and speed of the body (defaults: GAZE.md section 6, docs/synthetic-humans.md).
+/// Timing and speed of the body (defaults and their sources: docs/synthetic-humans.md).
 struct MotionParams {
   double walk_speed = 1.35;              ///< cruise walking speed, m/s (Bohannon 1997)
   double walk_ramp_sec = 0.5;            ///< speed ramp at the start and end of a walk
