@@ -20,7 +20,7 @@
 #include "intentsim/render/recording_snapshots.h"
 #include "intentsim/render/renderer.h"
 #include "intentsim/sim/generator.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "output.h"
 
 namespace intentsim::apps {

@@ -12,7 +12,7 @@
 #include "evaluation_json.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/render/evaluation_plots.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "output.h"
 #include "progress.h"
 

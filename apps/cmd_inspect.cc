@@ -9,6 +9,8 @@
 #include "command.h"
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 
 namespace intentsim::apps {

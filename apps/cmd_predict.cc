@@ -8,7 +8,7 @@
 
 #include "command.h"
 #include "intentsim/predictor/evaluation.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "output.h"
 
 namespace intentsim::apps {

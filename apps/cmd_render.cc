@@ -18,7 +18,7 @@
 #include "intentsim/predictor/model.h"
 #include "intentsim/render/recording_snapshots.h"
 #include "intentsim/render/renderer.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "output.h"
 
 namespace intentsim::apps {

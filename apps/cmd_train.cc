@@ -8,7 +8,7 @@
 #include "command.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/predictor/training.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "output.h"
 #include "progress.h"
 

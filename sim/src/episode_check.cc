@@ -19,6 +19,7 @@
 #include "intentsim/predictor/model.h"
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 
 namespace intentsim::sim {
 namespace {

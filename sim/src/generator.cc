@@ -14,6 +14,7 @@
 
 #include "atomic_file.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
 
 namespace intentsim::sim {
 namespace {

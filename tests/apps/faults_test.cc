@@ -23,6 +23,7 @@
 #include "common/run_intentsim.h"
 #include "intentsim/predictor/model.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
 
 namespace intentsim::apps {
 namespace {

@@ -11,6 +11,7 @@
 #include "intentsim/sim/generator.h"
 #include "intentsim/sim/huge_pages.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
 #include "intentsim/sim/scripted_human.h"
 
 namespace {

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <limits>
 
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 
 namespace {
 
@@ -23,18 +23,25 @@ using intentsim::sim::HumanModel;
 
 double Value(FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange<int>(0, 9)) {
-    case 0: return std::numeric_limits<double>::quiet_NaN();
-    case 1: return std::numeric_limits<double>::infinity();
-    case 2: return -1e300;
-    default: return in.ConsumeFloatingPointInRange<double>(-3.0, 3.0);
+    case 0:
+      return std::numeric_limits<double>::quiet_NaN();
+    case 1:
+      return std::numeric_limits<double>::infinity();
+    case 2:
+      return -1e300;
+    default:
+      return in.ConsumeFloatingPointInRange<double>(-3.0, 3.0);
   }
 }
 
 const H5::PredType& DType(FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange<int>(0, 5)) {
-    case 0: return H5::PredType::IEEE_F32LE;
-    case 1: return H5::PredType::STD_I32LE;
-    default: return H5::PredType::IEEE_F64LE;
+    case 0:
+      return H5::PredType::IEEE_F32LE;
+    case 1:
+      return H5::PredType::STD_I32LE;
+    default:
+      return H5::PredType::IEEE_F64LE;
   }
 }
 
@@ -85,15 +92,19 @@ void WriteFiles(FuzzedDataProvider& in, const fs::path& dir) {
   const HumanModel& m = HumanModel::MoGaze();
   const std::string prefix = (dir / "p1_1").string();
   const hsize_t rows = in.ConsumeIntegralInRange<hsize_t>(0, 6);
-  auto rows_near = [&] { return in.ConsumeIntegralInRange<hsize_t>(rows > 0 ? rows - 1 : 0, rows + 1); };
+  auto rows_near = [&] {
+    return in.ConsumeIntegralInRange<hsize_t>(rows > 0 ? rows - 1 : 0, rows + 1);
+  };
   if (in.ConsumeIntegralInRange<int>(0, 15) != 0) {
     H5::H5File f(prefix + "_human_data.hdf5", H5F_ACC_TRUNC);
     if (in.ConsumeIntegralInRange<int>(0, 15) != 0) {
       const hsize_t cols = in.ConsumeIntegralInRange<int>(0, 7) == 0 ? 65 : 66;
       Matrix(in, f, "data", rows, cols);
       H5::DataSet ds = f.openDataSet("data");
-      if (in.ConsumeIntegralInRange<int>(0, 7) != 0) Strings(in, ds, "description", m.column_names());
-      if (in.ConsumeIntegralInRange<int>(0, 7) != 0) Strings(in, ds, "keys_fixed", m.fixed_key_names());
+      if (in.ConsumeIntegralInRange<int>(0, 7) != 0)
+        Strings(in, ds, "description", m.column_names());
+      if (in.ConsumeIntegralInRange<int>(0, 7) != 0)
+        Strings(in, ds, "keys_fixed", m.fixed_key_names());
       if (in.ConsumeIntegralInRange<int>(0, 7) != 0) {
         Doubles(in, ds, "values_fixed", in.ConsumeIntegralInRange<size_t>(58, 61));
       }
@@ -114,10 +125,10 @@ void WriteFiles(FuzzedDataProvider& in, const fs::path& dir) {
     H5::Group g = f.createGroup("bodies");
     for (int b = 0; b < num_bodies; ++b) {
       const int id = in.ConsumeIntegralInRange<int>(0, 20);
-      std::string key = in.ConsumeIntegralInRange<int>(0, 7) == 0
-                            ? in.ConsumeRandomLengthString(12)
-                            : "body " + std::to_string(id);
-      if (key.empty() || key.find('/') != std::string::npos || key == "." || g.nameExists(key)) continue;
+      std::string key = in.ConsumeIntegralInRange<int>(0, 7) == 0 ? in.ConsumeRandomLengthString(12)
+                                                                  : "body " + std::to_string(id);
+      if (key.empty() || key.find('/') != std::string::npos || key == "." || g.nameExists(key))
+        continue;
       ids.push_back(id);
       Matrix(in, g, key, rows_near(), in.ConsumeIntegralInRange<int>(0, 7) == 0 ? 6 : 7);
     }
@@ -163,8 +174,8 @@ void WriteFiles(FuzzedDataProvider& in, const fs::path& dir) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const fs::path dir = fs::temp_directory_path() /
-                              ("intentsim-recording-fuzz-" + std::to_string(::getpid()));
+  static const fs::path dir =
+      fs::temp_directory_path() / ("intentsim-recording-fuzz-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   FuzzedDataProvider in(data, size);

@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
+#include "intentsim/sim/recording_source.h"
 
 namespace {
 

@@ -2,7 +2,6 @@
 // LAIVA shelf looking at the red cup, then taking it.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "intentsim/render/image.h"
 #include "intentsim/render/snapshot.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
 #include "intentsim/sim/scene_model.h"
 
 namespace intentsim::render {
@@ -32,8 +32,8 @@ test::CommandResult RunRender(const std::string& args) {
 // facing it, the goggles turned towards the red cup.
 fs::path WriteShelfRecording() {
   // One folder per process: CTest runs the tests of this suite in parallel processes.
-  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) /
-                       ("render_command-" + std::to_string(::getpid())) / "data";
+  const fs::path dir =
+      fs::path(INTENTSIM_TEST_TMPDIR) / ("render_command-" + std::to_string(::getpid())) / "data";
   fs::remove_all(dir);
   fs::create_directories(dir);
   const sim::SceneModel& scene = sim::SceneModel::Default();
@@ -94,8 +94,8 @@ fs::path* RenderCommandTest::data_ = nullptr;
 
 TEST_F(RenderCommandTest, EyeViewLooksAlongTheGazeAtItsHit) {
   const fs::path out = Out("eye.png");
-  const auto r = RunRender(
-      Data() + " --frame 120 --camera eye --no-labels --size 161x121 --out " + out.string());
+  const auto r = RunRender(Data() + " --frame 120 --camera eye --no-labels --size 161x121 --out " +
+                           out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("pipe"));  // the GL renderer is reported
   const Image image = ReadPng(out.string());

@@ -12,6 +12,8 @@
 
 #include "intentsim/sim/generator.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/simulation_stream.h"
 
 namespace intentsim::sim {

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scripted_human.h"
 
 namespace intentsim::sim {

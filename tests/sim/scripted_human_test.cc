@@ -16,6 +16,7 @@
 #include "intentsim/predictor/stream.h"
 #include "intentsim/sim/motion.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/task_program.h"
 #include "intentsim/sim/world.h"
 

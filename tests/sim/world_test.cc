@@ -10,6 +10,7 @@
 
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 
 namespace intentsim::sim {

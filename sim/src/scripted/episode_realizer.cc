@@ -33,13 +33,6 @@ double HeadPenetration(const World& world) {
   return world.HumanFurniturePenetration(std::numeric_limits<double>::infinity(), kHeadAndNeck);
 }
 
-Eigen::Matrix<double, 1, 7> PoseRow(const Eigen::Isometry3d& X) {
-  const Eigen::Quaterniond q(X.linear());
-  Eigen::Matrix<double, 1, 7> r;
-  r << X.translation().x(), X.translation().y(), X.translation().z(), q.x(), q.y(), q.z(), q.w();
-  return r;
-}
-
 BodyKind RecordedKind(const SceneModel& scene, int b) {
   const SceneBody& body = scene.body(b);
   switch (body.kind) {
@@ -361,11 +354,11 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
       if (f > 0 && X_WB.matrix() == last_goal_pose[g].matrix()) {
         poses.row(f) = poses.row(f - 1);
       } else {
-        poses.row(f) = PoseRow(X_WB);
+        poses.row(f) = RowFromPose(X_WB);
         last_goal_pose[g] = X_WB;
       }
     }
-    rec.bodies[goggles_body].poses.row(f) = PoseRow(pose.X_WGoggles);
+    rec.bodies[goggles_body].poses.row(f) = RowFromPose(pose.X_WGoggles);
 
     // Gaze sample from the actual goggles pose.
     p_eye = pose.X_WGoggles.translation();
@@ -391,7 +384,7 @@ Recording RealizeEpisode(const SceneModel& scene, const HumanModel& model,
   // Static bodies keep their scene pose.
   for (int b = 0; b < scene.num_bodies(); ++b) {
     if (goal_of_body[b] >= 0) continue;
-    rec.bodies[body_of_scene[b]].poses.rowwise() = PoseRow(scene.body(b).X_WB);
+    rec.bodies[body_of_scene[b]].poses.rowwise() = RowFromPose(scene.body(b).X_WB);
   }
 
   // Segments: null, then the object from lift-off to release, contiguous.

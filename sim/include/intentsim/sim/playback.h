@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "intentsim/predictor/stream.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 #include "intentsim/sim/world.h"
 

@@ -1,6 +1,8 @@
 #pragma once
-// MoGaze recordings: the four HDF5 files of a recording plus scene.xml, read into memory and
-// written back in exactly the MoGaze layout (see docs/mogaze-format.md).
+// A MoGaze recording in memory: joints, gaze, body poses and segments, the bodies' ids and kinds,
+// and the one place where MoGaze's pose rows (x y z qx qy qz qw) become poses and back. Reading
+// and writing the files: recording_io.h; a recording as a predictor FrameSource:
+// recording_source.h. The files (see docs/mogaze-format.md):
 //
 //   <dir>/pP_S_human_data.hdf5     /data (N x 66) + description, startframe, keys/values_fixed
 //   <dir>/pP_S_gaze_data.hdf5      /gaze (N x C >= 6) + calibration (x, y, z, w); optional
@@ -11,7 +13,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <map>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,11 +27,23 @@ using JointTrajectory = Eigen::Matrix<double, Eigen::Dynamic, kNumJointColumns, 
 /// Rigid-body poses, one frame per row (N x 7): x, y, z, qx, qy, qz, qw (MoGaze order).
 using BodyTrajectory = Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>;
 
-/// The pose in row `index` of `poses` (x y z qx qy qz qw; the quaternion normalised).
-Eigen::Isometry3d PoseFromRow(const BodyTrajectory& poses, int index);
 /// Raw eye-tracker samples, one frame per row (N x C, C >= 6): columns 2..4 the gaze vector in
 /// the eye-tracker frame, the last column the confidence in [0, 1].
 using GazeSamples = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// One rigid-body pose as a MoGaze row (1 x 7): x, y, z, qx, qy, qz, qw.
+using BodyRow = Eigen::Matrix<double, 1, 7>;
+
+/// The quaternion of MoGaze's (x, y, z, w) coefficients, as given (not normalised). MoGaze's
+/// order becomes Eigen's (whose constructor takes w first) here only.
+Eigen::Quaterniond QuaternionFromXyzw(double x, double y, double z, double w);
+/// The quaternion in row `index` of `poses`, as stored (not normalised; zero in a bad file).
+Eigen::Quaterniond QuaternionFromRow(const BodyTrajectory& poses, int index);
+/// The pose X_WB in row `index` of `poses` (the quaternion normalised).
+Eigen::Isometry3d PoseFromRow(const BodyTrajectory& poses, int index);
+/// The MoGaze row of pose X_WB (X.linear() a rotation); PoseFromRow(RowFromPose(X)) == X up to
+/// rounding.
+BodyRow RowFromPose(const Eigen::Isometry3d& X_WB);
 
 /// What a body is in the scene (scene.xml carries it as an extra `kind` attribute; for files
 /// without it the kind is inferred from the name).
@@ -95,80 +108,7 @@ struct Recording {
   const RecordedBody* FindBody(const std::string& body_name) const;
 };
 
-struct ReadOptions {
-  /// Gaze samples with confidence below this are invalid (Z's MoGaze preprocessing uses 0.6).
-  double min_gaze_confidence = 0.6;
-  void Validate() const;
-};
-
-/// Reads the recording at `prefix` ("<dir>/p1_1"). Handles the quirks of the real files (see
-/// ReadReport). Throws std::runtime_error naming the file, the dataset and expected vs found on
-/// missing files, missing datasets, wrong shapes or dtypes, unknown joint names, bad segments.
-Recording ReadRecording(const std::string& prefix, const ReadOptions& options = {},
-                        const HumanModel& model = HumanModel::MoGaze());
-
-/// Writes `recording` at `prefix` in the MoGaze layout (and `<dir>/scene.xml` with its bodies).
-/// Files are written to temporary names and renamed, so a crash leaves no half-written file.
-void WriteRecording(const std::string& prefix, const Recording& recording,
-                    const HumanModel& model = HumanModel::MoGaze());
-
-/// Recording prefixes ("<dir>/pP_S") found in `dir` (those with a human_data file), sorted.
-std::vector<std::string> FindRecordings(const std::string& dir);
-
 /// Parses "p6_2" (or a path ending in it) into participant 6, session 2. Throws on other names.
 std::pair<int, int> ParseRecordingName(const std::string& name);
-
-/// A FrameSource over a recording in memory: forward kinematics for the joints, the world gaze
-/// ray from the goggles pose, the calibration and the gaze vector, object positions per frame.
-class RecordingSource : public predictor::FrameSource {
- public:
-  struct Options {
-    /// When true, direction = normalize(R_g R_c g - p) as humoro draws it; otherwise the exact
-    /// normalize(R_g R_c g). They agree when |g| is large (synthetic files use |g| ~ 1000).
-    bool humoro_gaze_direction = false;
-    double min_gaze_confidence = 0.6;
-  };
-
-  /// Goals: the bodies whose kind is kGoal, in body order; locations: the kLocation bodies.
-  explicit RecordingSource(std::shared_ptr<const Recording> recording,
-                           const HumanModel& model = HumanModel::MoGaze());
-  RecordingSource(std::shared_ptr<const Recording> recording, Options options,
-                  const HumanModel& model = HumanModel::MoGaze());
-
-  std::string name() const override { return recording_->name; }
-  int participant() const override { return recording_->participant; }
-  int num_frames() const override { return recording_->num_frames(); }
-  bool has_gaze() const override { return recording_->gaze.has_value(); }
-  const predictor::GoalSet& goals() const override { return goals_; }
-  const std::vector<predictor::Segment>& segments() const override { return recording_->segments; }
-  void ReadFrame(int index, predictor::Frame* frame) const override;
-
-  /// FK of frame `index` (all 21 joints and derived points).
-  void Pose(int index, HumanPose* pose) const;
-  /// The macro location (index into goals().locations) nearest to goal `goal` at frame `index`.
-  int LocationOf(int goal, int index) const;
-  const Recording& recording() const { return *recording_; }
-  const HumanModel& model() const { return model_; }
-
- private:
-  std::shared_ptr<const Recording> recording_;
-  Options options_;
-  const HumanModel& model_;
-  predictor::GoalSet goals_;
-  std::vector<int> goal_bodies_;      // index into recording_->bodies per goal
-  std::vector<int> location_bodies_;  // index into recording_->bodies per location
-  int goggles_body_ = -1;
-};
-
-/// Opens a recording as a FrameSource (ReadRecording + RecordingSource).
-std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
-                                               const ReadOptions& options = {});
-
-/// Opens every recording in `dir` whose participant is in `participants`, in name order.
-/// Throws std::invalid_argument naming the folder when a participant has no recording there, and
-/// std::runtime_error as ReadRecording does.
-std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string& dir,
-                                                               const std::vector<int>& participants,
-                                                               const ReadOptions& options = {});
 
 }  // namespace intentsim::sim

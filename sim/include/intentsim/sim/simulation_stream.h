@@ -8,6 +8,7 @@
 
 #include "intentsim/predictor/stream.h"
 #include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 #include "intentsim/sim/scripted_human.h"
 

@@ -12,7 +12,7 @@
 #include "intentsim/predictor/stream.h"
 #include "intentsim/render/snapshot.h"
 #include "intentsim/sim/playback.h"
-#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 
 namespace intentsim::render {

@@ -1,0 +1,70 @@
+#pragma once
+// A recording in memory as a predictor FrameSource (forward kinematics per frame), and opening
+// recordings from files as such sources.
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "intentsim/predictor/stream.h"
+#include "intentsim/sim/human_model.h"
+#include "intentsim/sim/recording.h"
+#include "intentsim/sim/recording_io.h"
+
+namespace intentsim::sim {
+
+/// A FrameSource over a recording in memory: forward kinematics for the joints, the world gaze
+/// ray from the goggles pose, the calibration and the gaze vector, object positions per frame.
+class RecordingSource : public predictor::FrameSource {
+ public:
+  struct Options {
+    /// When true, direction = normalize(R_g R_c g - p) as humoro draws it; otherwise the exact
+    /// normalize(R_g R_c g). They agree when |g| is large (synthetic files use |g| ~ 1000).
+    bool humoro_gaze_direction = false;
+    double min_gaze_confidence = 0.6;
+  };
+
+  /// Goals: the bodies whose kind is kGoal, in body order; locations: the kLocation bodies.
+  explicit RecordingSource(std::shared_ptr<const Recording> recording,
+                           const HumanModel& model = HumanModel::MoGaze());
+  RecordingSource(std::shared_ptr<const Recording> recording, Options options,
+                  const HumanModel& model = HumanModel::MoGaze());
+
+  std::string name() const override { return recording_->name; }
+  int participant() const override { return recording_->participant; }
+  int num_frames() const override { return recording_->num_frames(); }
+  bool has_gaze() const override { return recording_->gaze.has_value(); }
+  const predictor::GoalSet& goals() const override { return goals_; }
+  const std::vector<predictor::Segment>& segments() const override { return recording_->segments; }
+  void ReadFrame(int index, predictor::Frame* frame) const override;
+
+  /// FK of frame `index` (all 21 joints and derived points).
+  void Pose(int index, HumanPose* pose) const;
+  /// The macro location (index into goals().locations) nearest to goal `goal` at frame `index`.
+  int LocationOf(int goal, int index) const;
+  const Recording& recording() const { return *recording_; }
+  const HumanModel& model() const { return model_; }
+
+ private:
+  std::shared_ptr<const Recording> recording_;
+  Options options_;
+  const HumanModel& model_;
+  predictor::GoalSet goals_;
+  std::vector<int> goal_bodies_;      // index into recording_->bodies per goal
+  std::vector<int> location_bodies_;  // index into recording_->bodies per location
+  int goggles_body_ = -1;
+};
+
+/// Opens a recording as a FrameSource (ReadRecording + RecordingSource).
+std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
+                                               const ReadOptions& options = {});
+
+/// Opens every recording in `dir` whose participant is in `participants`, in name order.
+/// Throws std::invalid_argument naming the folder when a participant has no recording there, and
+/// std::runtime_error as ReadRecording does.
+std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string& dir,
+                                                               const std::vector<int>& participants,
+                                                               const ReadOptions& options = {});
+
+}  // namespace intentsim::sim

@@ -1,0 +1,577 @@
+#include "intentsim/sim/recording_io.h"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "atomic_file.h"
+#include "hdf5_io.h"
+#include "intentsim/sim/huge_pages.h"
+
+namespace intentsim::sim {
+namespace fs = std::filesystem;
+using predictor::Segment;
+
+namespace {
+
+constexpr int kLabelBytes = 32;  // humoro's segment label dtype: S32
+
+struct SegmentRecord {
+  long long start;
+  long long end;
+  char label[kLabelBytes];
+};
+
+std::string FileOf(const std::string& prefix, const char* stream) {
+  return prefix + "_" + stream + ".hdf5";
+}
+
+std::string SceneXmlPath(const std::string& prefix) {
+  return (fs::path(prefix).parent_path() / "scene.xml").string();
+}
+
+// Fills non-finite rows from the nearest earlier valid row (later for leading rows); returns the
+// count of filled rows. Throws when no row is valid.
+template <typename Matrix>
+int FillNonFiniteRows(Matrix* m, const std::string& where) {
+  const Eigen::Index n = m->rows();
+  Eigen::Index first_valid = -1;
+  for (Eigen::Index i = 0; i < n && first_valid < 0; ++i) {
+    if (m->row(i).allFinite()) first_valid = i;
+  }
+  if (first_valid < 0) {
+    throw std::runtime_error(where + ": every row holds NaN or infinite values; nothing to read");
+  }
+  int filled = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (m->row(i).allFinite()) continue;
+    m->row(i) = m->row(i < first_valid ? first_valid : i - 1);
+    ++filled;
+  }
+  return filled;
+}
+
+// --- scene.xml -------------------------------------------------------------------------------
+
+struct SceneXmlBody {
+  int id = 0;
+  std::string name;
+  std::string kind;
+  Eigen::Vector4d rgba = Eigen::Vector4d(0.6, 0.6, 0.6, 1.0);
+  std::string mesh;
+};
+
+std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
+  tinyxml2::XMLDocument doc;
+  if (!fs::exists(path)) {
+    throw std::runtime_error(path +
+                             ": file not found; scene.xml beside the recording maps the body ids "
+                             "of object_data to names (copy it from the dataset)");
+  }
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw std::runtime_error(path + ": not valid XML (" + std::string(doc.ErrorStr()) + ")");
+  }
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (!root) throw std::runtime_error(path + ": no root element");
+  std::vector<SceneXmlBody> bodies;
+  for (const auto* e = root->FirstChildElement("body"); e; e = e->NextSiblingElement("body")) {
+    SceneXmlBody b;
+    const char* name = e->Attribute("name");
+    if (e->QueryIntAttribute("id", &b.id) != tinyxml2::XML_SUCCESS || !name || !*name) {
+      throw std::runtime_error(path + ", line " + std::to_string(e->GetLineNum()) +
+                               ": <body> needs an integer id and a name");
+    }
+    b.name = name;
+    if (const char* kind = e->Attribute("kind")) b.kind = kind;
+    if (const auto* mesh = e->FirstChildElement("meshfile")) {
+      if (const char* src = mesh->Attribute("src")) b.mesh = src;
+    }
+    if (const auto* color = e->FirstChildElement("color"); color && color->GetText()) {
+      // Text order is A R G B (humoro builds RGBA = [f1, f2, f3, f0]).
+      std::istringstream in(color->GetText());
+      double a, r, g, bl;
+      if (in >> a >> r >> g >> bl) b.rgba = {r, g, bl, a};
+    }
+    for (const auto& other : bodies) {
+      if (other.id == b.id) {
+        throw std::runtime_error(path + ": body id " + std::to_string(b.id) + " used by '" +
+                                 other.name + "' and '" + b.name + "'");
+      }
+    }
+    bodies.push_back(std::move(b));
+  }
+  return bodies;
+}
+
+void WriteSceneXml(const std::string& path, const std::vector<RecordedBody>& bodies) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << "<?xml version=\"1.0\"?>\n<scene>\n";
+    char buf[128];
+    for (const auto& b : bodies) {
+      out << "  <body id=\"" << b.id << "\" name=\"" << b.name << "\" kind=\""
+          << BodyKindName(b.kind) << "\">\n";
+      if (!b.mesh.empty()) out << "    <meshfile src=\"" << b.mesh << "\"/>\n";
+      std::snprintf(buf, sizeof(buf), "%.4f %.4f %.4f %.4f", b.rgba[3], b.rgba[0], b.rgba[1],
+                    b.rgba[2]);
+      out << "    <color>" << buf << "</color>\n  </body>\n";
+    }
+    out << "</scene>\n";
+    out.close();
+    if (!out) throw std::runtime_error(tmp + ": write failed (disk full?)");
+  });
+}
+
+// --- human_data ------------------------------------------------------------------------------
+
+void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec) {
+  H5::H5File f = h5::OpenRead(file);
+  try {
+    h5::MatrixRM data = h5::ReadMatrix(f, file, "data", kNumJointColumns);
+    H5::DataSet ds = f.openDataSet("data");
+    const std::string where = file + ", dataset data";
+    auto description = h5::ReadStringsAttr(ds, where, "description");
+    if (description.size() != kNumJointColumns) {
+      throw std::runtime_error(where + ", attribute description: expected " +
+                               std::to_string(kNumJointColumns) + " column names, found " +
+                               std::to_string(description.size()));
+    }
+    // Columns may come in any order; map each to the model's column.
+    const auto& columns = model.column_names();
+    std::vector<int> to_model(kNumJointColumns, -1);
+    std::vector<bool> seen(kNumJointColumns, false);
+    for (int c = 0; c < kNumJointColumns; ++c) {
+      auto it = std::find(columns.begin(), columns.end(), description[c]);
+      if (it == columns.end()) {
+        throw std::runtime_error(where + ", attribute description: unknown joint column '" +
+                                 description[c] + "' (column " + std::to_string(c) +
+                                 "); expected MoGaze names such as 'baseTransX' or 'headRotZ'");
+      }
+      const int m = static_cast<int>(it - columns.begin());
+      if (seen[m]) {
+        throw std::runtime_error(where + ", attribute description: column '" + description[c] +
+                                 "' appears twice");
+      }
+      seen[m] = true;
+      to_model[c] = m;
+    }
+    // Row by row: both matrices are row-major, a column at a time would stride through them.
+    rec->joints.resize(data.rows(), kNumJointColumns);
+    AdviseHugePagesFor(&rec->joints);
+    for (Eigen::Index r = 0; r < data.rows(); ++r) {
+      for (int c = 0; c < kNumJointColumns; ++c) rec->joints(r, to_model[c]) = data(r, c);
+    }
+    try {
+      rec->offsets = model.OffsetsFromFixed(h5::ReadStringsAttr(ds, where, "keys_fixed"),
+                                            h5::ReadDoublesAttr(ds, where, "values_fixed"));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+    if (!rec->offsets.allFinite()) {
+      throw std::runtime_error(where + ", attribute values_fixed: NaN or infinite bone offset");
+    }
+    // Extra attributes the project writes (seed, generator); any other scalar string is kept.
+    const int n_attrs = ds.getNumAttrs();
+    for (int a = 0; a < n_attrs; ++a) {
+      H5::Attribute attr = ds.openAttribute(static_cast<unsigned>(a));
+      const std::string name = attr.getName();
+      if (attr.getTypeClass() == H5T_STRING && attr.getSpace().getSimpleExtentNpoints() == 1 &&
+          attr.getSpace().getSimpleExtentNdims() == 0) {
+        rec->attributes[name] = h5::ReadStringAttr(ds, where, name);
+      }
+    }
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(file + ": HDF5 error reading human data (" + e.getDetailMsg() + ")");
+  }
+  rec->report.frames_human = static_cast<int>(rec->joints.rows());
+}
+
+void WriteHuman(const std::string& file, const Recording& rec, const HumanModel& model) {
+  h5::MemoryFile f(file);
+  H5::DataSet ds = f.CreateMatrix(f.file(), "data", rec.joints.data(),
+                                  static_cast<hsize_t>(rec.joints.rows()), kNumJointColumns);
+  h5::WriteStringsAttr(ds, "description", model.column_names());
+  h5::WriteInt64Attr(ds, "startframe", 0);
+  h5::WriteStringsAttr(ds, "keys_fixed", model.fixed_key_names());
+  h5::WriteDoublesAttr(ds, "values_fixed", model.FixedFromOffsets(rec.offsets));
+  for (const auto& [k, v] : rec.attributes) h5::WriteStringAttr(ds, k, v);
+  f.WriteToDisk();
+}
+
+// --- gaze_data -------------------------------------------------------------------------------
+
+void ReadGaze(const std::string& file, Recording* rec) {
+  if (!fs::exists(file)) {
+    rec->report.gaze_file_missing = true;
+    return;
+  }
+  H5::H5File f = h5::OpenRead(file);
+  try {
+    RecordedGaze gaze;
+    gaze.samples = h5::ReadMatrix(f, file, "gaze", -1, 6);
+    H5::DataSet ds = f.openDataSet("gaze");
+    const std::string where = file + ", dataset gaze";
+    auto q = h5::ReadDoublesAttr(ds, where, "calibration");
+    if (q.size() != 4) {
+      throw std::runtime_error(where +
+                               ", attribute calibration: expected 4 values (x, y, z, w), "
+                               "found " +
+                               std::to_string(q.size()));
+    }
+    const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-3) {
+      throw std::runtime_error(where +
+                               ", attribute calibration: expected a unit quaternion, norm " +
+                               std::to_string(norm));
+    }
+    gaze.calibration = QuaternionFromXyzw(q[0], q[1], q[2], q[3]).normalized();
+    rec->report.frames_gaze = static_cast<int>(gaze.samples.rows());
+    rec->gaze = std::move(gaze);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(file + ": HDF5 error reading gaze (" + e.getDetailMsg() + ")");
+  }
+}
+
+void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
+  h5::MemoryFile f(file);
+  H5::DataSet ds = f.CreateMatrix(f.file(), "gaze", gaze.samples.data(),
+                                  static_cast<hsize_t>(gaze.samples.rows()),
+                                  static_cast<hsize_t>(gaze.samples.cols()));
+  const Eigen::Quaterniond& q = gaze.calibration;
+  h5::WriteDoublesAttr(ds, "calibration", {q.x(), q.y(), q.z(), q.w()});
+  f.WriteToDisk();
+}
+
+// --- object_data -----------------------------------------------------------------------------
+
+void ReadObjects(const std::string& file, const std::string& scene_xml, Recording* rec) {
+  H5::H5File f = h5::OpenRead(file);
+  if (!f.nameExists("bodies")) throw std::runtime_error(file + ", group bodies: group missing");
+  const auto scene = ReadSceneXml(scene_xml);
+  try {
+    H5::Group g = f.openGroup("bodies");
+    const hsize_t n = g.getNumObjs();
+    if (n == 0) throw std::runtime_error(file + ", group bodies: no bodies");
+    for (hsize_t i = 0; i < n; ++i) {
+      const std::string key = g.getObjnameByIdx(i);
+      const std::string where = file + ", dataset bodies/" + key;
+      // The id is the second whitespace token of the key (humoro: int(name.split()[1])).
+      std::istringstream tokens(key);
+      std::string first, second;
+      tokens >> first >> second;
+      int id = 0;
+      try {
+        size_t used = 0;
+        id = std::stoi(second, &used);
+        if (used != second.size()) throw std::invalid_argument(second);
+      } catch (const std::exception&) {
+        throw std::runtime_error(where +
+                                 ": the key must hold an integer body id as its second "
+                                 "word (e.g. 'body 3'), found '" +
+                                 key + "'");
+      }
+      auto it = std::find_if(scene.begin(), scene.end(),
+                             [&](const SceneXmlBody& b) { return b.id == id; });
+      if (it == scene.end()) {
+        throw std::runtime_error(where + ": body id " + std::to_string(id) + " is not in " +
+                                 scene_xml);
+      }
+      RecordedBody body;
+      body.name = it->name;
+      body.id = id;
+      body.kind = InferBodyKind(it->name);
+      if (!it->kind.empty()) {
+        for (BodyKind k : {BodyKind::kGoal, BodyKind::kLocation, BodyKind::kObstacle,
+                           BodyKind::kTracker, BodyKind::kOther}) {
+          if (it->kind == BodyKindName(k)) body.kind = k;
+        }
+      }
+      body.rgba = it->rgba;
+      body.mesh = it->mesh;
+      body.poses = h5::ReadMatrix<BodyTrajectory>(f, file, "bodies/" + key, 7);
+      rec->report.nan_body_frames += FillNonFiniteRows(&body.poses, where);
+      rec->report.frames_objects =
+          std::max<int>(rec->report.frames_objects, static_cast<int>(body.poses.rows()));
+      rec->bodies.push_back(std::move(body));
+    }
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(file + ": HDF5 error reading bodies (" + e.getDetailMsg() + ")");
+  }
+}
+
+void WriteObjects(const std::string& file, const Recording& rec) {
+  h5::MemoryFile f(file);
+  H5::Group g = h5::CreateUntimedGroup(f.file(), "bodies");
+  for (const auto& b : rec.bodies) {
+    f.CreateMatrix(g, "body " + std::to_string(b.id), b.poses.data(), b.poses.rows(), 7);
+  }
+  f.WriteToDisk();
+}
+
+// --- segmentations ---------------------------------------------------------------------------
+
+std::vector<Segment> ReadSegments(const std::string& file) {
+  H5::H5File f = h5::OpenRead(file);
+  const std::string where = file + ", dataset segments";
+  if (!f.nameExists("segments")) throw std::runtime_error(where + ": dataset missing");
+  try {
+    H5::DataSet ds = f.openDataSet("segments");
+    if (ds.getTypeClass() != H5T_COMPOUND) {
+      throw std::runtime_error(where + ": expected a compound dtype {start, end, label}");
+    }
+    H5::CompType file_type = ds.getCompType();
+    for (const char* member : {"start", "end", "label"}) {
+      if (file_type.getMemberIndex(member) < 0) {
+        throw std::runtime_error(where + ": compound dtype lacks the member '" + member + "'");
+      }
+    }
+    H5::DataType label_type = file_type.getMemberDataType(file_type.getMemberIndex("label"));
+    if (label_type.getClass() != H5T_STRING) {
+      throw std::runtime_error(where + ": member 'label' must be a string");
+    }
+    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
+    std::vector<Segment> segments;
+    if (H5::StrType(H5::DataType(label_type).getId()).isVariableStr()) {
+      struct VarRecord {
+        long long start, end;
+        char* label;
+      };
+      H5::CompType mem(sizeof(VarRecord));
+      mem.insertMember("start", HOFFSET(VarRecord, start), H5::PredType::NATIVE_LLONG);
+      mem.insertMember("end", HOFFSET(VarRecord, end), H5::PredType::NATIVE_LLONG);
+      H5::StrType vstr(H5::PredType::C_S1, H5T_VARIABLE);
+      mem.insertMember("label", HOFFSET(VarRecord, label), vstr);
+      std::vector<VarRecord> recs(n);
+      ds.read(recs.data(), mem);
+      for (const auto& r : recs) {
+        segments.push_back(
+            {static_cast<int>(r.start), static_cast<int>(r.end), r.label ? r.label : ""});
+      }
+      H5Dvlen_reclaim(mem.getId(), ds.getSpace().getId(), H5P_DEFAULT, recs.data());
+    } else {
+      const size_t len = label_type.getSize();
+      const size_t stride = 2 * sizeof(long long) + len;
+      H5::CompType mem(stride);
+      mem.insertMember("start", 0, H5::PredType::NATIVE_LLONG);
+      mem.insertMember("end", sizeof(long long), H5::PredType::NATIVE_LLONG);
+      mem.insertMember("label", 2 * sizeof(long long), H5::StrType(H5::PredType::C_S1, len));
+      std::vector<char> buf(stride * n);
+      ds.read(buf.data(), mem);
+      for (hssize_t i = 0; i < n; ++i) {
+        const char* p = buf.data() + i * stride;
+        long long s, e;
+        std::memcpy(&s, p, sizeof s);
+        std::memcpy(&e, p + sizeof s, sizeof e);
+        const char* label = p + 2 * sizeof(long long);
+        segments.push_back(
+            {static_cast<int>(s), static_cast<int>(e), std::string(label, strnlen(label, len))});
+      }
+    }
+    return segments;
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(where + ": HDF5 error (" + e.getDetailMsg() + ")");
+  }
+}
+
+void WriteSegments(const std::string& file, const std::vector<Segment>& segments) {
+  h5::MemoryFile f(file, h5::MemoryFile::kSmallMetadataBlock);
+  H5::CompType type(sizeof(SegmentRecord));
+  type.insertMember("start", HOFFSET(SegmentRecord, start), H5::PredType::STD_I64LE);
+  type.insertMember("end", HOFFSET(SegmentRecord, end), H5::PredType::STD_I64LE);
+  H5::StrType label(H5::PredType::C_S1, kLabelBytes);
+  label.setStrpad(H5T_STR_NULLPAD);
+  type.insertMember("label", HOFFSET(SegmentRecord, label), label);
+  H5::CompType mem(sizeof(SegmentRecord));
+  mem.insertMember("start", HOFFSET(SegmentRecord, start), H5::PredType::NATIVE_LLONG);
+  mem.insertMember("end", HOFFSET(SegmentRecord, end), H5::PredType::NATIVE_LLONG);
+  mem.insertMember("label", HOFFSET(SegmentRecord, label), label);
+  std::vector<SegmentRecord> recs(segments.size());
+  std::vector<std::string> labels;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = segments[i];
+    if (s.label.size() > kLabelBytes) {
+      throw std::invalid_argument("segment label '" + s.label + "' is longer than " +
+                                  std::to_string(kLabelBytes) + " bytes");
+    }
+    recs[i].start = s.start;
+    recs[i].end = s.end;
+    std::memset(recs[i].label, 0, kLabelBytes);
+    std::memcpy(recs[i].label, s.label.data(), s.label.size());
+    if (std::find(labels.begin(), labels.end(), s.label) == labels.end()) labels.push_back(s.label);
+  }
+  // Chunked and extensible, as humoro creates it.
+  hsize_t dims[1] = {segments.size()};
+  hsize_t maxdims[1] = {H5S_UNLIMITED};
+  H5::DataSpace space(1, dims, maxdims);
+  H5::DSetCreatPropList props = h5::UntimedDataset();
+  hsize_t chunk[1] = {std::max<hsize_t>(1, std::min<hsize_t>(segments.size(), 1024))};
+  props.setChunk(1, chunk);
+  H5::DataSet ds = f.file().createDataSet("segments", type, space, props);
+  if (!recs.empty()) ds.write(recs.data(), mem);
+  h5::WriteVarStringsAttr(ds, "labels", labels);
+  f.WriteToDisk();
+}
+
+// Makes the segmentation consistent: sorted, consecutive nulls merged, ends that overlap the next
+// start pulled back, ends one or two past the last frame clamped. Throws on what cannot be fixed.
+void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segment>* segments,
+                       ReadReport* report) {
+  const std::string where = file + ", dataset segments";
+  for (size_t i = 0; i < segments->size(); ++i) {
+    const Segment& s = (*segments)[i];
+    if (s.start < 0 || s.end < s.start) {
+      throw std::runtime_error(where + ", row " + std::to_string(i) + ": segment [" +
+                               std::to_string(s.start) + ", " + std::to_string(s.end) + "] '" +
+                               s.label + "' is not a valid range (need 0 <= start <= end)");
+    }
+    if (s.label.empty()) {
+      throw std::runtime_error(where + ", row " + std::to_string(i) + ": empty label");
+    }
+  }
+  std::stable_sort(segments->begin(), segments->end(),
+                   [](const Segment& a, const Segment& b) { return a.start < b.start; });
+  std::vector<Segment> out;
+  for (const Segment& s : *segments) {
+    if (!out.empty() && out.back().is_null() && s.is_null()) {
+      out.back().end = std::max(out.back().end, s.end);
+      ++report->null_segments_merged;
+      continue;
+    }
+    out.push_back(s);
+  }
+  for (size_t i = 0; i + 1 < out.size(); ++i) {
+    if (out[i].end >= out[i + 1].start) {
+      out[i].end = out[i + 1].start - 1;
+      ++report->segment_ends_adjusted;
+      if (out[i].end < out[i].start) {
+        throw std::runtime_error(where + ": segment '" + out[i].label + "' starting at " +
+                                 std::to_string(out[i].start) + " overlaps the next one entirely");
+      }
+    }
+  }
+  // Streams differ by a row in the real files; allow ends at most 2 frames past the last one.
+  constexpr int kEndSlack = 2;
+  for (Segment& s : out) {
+    if (s.end >= num_frames) {
+      if (s.start >= num_frames || s.end > num_frames - 1 + kEndSlack) {
+        throw std::runtime_error(
+            where + ": segment [" + std::to_string(s.start) + ", " + std::to_string(s.end) + "] '" +
+            s.label + "' lies beyond the recording's " + std::to_string(num_frames) + " frames");
+      }
+      s.end = num_frames - 1;
+      ++report->segment_ends_clamped;
+    }
+  }
+  *segments = std::move(out);
+}
+
+}  // namespace
+
+void ReadOptions::Validate() const {
+  if (!(min_gaze_confidence >= 0.0 && min_gaze_confidence <= 1.0)) {
+    throw std::invalid_argument(
+        "ReadOptions::min_gaze_confidence = " + std::to_string(min_gaze_confidence) +
+        ". Violated constraint: 0 <= min_gaze_confidence <= 1");
+  }
+}
+
+Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
+                        const HumanModel& model) {
+  options.Validate();
+  Recording rec;
+  rec.name = fs::path(prefix).filename().string();
+  std::tie(rec.participant, rec.session) = ParseRecordingName(rec.name);
+
+  const std::string human_file = FileOf(prefix, "human_data");
+  const std::string gaze_file = FileOf(prefix, "gaze_data");
+  const std::string object_file = FileOf(prefix, "object_data");
+  const std::string segment_file = FileOf(prefix, "segmentations");
+  ReadHuman(human_file, model, &rec);
+  ReadGaze(gaze_file, &rec);
+  ReadObjects(object_file, SceneXmlPath(prefix), &rec);
+  rec.segments = ReadSegments(segment_file);
+
+  // All streams share the mocap frame index; they may differ in length by a row or so.
+  int n = rec.report.frames_human;
+  for (const auto& b : rec.bodies) n = std::min<int>(n, b.poses.rows());
+  if (rec.gaze) n = std::min<int>(n, rec.gaze->samples.rows());
+  rec.report.truncated_frames =
+      std::max({rec.report.frames_human, rec.report.frames_objects, rec.report.frames_gaze}) - n;
+  rec.joints.conservativeResize(n, Eigen::NoChange);
+  for (auto& b : rec.bodies) b.poses.conservativeResize(n, Eigen::NoChange);
+  if (rec.gaze) rec.gaze->samples.conservativeResize(n, Eigen::NoChange);
+  rec.report.nan_joint_frames = FillNonFiniteRows(&rec.joints, human_file + ", dataset data");
+
+  if (rec.gaze) {
+    const auto& g = rec.gaze->samples;
+    for (int i = 0; i < n; ++i) {
+      const double conf = g(i, g.cols() - 1);
+      if (!g.row(i).segment(2, 3).allFinite() || !std::isfinite(conf) ||
+          conf < options.min_gaze_confidence) {
+        ++rec.report.invalid_gaze_frames;
+      }
+    }
+  }
+  NormalizeSegments(segment_file, n, &rec.segments, &rec.report);
+  return rec;
+}
+
+void WriteRecording(const std::string& prefix, const Recording& rec, const HumanModel& model) {
+  const int n = rec.num_frames();
+  if (n == 0) throw std::invalid_argument("WriteRecording " + prefix + ": recording has no frames");
+  if (rec.gaze && rec.gaze->samples.cols() < 6) {
+    throw std::invalid_argument("WriteRecording " + prefix +
+                                ": gaze samples need at least 6 columns");
+  }
+  const fs::path dir = fs::path(prefix).parent_path();
+  if (!dir.empty() && !fs::is_directory(dir)) {
+    throw std::runtime_error(dir.string() + ": output folder does not exist");
+  }
+  auto atomically = [](const std::string& path, auto&& write) {
+    WriteFileAtomically(path, [&](const std::string& tmp) {
+      try {
+        write(tmp);
+      } catch (const H5::Exception& e) {
+        throw std::runtime_error(path + ": HDF5 write failed (" + e.getDetailMsg() +
+                                 "; disk full or folder not writable?)");
+      }
+    });
+  };
+  // human_data goes last: a recording counts as present once its human_data exists.
+  if (rec.gaze) {
+    atomically(FileOf(prefix, "gaze_data"), [&](const std::string& f) { WriteGaze(f, *rec.gaze); });
+  }
+  atomically(FileOf(prefix, "object_data"), [&](const std::string& f) { WriteObjects(f, rec); });
+  atomically(FileOf(prefix, "segmentations"),
+             [&](const std::string& f) { WriteSegments(f, rec.segments); });
+  WriteSceneXml(SceneXmlPath(prefix), rec.bodies);
+  atomically(FileOf(prefix, "human_data"),
+             [&](const std::string& f) { WriteHuman(f, rec, model); });
+}
+
+std::vector<std::string> FindRecordings(const std::string& dir) {
+  if (!fs::is_directory(dir)) {
+    throw std::runtime_error(dir + ": not a folder; expected a folder of MoGaze recordings");
+  }
+  static const std::regex kHuman(R"((p\d+_\d+)_human_data\.hdf5)");
+  std::vector<std::string> prefixes;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    std::smatch m;
+    const std::string file = entry.path().filename().string();
+    if (std::regex_match(file, m, kHuman))
+      prefixes.push_back((fs::path(dir) / m[1].str()).string());
+  }
+  std::sort(prefixes.begin(), prefixes.end());
+  return prefixes;
+}
+
+}  // namespace intentsim::sim

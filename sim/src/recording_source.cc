@@ -1,0 +1,139 @@
+#include "intentsim/sim/recording_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace intentsim::sim {
+
+// --- RecordingSource -------------------------------------------------------------------------
+
+RecordingSource::RecordingSource(std::shared_ptr<const Recording> recording,
+                                 const HumanModel& model)
+    : RecordingSource(std::move(recording), Options{}, model) {}
+
+RecordingSource::RecordingSource(std::shared_ptr<const Recording> recording, Options options,
+                                 const HumanModel& model)
+    : recording_(std::move(recording)), options_(options), model_(model) {
+  const auto& bodies = recording_->bodies;
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    if (bodies[b].kind == BodyKind::kGoal) {
+      goals_.names.push_back(bodies[b].name);
+      goal_bodies_.push_back(static_cast<int>(b));
+    } else if (bodies[b].kind == BodyKind::kLocation) {
+      goals_.locations.push_back(bodies[b].name);
+      location_bodies_.push_back(static_cast<int>(b));
+    } else if (bodies[b].kind == BodyKind::kTracker) {
+      goggles_body_ = static_cast<int>(b);
+    }
+  }
+}
+
+void RecordingSource::Pose(int index, HumanPose* pose) const {
+  if (index < 0 || index >= num_frames()) {
+    throw std::out_of_range("frame " + std::to_string(index) + " outside [0, " +
+                            std::to_string(num_frames()) + ") of " + recording_->name);
+  }
+  ForwardKinematics(model_, recording_->offsets, recording_->joints.row(index).transpose(), pose);
+}
+
+int RecordingSource::LocationOf(int goal, int index) const {
+  if (location_bodies_.empty()) return 0;
+  const auto& gp = recording_->bodies[goal_bodies_[goal]].poses;
+  const Eigen::Vector2d p = gp.row(index).head<2>().transpose();
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t l = 0; l < location_bodies_.size(); ++l) {
+    const auto& lp = recording_->bodies[location_bodies_[l]].poses;
+    const double d = (lp.row(index).head<2>().transpose() - p).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(l);
+    }
+  }
+  return best;
+}
+
+void RecordingSource::ReadFrame(int index, predictor::Frame* frame) const {
+  using predictor::TrackedJoint;
+  HumanPose pose;
+  Pose(index, &pose);
+  frame->index = index;
+  frame->time_sec = predictor::FramesToSeconds(index, fps());
+  auto set = [&](TrackedJoint j, const Eigen::Isometry3d& X) {
+    frame->X_WJ[static_cast<int>(j)] = X;
+  };
+  set(TrackedJoint::kHead, pose[HumanJoint::kHead]);
+  set(TrackedJoint::kTorso, pose[HumanJoint::kTorso]);
+  set(TrackedJoint::kPelvis, pose[HumanJoint::kPelvis]);
+  set(TrackedJoint::kLeftShoulder, pose[HumanJoint::kLShoulder]);
+  set(TrackedJoint::kRightShoulder, pose[HumanJoint::kRShoulder]);
+  // The hands are the wrist joints: the last joints of MoGaze's arms (docs/predictor.md).
+  set(TrackedJoint::kLeftHand, pose[HumanJoint::kLWrist]);
+  set(TrackedJoint::kRightHand, pose[HumanJoint::kRWrist]);
+
+  const int num_goals = goals_.size();
+  if (frame->p_WG.rows() != num_goals) frame->p_WG.resize(num_goals, 3);
+  if (frame->goal_location.size() != num_goals) frame->goal_location.resize(num_goals);
+  for (int g = 0; g < num_goals; ++g) {
+    frame->p_WG.row(g) = recording_->bodies[goal_bodies_[g]].poses.row(index).head<3>();
+    frame->goal_location[g] = LocationOf(g, index);
+  }
+
+  // Gaze: origin at the goggles body, direction R(q_goggles) R(q_calibration) g.
+  frame->gaze.valid = false;
+  frame->gaze_hit.reset();
+  if (recording_->gaze && goggles_body_ >= 0) {
+    const auto& samples = recording_->gaze->samples;
+    const BodyTrajectory& goggles = recording_->bodies[goggles_body_].poses;
+    Eigen::Vector3d g = samples.row(index).segment<3>(2).transpose();
+    const double conf = samples(index, samples.cols() - 1);
+    const Eigen::Vector3d p_WG = goggles.row(index).head<3>().transpose();
+    const Eigen::Quaterniond q_WG = QuaternionFromRow(goggles, index);
+    if (g.allFinite() && std::isfinite(conf) && conf >= options_.min_gaze_confidence &&
+        g.norm() > 0 && q_WG.coeffs().norm() > 0) {
+      if (g.z() < 0) g = -g;  // humoro mirrors gaze points behind the tracker
+      const Eigen::Vector3d v = q_WG.normalized() * (recording_->gaze->calibration * g);
+      const Eigen::Vector3d d = options_.humoro_gaze_direction ? Eigen::Vector3d(v - p_WG) : v;
+      if (d.norm() > 0) {
+        frame->gaze.origin_W = p_WG;
+        frame->gaze.direction_W = d.normalized();
+        frame->gaze.valid = true;
+      }
+    }
+  }
+}
+
+std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
+                                               const ReadOptions& options) {
+  auto rec = std::make_shared<const Recording>(ReadRecording(prefix, options));
+  RecordingSource::Options source_options;
+  source_options.min_gaze_confidence = options.min_gaze_confidence;
+  return std::make_unique<RecordingSource>(std::move(rec), source_options);
+}
+
+std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string& dir,
+                                                               const std::vector<int>& participants,
+                                                               const ReadOptions& options) {
+  const std::vector<std::string> prefixes = FindRecordings(dir);
+  std::vector<std::unique_ptr<RecordingSource>> sources;
+  for (int p : participants) {
+    bool found = false;
+    for (const std::string& prefix : prefixes) {
+      if (ParseRecordingName(prefix).first != p) continue;
+      sources.push_back(OpenRecording(prefix, options));
+      found = true;
+    }
+    if (!found) {
+      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
+                                  dir + " (" + std::to_string(prefixes.size()) +
+                                  " recordings there); hint: check --data and --participants");
+    }
+  }
+  std::sort(sources.begin(), sources.end(),
+            [](const auto& a, const auto& b) { return a->name() < b->name(); });
+  return sources;
+}
+
+}  // namespace intentsim::sim
