@@ -110,6 +110,16 @@ std::string_view SceneBodyKindName(SceneBodyKind kind) {
   return "furniture";
 }
 
+std::string_view SurfaceKindName(SurfaceKind kind) {
+  switch (kind) {
+    case SurfaceKind::kTable:
+      return "table";
+    case SurfaceKind::kShelf:
+      return "shelf";
+  }
+  return "shelf";
+}
+
 bool ScenePlacement::Accepts(std::string_view type) const {
   return std::find(accepts.begin(), accepts.end(), type) != accepts.end();
 }
@@ -143,6 +153,7 @@ class SceneParser {
           std::find(scene_.location_bodies_.begin(), scene_.location_bodies_.end(), p.body) -
           scene_.location_bodies_.begin());
     }
+    CheckSurfacesGiven();
     CheckPlacementOverlaps();
     ResolveGoals();
     return std::move(scene_);
@@ -182,6 +193,30 @@ class SceneParser {
     if (!it->is_string()) Fail(field + "." + key, "expected a string");
     return it->get<std::string>();
   }
+
+  SurfaceKind ReadSurface(const json& j, const std::string& field) const {
+    for (SurfaceKind kind : {SurfaceKind::kTable, SurfaceKind::kShelf}) {
+      if (j.is_string() && j.get<std::string>() == SurfaceKindName(kind)) return kind;
+    }
+    Fail(field, "expected \"table\" or \"shelf\", got " + j.dump() + "; hint: " + kSurfaceHint);
+  }
+
+  // Furniture holding placements says what its surfaces are (no default: a table and a shelf
+  // are approached and used differently, and neither is a safe guess).
+  void CheckSurfacesGiven() const {
+    for (int b : scene_.location_bodies_) {
+      if (!scene_.bodies_[b].surface) {
+        Fail(body_fields_[b] + ".surface",
+             "missing field 'surface' (the body holds placements): expected \"table\" or "
+             "\"shelf\"; hint: " +
+                 std::string(kSurfaceHint));
+      }
+    }
+  }
+
+  static constexpr const char* kSurfaceHint =
+      "\"table\" is reached from any side and is where the table is set, \"shelf\" is reached "
+      "from the front (its local y) and stores objects";
 
   double ReadPositive(const json& j, const char* key, const std::string& field,
                       const char* hint) const {
@@ -261,7 +296,13 @@ class SceneParser {
     std::string start;
     if (kind == "furniture" || kind == "obstacle") {
       body.kind = kind == "furniture" ? SceneBodyKind::kFurniture : SceneBodyKind::kObstacle;
-      CheckFields(j, field, {"name", "kind", "type", "xyz", "rpy_deg", "color", "shapes"});
+      if (body.kind == SceneBodyKind::kFurniture) {
+        CheckFields(j, field,
+                    {"name", "kind", "type", "surface", "xyz", "rpy_deg", "color", "shapes"});
+        if (j.contains("surface")) body.surface = ReadSurface(j.at("surface"), field + ".surface");
+      } else {
+        CheckFields(j, field, {"name", "kind", "type", "xyz", "rpy_deg", "color", "shapes"});
+      }
       body.X_WB.translation() = ReadVector<3>(Require(j, "xyz", field), field + ".xyz");
       if (j.contains("rpy_deg")) {
         body.X_WB.linear() = RotationFromRpyDeg(ReadVector<3>(j.at("rpy_deg"), field + ".rpy_deg"));
@@ -269,8 +310,18 @@ class SceneParser {
     } else if (kind == "goal") {
       body.kind = SceneBodyKind::kGoal;
       CheckFields(j, field,
-                  {"name", "kind", "type", "color", "shapes", "mass", "start", "rest_rpy_deg"});
+                  {"name", "kind", "type", "color", "shapes", "mass", "start", "rest_rpy_deg",
+                   "open_container"});
       body.mass = ReadPositive(j, "mass", field, "kilograms");
+      if (j.contains("open_container")) {
+        const json& open = j.at("open_container");
+        if (!open.is_boolean()) {
+          Fail(field + ".open_container",
+               "expected true or false, got " + open.dump() +
+                   "; hint: true for an open container (a jug, a bowl), carried more slowly");
+        }
+        body.open_container = open.get<bool>();
+      }
       start = ReadString(j, "start", field, true);
       if (j.contains("rest_rpy_deg")) {
         body.R_LB_rest =

@@ -7,7 +7,7 @@ namespace intentsim::sim {
 namespace {
 
 bool IsTableLocation(const SceneModel& scene, int location) {
-  return scene.body(scene.location_bodies()[location]).type == "table";
+  return scene.body(scene.location_bodies()[location]).surface == SurfaceKind::kTable;
 }
 
 int TableLocation(const SceneModel& scene) {
@@ -15,7 +15,8 @@ int TableLocation(const SceneModel& scene) {
     if (IsTableLocation(scene, l)) return l;
   }
   throw std::invalid_argument("scene '" + scene.name() +
-                              "' has no furniture of type 'table' holding placements");
+                              "' has no furniture with surface \"table\" holding placements; hint: "
+                              "give the table's body \"surface\": \"table\"");
 }
 
 std::vector<int> ShelfLocations(const SceneModel& scene) {

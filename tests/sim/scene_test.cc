@@ -114,7 +114,7 @@ TEST(SceneModelTest, LoadReportsUnreadableFile) {
 const char* const kSmallScene = R"({
   "name": "small",
   "bodies": [
-    {"name": "table", "kind": "furniture", "xyz": [0, 0, 0.75],
+    {"name": "table", "kind": "furniture", "surface": "table", "xyz": [0, 0, 0.75],
      "shapes": [
        {"type": "box", "size": [1.0, 1.0, 0.02], "xyz": [0, 0, -0.01], "support": true},
        {"type": "box", "size": [0.3, 1.0, 0.02], "xyz": [0.35, 0, 0.06]}
@@ -212,6 +212,44 @@ TEST(SceneModelTest, RejectsMalformedValues) {
       Edit(kSmallScene, R"("location": "table", "xyz": [0.0)", R"("location": "cup", "xyz": [0.0)"),
       "placements[1] 'p2'.location: 'cup' is not a furniture body (furniture: table)");
   ExpectRejected("{\"name\": ", "scene bad.json: (file): not valid JSON");
+}
+
+TEST(SceneModelTest, SurfaceAndOpenContainerAreRead) {
+  const SceneModel& mogaze = SceneModel::Default();
+  EXPECT_EQ(mogaze.body(*mogaze.FindBody("table")).surface, SurfaceKind::kTable);
+  EXPECT_EQ(mogaze.body(*mogaze.FindBody("laiva_shelf")).surface, SurfaceKind::kShelf);
+  EXPECT_EQ(mogaze.body(*mogaze.FindBody("red_chair")).surface, std::nullopt);
+  EXPECT_TRUE(mogaze.body(*mogaze.FindBody("jug")).open_container);
+  EXPECT_TRUE(mogaze.body(*mogaze.FindBody("bowl")).open_container);
+  EXPECT_FALSE(mogaze.body(*mogaze.FindBody("cup_red")).open_container);
+  // open_container defaults to false.
+  EXPECT_FALSE(SceneModel::Parse(kSmallScene, "small.json").body(1).open_container);
+  const SceneModel open = SceneModel::Parse(
+      Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "open_container": true)"), "open.json");
+  EXPECT_TRUE(open.body(1).open_container);
+}
+
+TEST(SceneModelTest, RejectsMissingOrBadSurface) {
+  ExpectRejected(Edit(kSmallScene, R"("surface": "table", )", ""),
+                 "scene bad.json: bodies[0] 'table'.surface: missing field 'surface' (the body "
+                 "holds placements): expected \"table\" or \"shelf\"; hint: \"table\" is reached "
+                 "from any side");
+  ExpectRejected(Edit(kSmallScene, R"("surface": "table")", R"("surface": "desk")"),
+                 "scene bad.json: bodies[0] 'table'.surface: expected \"table\" or \"shelf\", got "
+                 "\"desk\"; hint: ");
+  ExpectRejected(Edit(kSmallScene, R"("surface": "table")", R"("surface": 1)"),
+                 "bodies[0] 'table'.surface: expected \"table\" or \"shelf\", got 1; hint: ");
+  ExpectRejected(Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "surface": "table")"),
+                 "bodies[1] 'cup': unknown field 'surface'");
+}
+
+TEST(SceneModelTest, RejectsNonBooleanOpenContainer) {
+  ExpectRejected(Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "open_container": "yes")"),
+                 "scene bad.json: bodies[1] 'cup'.open_container: expected true or false, got "
+                 "\"yes\"; hint: true for an open container (a jug, a bowl), carried more slowly");
+  ExpectRejected(Edit(kSmallScene, R"("surface": "table", )",
+                      R"("surface": "table", "open_container": true, )"),
+                 "bodies[0] 'table': unknown field 'open_container'");
 }
 
 // Found by scene_fuzz: a number beyond double made the JSON library throw out_of_range, which

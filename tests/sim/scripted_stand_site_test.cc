@@ -16,7 +16,7 @@ namespace {
 const char* const kOneShelf = R"({
   "name": "one_shelf",
   "bodies": [
-    {"name": "shelf", "kind": "furniture", "type": "shelf", "xyz": [0, 0, 0.5],
+    {"name": "shelf", "kind": "furniture", "type": "shelf", "surface": "shelf", "xyz": [0, 0, 0.5],
      "rpy_deg": [0, 0, 90],
      "shapes": [
        {"type": "box", "size": [0.6, 0.24, 0.018], "xyz": [0, 0, 0.491], "support": true},
@@ -24,7 +24,7 @@ const char* const kOneShelf = R"({
        {"type": "box", "size": [0.018, 0.24, 2.4], "xyz": [-0.309, 0, 0.7]},
        {"type": "box", "size": [0.018, 0.24, 2.4], "xyz": [0.309, 0, 0.7]}
      ]},
-    {"name": "table", "kind": "furniture", "type": "table", "xyz": [-3, 0, 0.7],
+    {"name": "table", "kind": "furniture", "type": "table", "surface": "table", "xyz": [-3, 0, 0.7],
      "shapes": [{"type": "box", "size": [0.8, 0.8, 0.03], "support": true}]},
     {"name": "chair", "kind": "obstacle", "type": "chair", "xyz": [-0.9, 0, 0.2],
      "shapes": [{"type": "box", "size": [0.2, 0.4, 0.4]}]},
@@ -40,10 +40,11 @@ const char* const kOneShelf = R"({
   ]
 })";
 
-class StandSiteTest : public ::testing::Test {
+// The search over one scene, with what it refers to.
+class StandSiteRig {
  protected:
-  StandSiteTest()
-      : scene_(SceneModel::Parse(kOneShelf, "one_shelf")),
+  explicit StandSiteRig(const std::string& scene_text)
+      : scene_(SceneModel::Parse(scene_text, "one_shelf")),
         participant_(ParticipantParams::Default(1)),
         composer_(HumanModel::MoGaze(), participant_.Offsets(), participant_.motion.posture),
         grid_(WalkingGrid(scene_, participant_.motion.walking, false)),
@@ -67,6 +68,49 @@ class StandSiteTest : public ::testing::Test {
   PlanningWorld planning_;
   StandSiteSearch search_;
 };
+
+class StandSiteTest : public ::testing::Test, protected StandSiteRig {
+ protected:
+  StandSiteTest() : StandSiteRig(kOneShelf) {}
+};
+
+std::string ReplaceAll(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+// One scene's search from outside: the side chosen for a placement, a body of the scene.
+struct SideOf : StandSiteRig {
+  explicit SideOf(const std::string& text) : StandSiteRig(text) {}
+  FurnitureSide operator()(const std::string& placement) const {
+    return search_.ChooseSide(Placement(placement));
+  }
+  const SceneBody& Body(int b) const { return scene_.body(b); }
+};
+
+// The side a person stands at follows the furniture's surface kind, not its name or type.
+TEST(StandSiteBySurfaceTest, RenamedFurnitureWithTheSameSurfaceIsApproachedTheSame) {
+  const SideOf original(kOneShelf);
+  std::string text =
+      ReplaceAll(ReplaceAll(kOneShelf, "\"shelf\"", "\"cabinet\""), "\"table\"", "\"desk\"");
+  text = ReplaceAll(ReplaceAll(text, R"("surface": "cabinet")", R"("surface": "shelf")"),
+                    R"("surface": "desk")", R"("surface": "table")");
+  const SideOf renamed(text);
+  ASSERT_EQ(renamed.Body(1).name, "desk");
+  ASSERT_EQ(renamed.Body(1).surface, SurfaceKind::kTable);
+  for (const char* placement : {"board", "table_spot"}) {
+    const FurnitureSide a = original(placement);
+    const FurnitureSide b = renamed(placement);
+    EXPECT_TRUE(b.outward.isApprox(a.outward, 1e-12)) << placement;
+    EXPECT_EQ(b.edge, a.edge) << placement;
+  }
+  // The attribute is what decides: the shelf declared a table is approached as a table is, where
+  // the chair before its open side (world -x) rules that side out.
+  const SideOf as_table(ReplaceAll(kOneShelf, R"("surface": "shelf")", R"("surface": "table")"));
+  EXPECT_FALSE(as_table("board").outward.isApprox(original("board").outward, 1e-6));
+}
 
 TEST_F(StandSiteTest, ShelfIsApproachedFromItsOpenSideTowardTheRoom) {
   const FurnitureSide side = search_.ChooseSide(Placement("board"));

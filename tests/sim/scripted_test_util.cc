@@ -6,7 +6,7 @@ SceneModel TableWithCupsAndPlate() {
   return SceneModel::Parse(R"({
     "name": "table_with_cups",
     "bodies": [
-      {"name": "table", "kind": "furniture", "type": "table", "xyz": [0, 0, 0.7],
+      {"name": "table", "kind": "furniture", "type": "table", "surface": "table", "xyz": [0, 0, 0.7],
        "shapes": [{"type": "box", "size": [0.8, 0.8, 0.03], "support": true}]},
       {"name": "cup_a", "kind": "goal", "type": "cup", "mass": 0.25, "start": "left",
        "shapes": [{"type": "cylinder", "radius": 0.041, "length": 0.08}]},

@@ -229,8 +229,8 @@ class BodyScripter::Impl {
     // The person turns away while the hand comes out and they step back (the second part of
     // the retract, when the trunk and feet move). Open containers (the jug, the bowl) are
     // carried more slowly; cups and plates at walking speed.
-    const std::string& type = scene_.body(action.body).type;
-    const double carry_factor = type == "jug" || type == "bowl" ? m_.carry_speed_factor : 1.0;
+    const double carry_factor =
+        scene_.body(action.body).open_container ? m_.carry_speed_factor : 1.0;
     const int carry_call = moves_.frame();
     ev.walk_place_start =
         carry_call -

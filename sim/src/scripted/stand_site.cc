@@ -63,7 +63,7 @@ FurnitureSide StandSiteSearch::ChooseSide(int placement,
     double edge, score;
   };
   std::vector<Side> sides;
-  const bool table = f.type == "table";
+  const bool table = f.surface == SurfaceKind::kTable;
   for (int axis = 0; axis < 2; ++axis) {
     for (int sign : {-1, 1}) {
       Eigen::Vector3d n_B = Eigen::Vector3d::Zero();
@@ -101,7 +101,7 @@ FurnitureSide StandSiteSearch::ChooseSide(int placement,
 
 Site StandSiteSearch::Find(int placement, const HandPoseFn& hand_of,
                            const Eigen::Vector2d& p_W_person, std::mt19937_64* rng) {
-  if (scene_.body(scene_.placements()[placement].body).type == "table") {
+  if (scene_.body(scene_.placements()[placement].body).surface == SurfaceKind::kTable) {
     const double drawn_lateral = DrawLateral(rng);
     const FurnitureSide toward_side = ChooseSide(placement, p_W_person);
     const FurnitureSide nearest_side = ChooseSide(placement);

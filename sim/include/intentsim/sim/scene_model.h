@@ -45,6 +45,16 @@ enum class SceneBodyKind {
 /// Name of a body kind as in scene files: "furniture", "goal", "obstacle".
 std::string_view SceneBodyKindName(SceneBodyKind kind);
 
+/// What the support surfaces of a furniture body holding placements are; it decides how a person
+/// stands at it and what the tasks do with it.
+enum class SurfaceKind {
+  kTable,  ///< a free-standing top, reached from any side; the surface a table is set on
+  kShelf,  ///< boards reached from the front (the body's local y toward the room); storage
+};
+
+/// Name of a surface kind as in scene files: "table", "shelf".
+std::string_view SurfaceKindName(SurfaceKind kind);
+
 /// One body of the scene.
 struct SceneBody {
   std::string name;  ///< unique, e.g. "laiva_shelf", "cup_red"
@@ -64,6 +74,12 @@ struct SceneBody {
   Eigen::Matrix3d R_LB_rest = Eigen::Matrix3d::Identity();
   /// Goals: index into SceneModel::placements() of the start placement.
   std::optional<int> start_placement;
+  /// Furniture holding placements: the kind of its support surfaces (scene field `surface`,
+  /// required there). Nullopt for other bodies.
+  std::optional<SurfaceKind> surface;
+  /// Goals: an open container (a jug, a bowl: scene field `open_container`, default false),
+  /// carried at MotionParams::carry_speed_factor times the walking speed.
+  bool open_container = false;
 };
 
 /// A discrete place where a goal object may stand: a table setting or a shelf slot.

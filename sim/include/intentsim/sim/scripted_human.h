@@ -181,7 +181,7 @@ struct ClearanceParams {
 struct MotionParams {
   double walk_speed = 1.35;              ///< cruise walking speed, m/s (Bohannon 1997)
   double walk_ramp_sec = 0.5;            ///< speed ramp at the start and end of a walk
-  double carry_speed_factor = 0.90;      ///< walking speed factor while carrying the jug or bowl
+  double carry_speed_factor = 0.90;      ///< walking speed factor carrying an open container
   double turn_rate_deg_per_sec = 250.0;  ///< turning on the spot
   double reach_duration_sec = 0.60;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
