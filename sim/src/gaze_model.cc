@@ -48,6 +48,21 @@ void GazeParams::Validate() const {
   CheckRange(t, "idle_distractor_rate_hz", idle_distractor_rate_hz, 0.0, 10.0);
   CheckRange(t, "idle_next_object_share", idle_next_object_share, 0.0, 1.0);
   CheckRange(t, "look_ahead_probability", look_ahead_probability, 0.0, 1.0);
+  CheckRange(t, "look_ahead_min_sec", look_ahead_min_sec, 0.0, 30.0);
+  CheckRange(t, "look_ahead_max_sec", look_ahead_max_sec, 0.0, 30.0);
+  CheckOrder(t, "look_ahead_min_sec", look_ahead_min_sec, "look_ahead_max_sec", look_ahead_max_sec);
+  CheckRange(t, "look_ahead_duration_min_sec", look_ahead_duration_min_sec, 0.01, 5.0);
+  CheckRange(t, "look_ahead_duration_max_sec", look_ahead_duration_max_sec, 0.01, 5.0);
+  CheckOrder(t, "look_ahead_duration_min_sec", look_ahead_duration_min_sec,
+             "look_ahead_duration_max_sec", look_ahead_duration_max_sec);
+  CheckRange(t, "distractor_object_share", distractor_object_share, 0.0, 1.0);
+  CheckRange(t, "idle_fixation_factor", idle_fixation_factor, 0.1, 10.0);
+  CheckRange(t, "walk_fixation_factor", walk_fixation_factor, 0.1, 10.0);
+  CheckRange(t, "object_jitter_m", object_jitter_m, 0.0, 1.0);
+  CheckRange(t, "spot_jitter_m", spot_jitter_m, 0.0, 1.0);
+  CheckRange(t, "approach_jitter_m", approach_jitter_m, 0.0, 1.0);
+  CheckRange(t, "destination_jitter_m", destination_jitter_m, 0.0, 1.0);
+  CheckRange(t, "furniture_jitter_m", furniture_jitter_m, 0.0, 1.0);
   CheckRange(t, "path_fixation_share", path_fixation_share, 0.0, 1.0);
   CheckRange(t, "path_lookahead_m", path_lookahead_m, 0.0, 10.0);
   CheckRange(t, "destination_switch_sec", destination_switch_sec, 0.0, 10.0);

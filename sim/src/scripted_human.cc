@@ -33,6 +33,9 @@ void MotionParams::Validate() const {
   CheckRange(t, "idle_median_sec", idle_median_sec, 0.0, 60.0);
   CheckRange(t, "idle_sigma_log", idle_sigma_log, 0.0, 3.0);
   CheckRange(t, "idle_max_sec", idle_max_sec, 0.2, 600.0);
+  CheckRange(t, "first_idle_sec", first_idle_sec, 0.0, 10.0);
+  CheckRange(t, "closing_stand_sec", closing_stand_sec, 0.0, 10.0);
+  CheckRange(t, "closing_stand_random_max_sec", closing_stand_random_max_sec, 0.0, 10.0);
   CheckRange(t, "decide_median_sec", decide_median_sec, 0.0, 60.0);
   CheckRange(t, "decide_sigma_log", decide_sigma_log, 0.0, 3.0);
   CheckRange(t, "decide_max_sec", decide_max_sec, 0.0, 600.0);
@@ -63,6 +66,9 @@ void GraspParams::Validate() const {
 void WalkParams::Validate() const {
   const char* t = "WalkParams";
   CheckRange(t, "grid_cell_m", grid_cell_m, 0.01, 0.5);
+  CheckRange(t, "grid_min_top_m", grid_min_top_m, 0.0, 1.0);
+  CheckRange(t, "grid_max_bottom_m", grid_max_bottom_m, grid_min_top_m, 5.0);
+  CheckRange(t, "grid_border_m", grid_border_m, 0.5, 10.0);
   CheckRange(t, "margin_legs_m", margin_legs_m, 0.0, 1.0);
   CheckRange(t, "margin_low_m", margin_low_m, 0.0, 1.0);
   CheckRange(t, "margin_high_m", margin_high_m, 0.0, 1.0);

@@ -1216,6 +1216,21 @@ TEST(ParticipantParamsTest, ValidateNamesTheFieldsOfTheModuleParameters) {
       {[](ParticipantParams& p) { p.gaze.shift_blink_max_sec = 0.01; },
        "GazeParams::shift_blink_min_sec = 0.080000, shift_blink_max_sec = 0.010000. Violated "
        "constraint: shift_blink_min_sec <= shift_blink_max_sec"},
+      // The structural values and draw constants moved into the structs (issue 25).
+      {[](ParticipantParams& p) { p.motion.walking.grid_max_bottom_m = 0.01; },
+       "WalkParams::grid_max_bottom_m = 0.010000. Violated constraint: 0.050000 <= "
+       "grid_max_bottom_m <= 5.000000"},
+      {[](ParticipantParams& p) { p.motion.first_idle_sec = -1.0; },
+       "MotionParams::first_idle_sec = -1.000000. Violated constraint: 0.000000 <= "
+       "first_idle_sec <= 10.000000"},
+      {[](ParticipantParams& p) { p.gaze.look_ahead_max_sec = 1.0; },
+       "GazeParams::look_ahead_min_sec = 2.000000, look_ahead_max_sec = 1.000000. Violated "
+       "constraint: look_ahead_min_sec <= look_ahead_max_sec"},
+      {[](ParticipantParams& p) { p.gaze.distractor_object_share = 1.5; },
+       "GazeParams::distractor_object_share = 1.500000. Violated constraint: 0.000000 <= "
+       "distractor_object_share <= 1.000000"},
+      {[](ParticipantParams& p) { p.gaze.furniture_jitter_m = -0.1; },
+       "GazeParams::furniture_jitter_m = -0.100000. Violated constraint"},
   };
   for (const auto& [set, message] : cases) {
     ParticipantParams p = ParticipantParams::Default(1);

@@ -6,6 +6,7 @@
 #include "intentsim/sim/world.h"
 #include "scripted/grasp_geometry.h"
 #include "scripted/stand_site.h"
+#include "scripted/variants.h"
 
 namespace intentsim::sim::scripted {
 namespace {

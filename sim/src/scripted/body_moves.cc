@@ -143,16 +143,15 @@ int BodyMoves::Turn(double target_yaw, double leave_deg, int overlap) {
   overlap = std::clamp(overlap, 0, frame());
   int used = 0;
   Guarded(
-      overlap > 0 ? 10 : 5,
+      overlap > 0 ? 2 * kNumTurnStepVariants : kNumTurnStepVariants,
       [&](int v) {
-        static constexpr double kStep[] = {0.25, 0.12, 0.05, 0.0, 0.25};
-        const int variant = v % 5;
-        const double amp = kStep[variant];
+        const int variant = v % kNumTurnStepVariants;
+        const double amp = kTurnStepVariants[variant];
         const double d = variant == 4 ? delta - std::copysign(2.0 * kPi, delta) : delta;
         const double duration =
             std::abs(d) / (m_.turn_rate_deg_per_sec * kDegToRad) + walk_.turn_settle_sec;
         const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
-        const int back = v < 5 ? std::min(overlap, n - 1) : 0;
+        const int back = v < kNumTurnStepVariants ? std::min(overlap, n - 1) : 0;
         used = back;
         const double yaw0 = yaw_;
         const size_t onset = frames.size() - back;
@@ -234,9 +233,8 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
   // last, shuffling steps near the ends (variant 5, a twentieth of the stride, as a turn's
   // smallest steps; also only when it clears everything).
   Guarded(
-      6,
+      kNumNearEndStepVariants,
       [&](int variant) {
-        static constexpr double kNearEndStep[] = {1.0, 0.5, 0.2, 0.5, 0.2, 0.05};
         const bool all_along = variant == 3 || variant == 4;
         for (int k = 1; k <= n; ++k) {
           const double t = k * kDt;
@@ -269,7 +267,7 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
           const double near_end =
               all_along ? 1.0 : 1.0 - MinimumJerk(std::clamp(outside, 0.0, 1.0)).s;
           EmitStep(std::clamp(v / (0.6 * m_.walk_speed), 0.0, 1.0) *
-                       (1.0 - near_end * (1.0 - kNearEndStep[variant])),
+                       (1.0 - near_end * (1.0 - kNearEndStepVariants[variant])),
                    std::clamp(v / m_.walk_speed, 0.0, 1.0));
         }
         tuck_ = 0.0;

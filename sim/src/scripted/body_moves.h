@@ -21,6 +21,7 @@
 #include "scripted/planning_world.h"
 #include "scripted/script.h"
 #include "scripted/stand_site.h"
+#include "scripted/variants.h"
 
 namespace intentsim::sim::scripted {
 

@@ -59,7 +59,7 @@ class BodyScripter::Impl {
       if (cancel && cancel()) throw EpisodeCancelled();
       RunAction(actions[i], choices.empty() ? ActionChoices{} : choices[i]);
     }
-    moves_.Stand(0.5 + Uniform(0.0, 0.5));
+    moves_.Stand(m_.closing_stand_sec + Uniform(0.0, m_.closing_stand_random_max_sec));
   }
 
  private:
@@ -122,7 +122,7 @@ class BodyScripter::Impl {
     if (choices.idle_sec) {
       if (*choices.idle_sec > 0.0) moves_.Stand(*choices.idle_sec);
     } else if (events_.empty()) {
-      moves_.Stand(0.4);
+      moves_.Stand(m_.first_idle_sec);
     } else {
       ev.idle_start = moves_.frame() - retract_tail_;
       const double idle =

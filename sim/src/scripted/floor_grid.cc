@@ -17,7 +17,7 @@ constexpr int kStandSoftSamples = 3;
 }  // namespace
 
 FloorGrid::FloorGrid(const SceneModel& scene, const Margins& margins, double soft_extra,
-                     double cell)
+                     double cell, const Extent& extent)
     : cell_(cell) {
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   for (int bi = 0; bi < scene.num_bodies(); ++bi) {
@@ -31,7 +31,7 @@ FloorGrid::FloorGrid(const SceneModel& scene, const Margins& margins, double sof
       const Eigen::Vector3d ext = X.linear().cwiseAbs() * h;
       const Eigen::Vector3d c = X.translation();
       const double top = c.z() + ext.z();
-      if (top < 0.05 || c.z() - ext.z() > 1.9) continue;
+      if (top < extent.min_top || c.z() - ext.z() > extent.max_bottom) continue;
       const double margin =
           top <= kLegTop ? margins.legs : (top <= kLowTop ? margins.low : margins.high);
       boxes_.push_back({c.head<2>() - ext.head<2>(), c.head<2>() + ext.head<2>(), bi, margin, top});
@@ -43,8 +43,8 @@ FloorGrid::FloorGrid(const SceneModel& scene, const Margins& margins, double sof
     lo = Eigen::Vector2d(-1, -1);
     hi = Eigen::Vector2d(1, 1);
   }
-  origin_ = lo - Eigen::Vector2d(2.0, 2.0);
-  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d(4.0, 4.0);
+  origin_ = lo - Eigen::Vector2d(extent.border, extent.border);
+  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d(2.0 * extent.border, 2.0 * extent.border);
   nx_ = static_cast<int>(std::ceil(size.x() / cell_));
   ny_ = static_cast<int>(std::ceil(size.y() / cell_));
   occ_.assign(static_cast<size_t>(nx_) * ny_, 0);
@@ -179,7 +179,8 @@ std::vector<Eigen::Vector2d> FloorGrid::Plan(const Eigen::Vector2d& start,
 FloorGrid WalkingGrid(const SceneModel& scene, const WalkParams& walk, bool carrying) {
   const FloorGrid::Margins margins{walk.margin_legs_m, walk.margin_low_m,
                                    carrying ? walk.carry_margin_high_m : walk.margin_high_m};
-  return FloorGrid(scene, margins, walk.soft_margin_m, walk.grid_cell_m);
+  const FloorGrid::Extent extent{walk.grid_min_top_m, walk.grid_max_bottom_m, walk.grid_border_m};
+  return FloorGrid(scene, margins, walk.soft_margin_m, walk.grid_cell_m, extent);
 }
 
 std::vector<Eigen::Vector2d> CutCorners(const std::vector<Eigen::Vector2d>& in, int iterations) {

@@ -36,9 +36,16 @@ class FloorGrid {
   struct Margins {
     double legs, low, high;
   };
+  /// Shapes reaching above `min_top` and starting below `max_bottom` count; the grid reaches
+  /// `border` beyond their footprints. Metres.
+  struct Extent {
+    double min_top, max_bottom, border;
+  };
 
-  /// A grid of square cells `cell` metres wide over the scene's footprints and 2 m around them.
-  FloorGrid(const SceneModel& scene, const Margins& margins, double soft_extra, double cell);
+  /// A grid of square cells `cell` metres wide over the scene's footprints and `extent.border`
+  /// around them.
+  FloorGrid(const SceneModel& scene, const Margins& margins, double soft_extra, double cell,
+            const Extent& extent);
 
   /// Horizontal distance from p to the nearest footprint that reaches above kLegTop (up to the
   /// hands), ignoring bodies `skip_a` and `skip_b` (-1: none), metres.

@@ -46,7 +46,7 @@ class TimelineBuilder {
       if (k > 0 && !avoid && Uniform() < g_.previous_spot_probability) {
         // One re-fixation of the previous placement while turning away from it.
         GazeTarget prev;
-        prev.point = events[k - 1].place_spot + Jitter(0.02);
+        prev.point = events[k - 1].place_spot + Jitter(g_.approach_jitter_m);
         const double t_prev = std::min(t_walk, t_obj);
         if (t_prev > t_prev_end) {
           Push(std::max(t_prev_end, t_prev - Fix()), prev);
@@ -71,7 +71,7 @@ class TimelineBuilder {
       obj.goal = e.goal;
       if (c.look_at_object) {
         const size_t first = out_.size();
-        Dwell(t_obj, t_exit, obj, 0.01);
+        Dwell(t_obj, t_exit, obj, g_.object_jitter_m);
         if (c.gaze_lead_sec && first < out_.size()) {
           out_[first].arrive = true;
           out_[first].target.offset.setZero();
@@ -131,15 +131,18 @@ class TimelineBuilder {
       GazeTarget spot;
       spot.point = e.place_spot;
       const double t_end = e.release * kDt + g_.release_hold_sec;
-      Dwell(t_spot, t_end, spot, 0.015);
+      Dwell(t_spot, t_end, spot, g_.spot_jitter_m);
       // Look-ahead to the next object during this action's idle or walks (Mennie et al. 2007).
       if (k + 1 < events.size() && Uniform() < g_.look_ahead_probability) {
         const ActionChoices& next = events[k + 1].choices;
         GazeTarget target;
         target.kind = GazeTarget::Kind::kGoal;
         target.goal = events[k + 1].goal;
-        const double t = events[k + 1].reach_onset * kDt - 2.0 - 2.0 * Uniform();
-        const double dur = 0.2 + 0.2 * Uniform();
+        const double t = events[k + 1].reach_onset * kDt - g_.look_ahead_min_sec -
+                         (g_.look_ahead_max_sec - g_.look_ahead_min_sec) * Uniform();
+        const double dur =
+            g_.look_ahead_duration_min_sec +
+            (g_.look_ahead_duration_max_sec - g_.look_ahead_duration_min_sec) * Uniform();
         if (!next.gaze_lead_sec && next.look_at_object)
           look_aheads_.push_back({t, dur, target, false});
       }
@@ -188,16 +191,16 @@ class TimelineBuilder {
   GazeTarget Distractor(int current_goal) {
     GazeTarget t;
     const int n = scene_.num_goals();
-    if (n > 1 && Uniform() < 0.75) {
+    if (n > 1 && Uniform() < g_.distractor_object_share) {
       int g = std::uniform_int_distribution<int>(0, n - 2)(rng_);
       if (current_goal >= 0 && g >= current_goal) ++g;
       t.kind = GazeTarget::Kind::kGoal;
       t.goal = g;
-      t.offset = Jitter(0.01);
+      t.offset = Jitter(g_.object_jitter_m);
     } else {
       const auto& locs = scene_.location_bodies();
       const int b = locs[std::uniform_int_distribution<size_t>(0, locs.size() - 1)(rng_)];
-      t.point = scene_.body(b).X_WB.translation() + Jitter(0.15);
+      t.point = scene_.body(b).X_WB.translation() + Jitter(g_.furniture_jitter_m);
     }
     return t;
   }
@@ -212,14 +215,14 @@ class TimelineBuilder {
   // (locating fixations).
   void Idle(double t0, double t1, int next_goal, bool locate) {
     for (double t = t0; t < t1;) {
-      const double d = Fix() * 1.5;
+      const double d = Fix() * g_.idle_fixation_factor;
       if (locate && next_goal >= 0 && g_.idle_next_object_share > 0.0 &&
           Uniform() < g_.idle_next_object_share) {
         // A locating fixation of the object the person will take next.
         GazeTarget next;
         next.kind = GazeTarget::Kind::kGoal;
         next.goal = next_goal;
-        next.offset = Jitter(0.01);
+        next.offset = Jitter(g_.object_jitter_m);
         Push(t, next);
       } else {
         Push(t, Distractor(next_goal));
@@ -236,13 +239,13 @@ class TimelineBuilder {
   void Walk(double t0, double t1, const Eigen::Vector3d& destination, int goal, double t_switch,
             const std::vector<int>& near, double t_path_end) {
     for (double t = t0; t < t1;) {
-      const double d = Fix() * 1.6;
+      const double d = Fix() * g_.walk_fixation_factor;
       GazeTarget target;
       const double u = Uniform();
       auto neighbour = [&] {
         target.kind = GazeTarget::Kind::kGoal;
         target.goal = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng_)];
-        target.offset = Jitter(0.02);
+        target.offset = Jitter(g_.approach_jitter_m);
       };
       // A path fixation that would last into the last steps goes to the destination, the object
       // or a neighbour instead (not to a distractor).
@@ -255,14 +258,14 @@ class TimelineBuilder {
         if (near.empty() || Uniform() < g_.switch_object_share) {
           target.kind = GazeTarget::Kind::kGoal;
           target.goal = goal;
-          target.offset = Jitter(0.02);
+          target.offset = Jitter(g_.approach_jitter_m);
         } else {
           neighbour();
         }
       } else if (!near.empty() && Uniform() < g_.neighbour_share) {
         neighbour();
       } else {
-        target.point = destination + Jitter(0.05);
+        target.point = destination + Jitter(g_.destination_jitter_m);
       }
       Push(t, target);
       t += d;

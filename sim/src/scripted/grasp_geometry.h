@@ -1,11 +1,10 @@
 #pragma once
 // How the scripted human's right hand takes an object (private to intentsim::sim): the object's
-// size, the natural hand pose of a side or top grasp, the elbow postures the guarded movements
-// try, and the distances of the hand and arm around a grasp.
+// size, the natural hand pose of a side or top grasp, and the distances of the hand and arm
+// around a grasp (the elbow postures the guarded movements try: scripted/variants.h).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <iterator>
 
 #include "intentsim/sim/scene_model.h"
 #include "intentsim/sim/scripted_human.h"
@@ -35,24 +34,6 @@ Eigen::Isometry3d NaturalHand(const GraspParams& grasp, const ObjectGeometry& g,
 /// Footprint centre of an object on placement `placement`: PoseAtPlacement puts the object's
 /// lowest point on the placement point p_WP.
 Eigen::Vector3d FootprintCentre(const SceneModel& scene, int placement);
-
-/// Preferred elbow direction in the base frame: down, a little back and out to the right.
-inline const Eigen::Vector3d kElbowHint_B(-0.25, 0.4, -1.0);
-/// Elbow postures tried by the guarded hand movements (base frame: +x left, +y back, +z up):
-/// the preferred one, closer to the body, further out, lower and back, forward; then two that
-/// raise the elbow out to the side, as people do for high shelves, and two that raise it
-/// higher still (up and out, up and back) for the top boards.
-inline const Eigen::Vector3d kElbowVariants_B[] = {kElbowHint_B,
-                                                   Eigen::Vector3d(0.0, 0.3, -1.0),
-                                                   Eigen::Vector3d(-0.7, 0.3, -1.0),
-                                                   Eigen::Vector3d(-0.15, 0.8, -1.0),
-                                                   Eigen::Vector3d(-0.3, -0.2, -1.0),
-                                                   Eigen::Vector3d(-1.0, 0.3, -0.3),
-                                                   Eigen::Vector3d(-1.0, 0.2, 0.2),
-                                                   Eigen::Vector3d(-0.6, 0.0, 0.8),
-                                                   Eigen::Vector3d(-0.2, 0.4, 0.9)};
-inline constexpr int kNumElbowVariants = 9;
-static_assert(std::size(kElbowVariants_B) == kNumElbowVariants);
 
 /// The right shoulder is this far right of the base centre (MoGaze p1_1 skeleton), metres.
 inline constexpr double kShoulderOffset = 0.17;

@@ -7,6 +7,7 @@
 
 #include "angles.h"
 #include "scripted/grasp_geometry.h"
+#include "scripted/variants.h"
 
 namespace intentsim::sim::scripted {
 StandSiteSearch::StandSiteSearch(const SceneModel& scene, const ParticipantParams& participant,

@@ -47,9 +47,25 @@ struct GazeParams {
   double distractor_rate_hz = 0.20;       ///< glances at other objects while busy
   double idle_distractor_rate_hz = 0.50;  ///< glances at other objects while idle
   double look_ahead_probability = 0.35;   ///< look-ahead to the next object 2-4 s early
-  double path_fixation_share = 0.30;      ///< share of a walk spent looking at the path ahead
-  double path_lookahead_m = 1.5;          ///< path fixations this far ahead of the feet
-  double destination_switch_sec = 1.0;    ///< gaze moves from the destination to the object
+  /// A look-ahead starts between these two times before the next reach onset and lasts
+  /// between look_ahead_duration_min_sec and _max_sec (uniform).
+  double look_ahead_min_sec = 2.0, look_ahead_max_sec = 4.0;
+  double look_ahead_duration_min_sec = 0.2, look_ahead_duration_max_sec = 0.4;
+  /// Share of distractor glances at another object; the rest go to a macro location's
+  /// furniture.
+  double distractor_object_share = 0.75;
+  /// Fixations while idle and while walking last the drawn fixation time (fixation_*) times
+  /// these factors.
+  double idle_fixation_factor = 1.5, walk_fixation_factor = 1.6;
+  /// Re-fixation jitter: standard deviation per axis of the fixated point about its target,
+  /// metres, on an object (held, located while idle, or a distractor), on the placement before
+  /// release, on the previous placement and on the object or its neighbours while walking, on
+  /// a walk's destination, and on furniture glanced at as a distractor.
+  double object_jitter_m = 0.01, spot_jitter_m = 0.015, approach_jitter_m = 0.02,
+         destination_jitter_m = 0.05, furniture_jitter_m = 0.15;
+  double path_fixation_share = 0.30;    ///< share of a walk spent looking at the path ahead
+  double path_lookahead_m = 1.5;        ///< path fixations this far ahead of the feet
+  double destination_switch_sec = 1.0;  ///< gaze moves from the destination to the object
   /// Share of the idle fixations that locate the next object (Land, Mennie & Rusted 1999).
   double idle_next_object_share = 0.40;
   /// Share of destination fixations (walking and deciding) on a neighbour of the object

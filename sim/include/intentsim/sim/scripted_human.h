@@ -37,6 +37,10 @@ inline constexpr const char* kGeneratorVersion = "intentsim-generate 1";
 /// in").
 struct WalkParams {
   double grid_cell_m = 0.05;  ///< floor grid cell size
+  /// Shapes count on the floor grid when they reach above grid_min_top_m and start below
+  /// grid_max_bottom_m (between ankle and head height); the grid reaches grid_border_m beyond
+  /// the outermost footprint.
+  double grid_min_top_m = 0.05, grid_max_bottom_m = 1.9, grid_border_m = 2.0;
   /// Hard margins of the floor grid by how high a shape reaches: below the hanging hands
   /// (0.5 m), up to the hands (0.8 m), above them; while carrying, above the hands.
   double margin_legs_m = 0.24, margin_low_m = 0.22, margin_high_m = 0.32;
@@ -206,6 +210,11 @@ struct MotionParams {
   double idle_median_sec = 0.5;
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
+  /// The first action's idle (no previous placement to leave): a fixed stand, seconds.
+  double first_idle_sec = 0.4;
+  /// The recording ends standing closing_stand_sec plus a uniform draw up to
+  /// closing_stand_random_max_sec after the last action.
+  double closing_stand_sec = 0.5, closing_stand_random_max_sec = 0.5;
   /// Standing in front of the object before the reach (deciding, looking over the shelf or
   /// table; lognormal, median, sigma of log, max).
   double decide_median_sec = 0.3;
