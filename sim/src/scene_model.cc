@@ -311,7 +311,7 @@ class SceneParser {
       body.kind = SceneBodyKind::kGoal;
       CheckFields(j, field,
                   {"name", "kind", "type", "color", "shapes", "mass", "start", "rest_rpy_deg",
-                   "open_container"});
+                   "open_container", "color_name"});
       body.mass = ReadPositive(j, "mass", field, "kilograms");
       if (j.contains("open_container")) {
         const json& open = j.at("open_container");
@@ -321,6 +321,15 @@ class SceneParser {
                    "; hint: true for an open container (a jug, a bowl), carried more slowly");
         }
         body.open_container = open.get<bool>();
+      }
+      if (j.contains("color_name")) {
+        const json& colour = j.at("color_name");
+        if (!colour.is_string() || colour.get<std::string>().empty()) {
+          Fail(field + ".color_name",
+               "expected a colour word such as \"red\", got " + colour.dump() +
+                   "; hint: the task program's colour groups (red, green, blue, pink) match it");
+        }
+        body.color_name = colour.get<std::string>();
       }
       start = ReadString(j, "start", field, true);
       if (j.contains("rest_rpy_deg")) {

@@ -226,10 +226,10 @@ std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_a
       } else {
         const int a = std::uniform_int_distribution<int>(0, 3)(rng);
         const int b = (a + 1 + std::uniform_int_distribution<int>(0, 2)(rng)) % 4;
-        for (const std::string& name : scene.goal_set().names) {
-          if (name.find(kColours[a]) != std::string::npos ||
-              name.find(kColours[b]) != std::string::npos) {
-            task.objects.push_back(name);
+        for (int g = 0; g < scene.num_goals(); ++g) {
+          const std::string& colour = scene.body(scene.goal_bodies()[g]).color_name;
+          if (colour == kColours[a] || colour == kColours[b]) {
+            task.objects.push_back(scene.goal_set().names[g]);
           }
         }
         if (task.objects.empty()) task.objects = {"cup"};

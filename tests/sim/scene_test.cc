@@ -243,6 +243,18 @@ TEST(SceneModelTest, RejectsMissingOrBadSurface) {
                  "bodies[1] 'cup': unknown field 'surface'");
 }
 
+TEST(SceneModelTest, ColorNameIsReadAndChecked) {
+  const SceneModel& mogaze = SceneModel::Default();
+  EXPECT_EQ(mogaze.body(*mogaze.FindBody("plate_pink")).color_name, "pink");
+  EXPECT_EQ(mogaze.body(*mogaze.FindBody("jug")).color_name, "");
+  ExpectRejected(Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "color_name": 3)"),
+                 "scene bad.json: bodies[1] 'cup'.color_name: expected a colour word such as "
+                 "\"red\", got 3; hint: the task program's colour groups (red, green, blue, pink) "
+                 "match it");
+  ExpectRejected(Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "color_name": "")"),
+                 "bodies[1] 'cup'.color_name: expected a colour word");
+}
+
 TEST(SceneModelTest, RejectsNonBooleanOpenContainer) {
   ExpectRejected(Edit(kSmallScene, R"("mass": 0.2)", R"("mass": 0.2, "open_container": "yes")"),
                  "scene bad.json: bodies[1] 'cup'.open_container: expected true or false, got "

@@ -80,6 +80,9 @@ struct SceneBody {
   /// Goals: an open container (a jug, a bowl: scene field `open_container`, default false),
   /// carried at MotionParams::carry_speed_factor times the walking speed.
   bool open_container = false;
+  /// Goals: the colour word the task program's colour groups use ("put the red and the blue
+  /// objects on the shelf"; scene field `color_name`). Empty when not given: in no colour group.
+  std::string color_name;
 };
 
 /// A discrete place where a goal object may stand: a table setting or a shelf slot.
