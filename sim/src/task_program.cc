@@ -7,7 +7,7 @@ namespace intentsim::sim {
 namespace {
 
 bool IsTableLocation(const SceneModel& scene, int location) {
-  return scene.body(scene.location_bodies()[location]).type == "table";
+  return scene.body(scene.location_bodies()[location]).surface == SurfaceKind::kTable;
 }
 
 int TableLocation(const SceneModel& scene) {
@@ -15,7 +15,8 @@ int TableLocation(const SceneModel& scene) {
     if (IsTableLocation(scene, l)) return l;
   }
   throw std::invalid_argument("scene '" + scene.name() +
-                              "' has no furniture of type 'table' holding placements");
+                              "' has no furniture with surface \"table\" holding placements; hint: "
+                              "give the table's body \"surface\": \"table\"");
 }
 
 std::vector<int> ShelfLocations(const SceneModel& scene) {
@@ -225,10 +226,10 @@ std::vector<TaskProgram> RandomSessionProgram(const SceneModel& scene, int min_a
       } else {
         const int a = std::uniform_int_distribution<int>(0, 3)(rng);
         const int b = (a + 1 + std::uniform_int_distribution<int>(0, 2)(rng)) % 4;
-        for (const std::string& name : scene.goal_set().names) {
-          if (name.find(kColours[a]) != std::string::npos ||
-              name.find(kColours[b]) != std::string::npos) {
-            task.objects.push_back(name);
+        for (int g = 0; g < scene.num_goals(); ++g) {
+          const std::string& colour = scene.body(scene.goal_bodies()[g]).color_name;
+          if (colour == kColours[a] || colour == kColours[b]) {
+            task.objects.push_back(scene.goal_set().names[g]);
           }
         }
         if (task.objects.empty()) task.objects = {"cup"};
