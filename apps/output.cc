@@ -54,6 +54,11 @@ std::string FolderProblem(const fs::path& folder) {
   std::error_code ec;
   fs::path existing = folder;
   while (!fs::exists(fs::status(existing, ec))) {
+    // A link whose target is missing cannot be made a folder: say so now, not after the work.
+    if (fs::is_symlink(fs::symlink_status(existing, ec))) {
+      return existing.string() + " is a link to " + fs::read_symlink(existing, ec).string() +
+             ", which does not exist";
+    }
     const fs::path up = FolderOf(existing);
     if (up == existing) break;  // "/" or "."
     existing = up;

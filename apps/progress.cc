@@ -26,6 +26,8 @@ void ProgressLine::Update(int percent, const std::string& text) {
 
 void ProgressLine::Milestone(const std::string& text) {
   *out_ << (terminal_ ? "\r" : "") << text << (terminal_ ? "   \n" : "\n") << std::flush;
+  // The next Update in the same tenth would only repeat what this line says.
+  last_tenth_ = last_percent_ / 10;
 }
 
 }  // namespace intentsim::apps

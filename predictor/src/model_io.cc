@@ -257,6 +257,9 @@ LstmModel LoadModel(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) {
+    if (ec && ec != std::errc::no_such_file_or_directory) {
+      throw std::runtime_error("model " + path + ": " + ec.message());
+    }
     throw std::runtime_error("model " + path +
                              ": no such file; hint: a model file written by "
                              "`intentsim train`, e.g. models/lstm-buff.h5");

@@ -233,6 +233,16 @@ TEST_F(FaultsTest, OutputFolderThatCannotTakeFilesIsAClearError) {
     EXPECT_THAT(r.err, HasSubstr(out + ": " + file.string() + " is a file, not a folder")) << name;
   }
   EXPECT_EQ(Listing(dir), std::set<std::string>{"plain_file"});
+  // A folder no one can create files in, root included.
+  auto proc = RunIntentsim("predict --model " + Model() + " --data " + Data() +
+                           " --recording p1_1 --json /proc/intentsim-no-such/p.json");
+  ExpectRejected(proc, "cannot create files in folder /proc");
+  // A link to a folder that does not exist: refused before the work.
+  fs::create_symlink(dir / "gone", dir / "dangling");
+  proc = RunIntentsim("predict --model " + Model() + " --data " + Data() +
+                      " --recording p1_1 --json " + (dir / "dangling" / "p.json").string());
+  ExpectRejected(proc, (dir / "dangling").string() + " is a link to " + (dir / "gone").string());
+  fs::remove(dir / "dangling");
   // A folder without write permission (root writes anyway: then the folder is made).
   const fs::path locked = OutDir("locked");
   fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);

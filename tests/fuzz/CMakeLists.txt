@@ -17,7 +17,8 @@ foreach(src ${fuzz_sources})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   # Every checked-in input once (libFuzzer runs the files it is given and stops): the corpus and
   # the inputs that once failed.
-  file(GLOB inputs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}/*"
+  file(GLOB inputs LIST_DIRECTORIES false CONFIGURE_DEPENDS
+       "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}/*"
                                      "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/*")
   if(inputs AND INTENTSIM_BUILD_TESTS)
     add_test(NAME fuzz_replay_${name} COMMAND ${name} ${inputs})
