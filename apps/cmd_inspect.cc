@@ -1,12 +1,11 @@
 // `intentsim inspect PREFIX [--frame F] [--contacts] [--json]`: a recording's summary; for one
 // frame, the world positions of the joints, the gaze ray and the object positions; with
 // --contacts, how deep the body goes into the furniture over the whole recording.
-#include <algorithm>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "intentsim/sim/contact_survey.h"
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_io.h"
@@ -94,54 +93,29 @@ json FrameJson(const sim::RecordingSource& source, int index, const sim::SceneMo
   return j;
 }
 
-// Human-furniture penetration over every `step`-th frame: the deepest contact, how many checked
-// frames go deeper than 1 and 2 cm, and the same per (link, body) pair.
+// Human-furniture penetration over every `step`-th frame (sim::SurveyFurnitureContacts): the
+// deepest contact, how many checked frames go deeper than 1 and 2 cm, and the same per (link,
+// body) pair.
 json ContactsJson(const sim::RecordingSource& source, const sim::SceneModel& scene, int step) {
-  auto shared = std::shared_ptr<const sim::RecordingSource>(&source, [](auto*) {});
-  const sim::WorldPlayback playback(shared, scene);
-  std::vector<sim::Contact> contacts;
-  struct Pair {
-    double deepest = 0.0;
-    int frames_over_2cm = 0;
-  };
-  std::map<std::pair<std::string, std::string>, Pair> pairs;
-  int checked = 0, over_1cm = 0, over_2cm = 0;
-  json deepest = nullptr;
-  double deepest_m = 0.0;
-  for (int f = 0; f < source.num_frames(); f += step, ++checked) {
-    playback.PoseWorld(f);
-    playback.world().HumanFurnitureContacts(&contacts);
-    const auto worst = std::max_element(
-        contacts.begin(), contacts.end(),
-        [](const sim::Contact& a, const sim::Contact& b) { return a.penetration < b.penetration; });
-    if (worst == contacts.end()) continue;
-    over_1cm += worst->penetration > 0.01 ? 1 : 0;
-    over_2cm += worst->penetration > 0.02 ? 1 : 0;
-    const std::string link = source.model().joint(worst->human_joint).name;
-    const std::string body = scene.body(worst->body).name;
-    Pair& pair = pairs[{link, body}];
-    pair.deepest = std::max(pair.deepest, worst->penetration);
-    pair.frames_over_2cm += worst->penetration > 0.02 ? 1 : 0;
-    if (worst->penetration > deepest_m) {
-      deepest_m = worst->penetration;
-      deepest = {{"depth_m", worst->penetration},
-                 {"frame", f},
-                 {"link", link},
-                 {"body", body},
-                 {"point", Vec(worst->point_W)}};
-    }
-  }
+  const sim::ContactSurvey survey = sim::SurveyFurnitureContacts(source, scene, step);
   json j;
-  j["step"] = step;
-  j["frames_checked"] = checked;
-  j["frames_over_1cm"] = over_1cm;
-  j["frames_over_2cm"] = over_2cm;
-  j["deepest"] = deepest;
+  j["step"] = survey.step;
+  j["frames_checked"] = survey.frames_checked;
+  j["frames_over_1cm"] = survey.frames_over_1cm;
+  j["frames_over_2cm"] = survey.frames_over_2cm;
+  j["deepest"] = nullptr;
+  if (const auto& d = survey.deepest) {
+    j["deepest"] = {{"depth_m", d->depth_m},
+                    {"frame", d->frame},
+                    {"link", d->link},
+                    {"body", d->body},
+                    {"point", Vec(d->point_W)}};
+  }
   j["pairs"] = json::array();
-  for (const auto& [key, pair] : pairs) {
-    j["pairs"].push_back({{"link", key.first},
-                          {"body", key.second},
-                          {"deepest_m", pair.deepest},
+  for (const auto& pair : survey.pairs) {
+    j["pairs"].push_back({{"link", pair.link},
+                          {"body", pair.body},
+                          {"deepest_m", pair.deepest_m},
                           {"frames_over_2cm", pair.frames_over_2cm}});
   }
   return j;

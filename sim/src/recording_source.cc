@@ -87,22 +87,30 @@ void RecordingSource::ReadFrame(int index, predictor::Frame* frame) const {
   if (recording_->gaze && goggles_body_ >= 0) {
     const auto& samples = recording_->gaze->samples;
     const BodyTrajectory& goggles = recording_->bodies[goggles_body_].poses;
-    Eigen::Vector3d g = samples.row(index).segment<3>(2).transpose();
     const double conf = samples(index, samples.cols() - 1);
-    const Eigen::Vector3d p_WG = goggles.row(index).head<3>().transpose();
-    const Eigen::Quaterniond q_WG = QuaternionFromRow(goggles, index);
-    if (g.allFinite() && std::isfinite(conf) && conf >= options_.min_gaze_confidence &&
-        g.norm() > 0 && q_WG.coeffs().norm() > 0) {
-      if (g.z() < 0) g = -g;  // humoro mirrors gaze points behind the tracker
-      const Eigen::Vector3d v = q_WG.normalized() * (recording_->gaze->calibration * g);
-      const Eigen::Vector3d d = options_.humoro_gaze_direction ? Eigen::Vector3d(v - p_WG) : v;
-      if (d.norm() > 0) {
-        frame->gaze.origin_W = p_WG;
-        frame->gaze.direction_W = d.normalized();
+    if (std::isfinite(conf) && conf >= options_.min_gaze_confidence) {
+      if (const auto d =
+              GazeDirection(*recording_->gaze, goggles, index, options_.humoro_gaze_direction)) {
+        frame->gaze.origin_W = goggles.row(index).head<3>().transpose();
+        frame->gaze.direction_W = *d;
         frame->gaze.valid = true;
       }
     }
   }
+}
+
+std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
+                                             const BodyTrajectory& goggles, int index,
+                                             bool humoro_direction) {
+  Eigen::Vector3d g = gaze.samples.row(index).segment<3>(2).transpose();
+  const Eigen::Quaterniond q_WG = QuaternionFromRow(goggles, index);
+  if (!g.allFinite() || !(g.norm() > 0) || !(q_WG.coeffs().norm() > 0)) return std::nullopt;
+  if (g.z() < 0) g = -g;  // humoro mirrors gaze points behind the tracker
+  const Eigen::Vector3d v = q_WG.normalized() * (gaze.calibration * g);
+  const Eigen::Vector3d d =
+      humoro_direction ? Eigen::Vector3d(v - goggles.row(index).head<3>().transpose()) : v;
+  if (!(d.norm() > 0)) return std::nullopt;
+  return d.normalized();
 }
 
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,15 @@ class RecordingSource : public predictor::FrameSource {
   std::vector<int> location_bodies_;  // index into recording_->bodies per location
   int goggles_body_ = -1;
 };
+
+/// The world gaze direction (unit) of sample `index`: R(q_g) R(q_c) g with g the sample's gaze
+/// vector (mirrored when g_z < 0, as humoro does), q_c the calibration and q_g the goggles
+/// orientation in row `index` of `goggles`; with `humoro_direction`, normalize(R(q_g) R(q_c) g -
+/// p_g) as humoro draws it. nullopt when the vector is not finite or zero, or the goggles
+/// quaternion is zero. The confidence is not looked at.
+std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
+                                             const BodyTrajectory& goggles, int index,
+                                             bool humoro_direction);
 
 /// Opens a recording as a FrameSource (ReadRecording + RecordingSource).
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
