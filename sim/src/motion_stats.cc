@@ -94,7 +94,7 @@ std::vector<ActionWindow> SelectWindows(const Recording& recording, const GazeTr
     if (start > end) continue;  // no good sample at all
     int good = 0;
     for (int f = start; f <= end; ++f) good += gaze.good[f];
-    if (good < params.min_good_share * (end - start + 1)) continue;
+    if (static_cast<double>(good) / (end - start + 1) < params.min_good_share) continue;
     windows.push_back({s, start, end});
   }
   return windows;
@@ -349,10 +349,10 @@ void Histogram::Add(double value) {
 }
 
 void Histogram::Merge(const Histogram& other) {
-  if (other.count_ == 0) return;
   if (other.counts_.size() != counts_.size() || other.lo_ != lo_ || other.bin_ != bin_) {
     throw std::invalid_argument("Histogram::Merge: the histograms have different bins");
   }
+  if (other.count_ == 0) return;
   for (size_t b = 0; b < counts_.size(); ++b) counts_[b] += other.counts_[b];
   min_ = count_ == 0 ? other.min_ : std::min(min_, other.min_);
   max_ = count_ == 0 ? other.max_ : std::max(max_, other.max_);
@@ -366,21 +366,31 @@ std::optional<double> Histogram::max() const {
   return count_ ? std::optional<double>(max_) : std::nullopt;
 }
 
-std::optional<double> Histogram::Quantile(double q) const {
-  if (count_ == 0) return std::nullopt;
-  // Rank of the quantile among the sorted values (0-based, as numpy's linear rule), then the
-  // position inside its bin, each value at the middle of an equal share of the bin.
-  const double rank = std::clamp(q, 0.0, 1.0) * static_cast<double>(count_ - 1);
+double Histogram::OrderStatistic(std::int64_t r) const {
+  // The first and the last are known exactly; the others sit in their bin at the middle of an
+  // equal share of it.
+  if (r <= 0) return min_;
+  if (r >= count_ - 1) return max_;
   std::int64_t before = 0;
   for (size_t b = 0; b < counts_.size(); ++b) {
-    if (counts_[b] == 0) continue;
-    if (rank < static_cast<double>(before + counts_[b])) {
-      const double inside = (rank - static_cast<double>(before) + 0.5) / counts_[b];
+    if (r < before + counts_[b]) {
+      const double inside = (static_cast<double>(r - before) + 0.5) / counts_[b];
       return std::clamp(lo_ + bin_ * (static_cast<double>(b) + inside), min_, max_);
     }
     before += counts_[b];
   }
   return max_;
+}
+
+std::optional<double> Histogram::Quantile(double q) const {
+  if (count_ == 0) return std::nullopt;
+  // numpy's linear rule: between the order statistics either side of q (n - 1).
+  const double rank = std::clamp(q, 0.0, 1.0) * static_cast<double>(count_ - 1);
+  const auto below = static_cast<std::int64_t>(std::floor(rank));
+  const double low = OrderStatistic(below);
+  const double frac = rank - static_cast<double>(below);
+  if (frac == 0.0) return low;
+  return low + frac * (OrderStatistic(below + 1) - low);
 }
 
 // --- MotionStats -------------------------------------------------------------------------------

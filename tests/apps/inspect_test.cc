@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/run_intentsim.h"
+#include "common/test_recordings.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_io.h"
 
@@ -17,48 +18,15 @@ namespace fs = std::filesystem;
 using test::RunIntentsim;
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
-
 // A standing person facing +X with the gaze straight ahead at a cup 1.5 m away; `edit` may
 // change the recording before it is written.
 std::string WriteLookingAtCup(const fs::path& dir,
                               const std::function<void(sim::Recording*)>& edit = {}) {
   fs::remove_all(dir);
-  fs::create_directories(dir);
-  const int n = 12;
-  sim::Recording rec;
-  rec.name = "p2_1";
-  rec.joints = sim::JointTrajectory::Zero(n, sim::kNumJointColumns);
-  for (int i = 0; i < n; ++i) {
-    rec.joints(i, 0) = 0.0;
-    rec.joints(i, 1) = 0.8;
-    rec.joints(i, 2) = 0.9;
-    rec.joints(i, 5) = kPi / 2;
-  }
-  rec.offsets = sim::HumanModel::MoGaze().default_offsets();
-  auto body = [&](const std::string& name, Eigen::Vector3d p, Eigen::Quaterniond q) {
-    sim::RecordedBody b;
-    b.name = name;
-    b.kind = sim::InferBodyKind(name);
-    b.poses.resize(n, 7);
-    for (int i = 0; i < n; ++i) b.poses.row(i) << p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w();
-    rec.bodies.push_back(b);
-  };
-  // The goggles' +z (the tracker's forward) turned to world +X.
-  body("goggles", {0.1, 0.8, 1.55},
-       Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY())));
-  body("cup_red", {1.6, 0.8, 1.55}, Eigen::Quaterniond::Identity());
-  body("table", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());
-  sim::AssignBodyIds(&rec.bodies);
-  rec.gaze.emplace();
-  rec.gaze->samples = sim::GazeSamples::Zero(n, 6);
-  rec.gaze->samples.col(4).setConstant(1000.0);
-  rec.gaze->samples.col(5).setConstant(0.9);
+  sim::Recording rec = test::StandingLookingAtCup(12);
   rec.segments = {{0, 5, "null"}, {6, 11, "cup_red"}};
   if (edit) edit(&rec);
-  const std::string prefix = (dir / "p2_1").string();
-  sim::WriteRecording(prefix, rec);
-  return prefix;
+  return test::WriteInto(dir, rec);
 }
 
 TEST(InspectCommandTest, FrameJsonHasJointsGazeHitAndObjects) {

@@ -115,6 +115,7 @@ struct StatsParams {
 
 /// A distribution of values in fixed-width bins: quantiles to within one bin (clamped to the
 /// exact minimum and maximum, so a constant value comes back exactly), exact count, min and max.
+/// Memory is fixed whatever the number of values (a recording's 100,000 frames or forty).
 /// Values outside [lo, hi) fall in the first or last bin. Merging adds counts (order-free).
 class Histogram {
  public:
@@ -128,10 +129,13 @@ class Histogram {
   /// Smallest and largest value added; nullopt when empty.
   std::optional<double> min() const;
   std::optional<double> max() const;
-  /// The q-quantile (q in [0, 1]), interpolated inside its bin; nullopt when empty.
+  /// The q-quantile (q in [0, 1]) by numpy's linear rule, each value placed in its bin
+  /// (the smallest and the largest exactly); nullopt when empty.
   std::optional<double> Quantile(double q) const;
 
  private:
+  double OrderStatistic(std::int64_t r) const;  // the r-th smallest value (0-based), estimated
+
   double lo_ = 0.0, bin_ = 1.0;
   std::vector<std::int64_t> counts_;
   std::int64_t count_ = 0;
