@@ -38,15 +38,6 @@ json Share(std::int64_t part, std::int64_t whole) {
   return whole ? json(static_cast<double>(part) / static_cast<double>(whole)) : json(nullptr);
 }
 
-std::pair<double, double> Range(const std::function<double(int)>& value, int n) {
-  double lo = value(0), hi = lo;
-  for (int i = 1; i < n; ++i) {
-    lo = std::min(lo, value(i));
-    hi = std::max(hi, value(i));
-  }
-  return {lo, hi};
-}
-
 std::string HorizonKey(int k) { return std::to_string(k * 1000 / 30) + "ms"; }
 
 json ContactsJson(const sim::ContactSurvey& c) {
@@ -66,14 +57,13 @@ json ContactsJson(const sim::ContactSurvey& c) {
 }
 
 json StatsJson(const sim::MotionStats& s, const sim::StatsParams& params) {
-  const auto& refs = sim::kRealZeroVelocityErrorMm;
   json s1 = {{"windows", s.forecast_windows}, {"error_mm", json::object()}};
   bool s1_in_band = s.forecast_windows > 0;
   for (size_t c = 0; c < sim::kForecastHorizons.size(); ++c) {
     const int k = sim::kForecastHorizons[c];
     const auto v = s.ForecastErrorMm(k);
     s1["error_mm"][HorizonKey(k)] = Optional(v);
-    const auto [lo, hi] = Range([&](int r) { return refs[r].error_mm[c]; }, refs.size());
+    const auto [lo, hi] = sim::RealForecastRangeMm(static_cast<int>(c));
     if (v) s1_in_band = s1_in_band && sim::InRealBand(*v, lo, hi);
   }
   s1["mean_mm"] = Optional(s.MeanForecastErrorMm());
@@ -82,14 +72,13 @@ json StatsJson(const sim::MotionStats& s, const sim::StatsParams& params) {
     per_horizon.push_back(Optional(s.ForecastErrorMm(k)));
   s1["per_horizon_mm"] = per_horizon;
   if (const auto m = s.MeanForecastErrorMm()) {
-    const auto [lo, hi] = Range([&](int r) { return refs[r].error_mm[6]; }, refs.size());
+    const auto [lo, hi] = sim::RealForecastRangeMm(6);
     s1_in_band = s1_in_band && sim::InRealBand(*m, lo, hi);
   }
   s1["in_band"] = s1_in_band;
 
   const auto angle = s.HeadGazeAngleDeg();
-  const auto [s2_lo, s2_hi] = Range([](int r) { return sim::kRealHeadGazeAngleDeg[r].test_deg; },
-                                    sim::kRealHeadGazeAngleDeg.size());
+  const auto [s2_lo, s2_hi] = sim::RealHeadGazeRangeDeg();
   json j;
   j["selection"] = {{"segments", s.segments},
                     {"segments_kept", s.segments_kept},

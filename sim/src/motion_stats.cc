@@ -603,6 +603,28 @@ StatsSummary ComputeFolderStats(const std::string& dir, const std::vector<int>& 
   return summary;
 }
 
+std::pair<double, double> RealForecastRangeMm(int column) {
+  if (column < 0 || column >= static_cast<int>(ForecastReference{}.error_mm.size())) {
+    throw std::out_of_range("RealForecastRangeMm: column " + std::to_string(column) +
+                            " outside [0, 7)");
+  }
+  double lo = kRealZeroVelocityErrorMm[0].error_mm[column], hi = lo;
+  for (const ForecastReference& r : kRealZeroVelocityErrorMm) {
+    lo = std::min(lo, r.error_mm[column]);
+    hi = std::max(hi, r.error_mm[column]);
+  }
+  return {lo, hi};
+}
+
+std::pair<double, double> RealHeadGazeRangeDeg() {
+  double lo = kRealHeadGazeAngleDeg[0].test_deg, hi = lo;
+  for (const HeadGazeReference& r : kRealHeadGazeAngleDeg) {
+    lo = std::min(lo, r.test_deg);
+    hi = std::max(hi, r.test_deg);
+  }
+  return {lo, hi};
+}
+
 bool InRealBand(double value, double lo, double hi) {
   return value >= lo * (1.0 - kRealBandMargin) && value <= hi * (1.0 + kRealBandMargin);
 }

@@ -41,25 +41,6 @@ std::string Right(const std::string& text, int width) {
   return s.str();
 }
 
-// The real range of S1 at column c (c < 6: kForecastHorizons[c], 6: the mean).
-std::pair<double, double> ForecastRange(int c) {
-  double lo = kRealZeroVelocityErrorMm[0].error_mm[c], hi = lo;
-  for (const ForecastReference& r : kRealZeroVelocityErrorMm) {
-    lo = std::min(lo, r.error_mm[c]);
-    hi = std::max(hi, r.error_mm[c]);
-  }
-  return {lo, hi};
-}
-
-std::pair<double, double> HeadGazeRange() {
-  double lo = kRealHeadGazeAngleDeg[0].test_deg, hi = lo;
-  for (const HeadGazeReference& r : kRealHeadGazeAngleDeg) {
-    lo = std::min(lo, r.test_deg);
-    hi = std::max(hi, r.test_deg);
-  }
-  return {lo, hi};
-}
-
 std::optional<double> ForecastColumn(const MotionStats& s, int c) {
   return c < static_cast<int>(kForecastHorizons.size()) ? s.ForecastErrorMm(kForecastHorizons[c])
                                                         : s.MeanForecastErrorMm();
@@ -69,7 +50,7 @@ void ForecastRow(std::ostream& out, const std::string& label, const MotionStats&
   out << Left(label, 14) << Right(std::to_string(s.forecast_windows), 9);
   for (int c = 0; c < 7; ++c) {
     const auto v = ForecastColumn(s, c);
-    const auto [lo, hi] = ForecastRange(c);
+    const auto [lo, hi] = RealForecastRangeMm(c);
     out << Cell(v, 1, v ? std::optional<bool>(InRealBand(*v, lo, hi)) : std::nullopt);
   }
   out << "\n";
@@ -78,7 +59,7 @@ void ForecastRow(std::ostream& out, const std::string& label, const MotionStats&
 void HeadGazeRow(std::ostream& out, const std::string& label, const MotionStats& s,
                  const std::string& reference) {
   const auto v = s.HeadGazeAngleDeg();
-  const auto [lo, hi] = HeadGazeRange();
+  const auto [lo, hi] = RealHeadGazeRangeDeg();
   out << Left(label, 14) << Right(std::to_string(s.head_gaze_samples), 9)
       << Cell(v, 1, v ? std::optional<bool>(InRealBand(*v, lo, hi)) : std::nullopt) << " "
       << reference << "\n";
@@ -254,16 +235,16 @@ std::string FormatStatsTable(const StatsSummary& summary, const StatsParams& par
   }
   ForecastRow(out, "all", all);
   reference_row("real range", [](int c) {
-    const auto [lo, hi] = ForecastRange(c);
+    const auto [lo, hi] = RealForecastRangeMm(c);
     return Fixed(lo, 1) + "-" + Fixed(hi, 1);
   });
   reference_row("band", [](int c) {
-    const auto [lo, hi] = ForecastRange(c);
+    const auto [lo, hi] = RealForecastRangeMm(c);
     return Fixed(lo * (1 - kRealBandMargin), 1) + "-" + Fixed(hi * (1 + kRealBandMargin), 1);
   });
 
   // S2.
-  const auto [lo, hi] = HeadGazeRange();
+  const auto [lo, hi] = RealHeadGazeRangeDeg();
   out << "\nS2 mean head-gaze angle, deg (band: real range " << Fixed(lo, 1) << "-" << Fixed(hi, 1)
       << " +-15% = " << Fixed(lo * (1 - kRealBandMargin), 1) << "-"
       << Fixed(hi * (1 + kRealBandMargin), 1) << ")\n";

@@ -15,6 +15,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "intentsim/predictor/features.h"
@@ -63,6 +64,13 @@ inline constexpr std::array<HeadGazeReference, 4> kRealHeadGazeAngleDeg = {{
 
 /// Share by which a figure may leave the real range of S1 and S2 and still be in the band.
 inline constexpr double kRealBandMargin = 0.15;
+
+/// The real range of S1 (lowest and highest over kRealZeroVelocityErrorMm) at `column` of
+/// ForecastReference::error_mm (0-5: kForecastHorizons, 6: the mean), millimetres. Throws
+/// std::out_of_range on another column.
+std::pair<double, double> RealForecastRangeMm(int column);
+/// The real range of S2 over the test participants (HeadGazeReference::test_deg), degrees.
+std::pair<double, double> RealHeadGazeRangeDeg();
 
 /// Parameters of the statistics: the protocols' choices (defaults = the published protocols) and
 /// the plausibility thresholds.
