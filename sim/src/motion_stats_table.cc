@@ -61,8 +61,8 @@ void HeadGazeRow(std::ostream& out, const std::string& label, const MotionStats&
   const auto v = s.HeadGazeAngleDeg();
   const auto [lo, hi] = RealHeadGazeRangeDeg();
   out << Left(label, 14) << Right(std::to_string(s.head_gaze_samples), 9)
-      << Cell(v, 1, v ? std::optional<bool>(InRealBand(*v, lo, hi)) : std::nullopt) << " "
-      << reference << "\n";
+      << Cell(v, 1, v ? std::optional<bool>(InRealBand(*v, lo, hi)) : std::nullopt)
+      << (reference.empty() ? "" : " " + reference) << "\n";
 }
 
 // One row of the plausibility table: a figure of MotionStats, its limit as text and as a check
