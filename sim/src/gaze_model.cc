@@ -72,7 +72,10 @@ void GazeParams::Validate() const {
   CheckRange(t, "previous_spot_probability", previous_spot_probability, 0.0, 1.0);
   CheckRange(t, "head_dead_zone_deg", head_dead_zone_deg, 0.0, 90.0);
   CheckRange(t, "head_gain", head_gain, 0.0, 1.0);
-  CheckRange(t, "head_time_constant_sec", head_time_constant_sec, 0.001, 2.0);
+  CheckRange(t, "head_pitch_share", head_pitch_share, 0.0, 1.5);
+  CheckRange(t, "head_settle_sec", head_settle_sec, 0.01, 5.0);
+  CheckRange(t, "head_max_speed_deg_per_sec", head_max_speed_deg_per_sec, 1.0, 2000.0);
+  CheckRange(t, "eye_residual_max_deg", eye_residual_max_deg, 0.0, 60.0);
   CheckRange(t, "eye_range_deg", eye_range_deg, 5.0, 60.0);
   CheckRange(t, "eye_rest_pitch_deg", eye_rest_pitch_deg, -30.0, 30.0);
   CheckRange(t, "head_hand_weight", head_hand_weight, 0.0, 1.0);
@@ -112,10 +115,8 @@ double SampleLogNormal(std::mt19937_64& rng, double median, double sigma_log, do
   return std::clamp(median * std::exp(sigma_log * n(rng)), lo, hi);
 }
 
-double HeadGoalDeg(const GazeParams& params, double gaze_deg) {
-  const double excess = std::abs(gaze_deg) - params.head_dead_zone_deg;
-  if (excess <= 0.0) return 0.0;
-  return std::copysign(params.head_gain * excess, gaze_deg);
+double HeadShiftDeg(const GazeParams& params, double amplitude_deg) {
+  return params.head_gain * std::max(0.0, std::abs(amplitude_deg) - params.head_dead_zone_deg);
 }
 
 Eigen::Quaterniond TrackerCalibration(const Eigen::Vector3d& mount) {

@@ -132,7 +132,10 @@ ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offset
   double dist = d.norm();
   const Eigen::Vector3d d_hat =
       dist > 1e-9 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
-  const double min_dist = std::abs(l1 - l2) + 1e-6, max_dist = l1 + l2 - 1e-6;
+  // The elbow folds no further than its flexion limit (kMinElbowIncludedDeg).
+  const double min_dist = std::sqrt(l1 * l1 + l2 * l2 -
+                                    2.0 * l1 * l2 * std::cos(kMinElbowIncludedDeg * kDegToRad)),
+               max_dist = l1 + l2 - 1e-6;
   if (dist > max_dist || dist < min_dist) {
     out.reachable = false;
     dist = std::clamp(dist, min_dist, max_dist);

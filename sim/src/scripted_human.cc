@@ -84,6 +84,7 @@ void WalkParams::Validate() const {
   CheckRange(t, "heading_time_constant_sec", heading_time_constant_sec, 0.01, 5.0);
   CheckRange(t, "face_turn_m", face_turn_m, 0.01, 5.0);
   CheckRange(t, "final_turn_rate_deg_per_sec", final_turn_rate_deg_per_sec, 10.0, 10000.0);
+  CheckRange(t, "walk_turn_rate_deg_per_sec", walk_turn_rate_deg_per_sec, 10.0, 10000.0);
   CheckRange(t, "gait_amplitude_rate", gait_amplitude_rate, 1e-3, 1.0);
   CheckRange(t, "near_end_start_m", near_end_start_m, 0.0, 5.0);
   CheckRange(t, "near_end_stop_m", near_end_stop_m, 0.0, 5.0);
@@ -168,13 +169,13 @@ ParticipantParams ParticipantParams::Default(int participant) {
     double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
   };
   static const Row kRows[] = {
-      {1.00, 1.00, 1.35, 0.55, 21.7, 0.67, 15.0, 0.600, 1.00, 1.00},
-      {1.05, 1.02, 1.55, 0.50, 19.5, 0.71, 12.0, 0.560, 0.70, 0.80},
-      {0.94, 0.98, 1.35, 0.65, 23.9, 0.62, 20.0, 0.680, 1.10, 1.20},
-      {1.03, 1.00, 1.50, 0.45, 20.6, 0.69, 17.0, 0.576, 0.80, 0.90},
-      {0.97, 1.03, 1.45, 0.60, 22.8, 0.64, 10.0, 0.640, 0.90, 1.10},
-      {1.08, 1.01, 1.60, 0.52, 19.0, 0.72, 14.0, 0.544, 0.60, 0.70},
-      {0.95, 0.99, 1.40, 0.70, 25.0, 0.60, 22.0, 0.704, 1.10, 1.40},
+      {1.00, 1.00, 0.95, 0.55, 16.7, 0.79, 15.0, 0.840, 1.00, 1.00},
+      {1.05, 1.02, 1.09, 0.50, 14.5, 0.83, 12.0, 0.784, 0.70, 0.80},
+      {0.94, 0.98, 0.95, 0.65, 18.9, 0.74, 20.0, 0.952, 1.10, 1.20},
+      {1.03, 1.00, 1.06, 0.45, 15.6, 0.81, 17.0, 0.806, 0.80, 0.90},
+      {0.97, 1.03, 1.02, 0.60, 17.8, 0.76, 10.0, 0.896, 0.90, 1.10},
+      {1.08, 1.01, 1.13, 0.52, 14.0, 0.84, 14.0, 0.762, 0.60, 0.70},
+      {0.95, 0.99, 0.99, 0.70, 20.0, 0.72, 22.0, 0.986, 1.10, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -182,8 +183,8 @@ ParticipantParams ParticipantParams::Default(int participant) {
   } else {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, scripted::kParticipantStream));
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.35 + 0.25 * u(rng), 0.45 + 0.25 * u(rng),
-         19.0 + 6.0 * u(rng),  0.6 + 0.12 * u(rng),  10.0 + 12.0 * u(rng), 0.544 + 0.16 * u(rng),
+    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 0.95 + 0.18 * u(rng), 0.45 + 0.25 * u(rng),
+         14.0 + 6.0 * u(rng),  0.72 + 0.12 * u(rng), 10.0 + 12.0 * u(rng), 0.76 + 0.23 * u(rng),
          0.6 + 0.5 * u(rng),   0.7 + 0.7 * u(rng)};
   }
   p.height_scale = r.height;

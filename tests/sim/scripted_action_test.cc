@@ -93,7 +93,7 @@ TEST(ScriptedActionTest, LabelsAndPlacementsAreHonoured) {
   }
 }
 
-TEST(ScriptedActionTest, GazeLeadIsHonouredWithinTwoFrames) {
+TEST(ScriptedActionTest, GazeLeadIsHonouredAsTheHeadAllows) {
   const Scripted& s = ThreeActions();
   RecordingSource src(std::make_shared<const Recording>(s.rec));
   predictor::Frame frame = predictor::MakeFrame(src.goals());
@@ -107,7 +107,10 @@ TEST(ScriptedActionTest, GazeLeadIsHonouredWithinTwoFrames) {
     }
   }
   ASSERT_TRUE(first.has_value());
-  EXPECT_NEAR(*first, a.reach_onset - 1.2 * kFps, 2.0);
+  // On its time, or as soon as the head's speed limit lets the eyes there (the object lies far
+  // to the side of the first frame's facing: the eyes wait at their range for the head).
+  EXPECT_GE(*first, a.reach_onset - 1.2 * kFps - 2.0);
+  EXPECT_LE(*first, a.reach_onset - 1.2 * kFps + 0.25 * kFps);
 }
 
 TEST(ScriptedActionTest, NoLookActionHasNoFixationBeforeTheGrasp) {

@@ -1,6 +1,7 @@
 // The scripted human's eyes and head, frame by frame: the response to a step of the target.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -61,8 +62,24 @@ Response RunFrames(const GazeParams& gaze, const std::vector<Fixation>& fixation
   return r;
 }
 
-TEST(GazeControllerTest, EyesJumpFirstAndTheHeadFollowsWithItsLag) {
-  const GazeParams gaze;  // dead zone 14 deg, gain 0.8, lag 0.15 s
+// The head's yaw goal after a shift from straight ahead to `yaw_deg` at eye height: the shift
+// runs from the head's direction to the target about the eyes' rest (down by eye_rest), the head
+// takes head_gain of its amplitude beyond the dead zone, the eyes keep at most
+// eye_residual_max_deg.
+double HeadYawGoalDeg(const GazeParams& g, double yaw_deg) {
+  const Eigen::Vector2d shift(yaw_deg, -g.eye_rest_pitch_deg);
+  const double amp = shift.norm();
+  const double head_part = g.head_gain * std::max(0.0, amp - g.head_dead_zone_deg) / amp;
+  Eigen::Vector2d residual =
+      shift - head_part * Eigen::Vector2d(shift.x(), g.head_pitch_share * shift.y());
+  if (residual.norm() > g.eye_residual_max_deg) {
+    residual *= g.eye_residual_max_deg / residual.norm();
+  }
+  return yaw_deg - residual.x();
+}
+
+TEST(GazeControllerTest, EyesJumpFirstAndTheHeadFollowsCriticallyDamped) {
+  const GazeParams gaze;  // dead zone 14 deg, gain 0.8, 90 % in 0.4 s
   const Response r = RunFrames(gaze, TargetStep(1.0, 30.0), 360);
   const int step = 120;  // t = 1 s
   EXPECT_NEAR(r.gaze_deg[step - 1], 0.0, 1e-9);
@@ -72,37 +89,67 @@ TEST(GazeControllerTest, EyesJumpFirstAndTheHeadFollowsWithItsLag) {
   const int primary_end = step + 11;  // 92 ms
   EXPECT_NEAR(r.gaze_deg[primary_end], gaze.hypometric_gain * 30.0, 1e-6);
   EXPECT_NEAR(r.gaze_deg[step + 40], 30.0, 1e-6);  // 333 ms: on the target
-  // The head has barely begun when the eyes are there, and never passes its goal.
-  const double goal = gaze.head_gain * (30.0 - gaze.head_dead_zone_deg);
+  // The head has barely begun when the eyes are there, never passes its goal and never turns
+  // faster than its limit.
+  const double goal = HeadYawGoalDeg(gaze, 30.0);
+  EXPECT_GT(goal, 5.0);
+  EXPECT_LT(goal, 30.0 - gaze.head_dead_zone_deg);
   EXPECT_GT(r.head_deg[primary_end], 0.0);
-  EXPECT_LT(r.head_deg[primary_end], 0.5 * goal);
+  EXPECT_LT(r.head_deg[primary_end], 0.4 * goal);
   for (int f = step; f < 360; ++f) {
-    ASSERT_GE(r.head_deg[f], r.head_deg[f - 1]) << f;
-    ASSERT_LE(r.head_deg[f], goal + 1e-9) << f;
+    ASSERT_GE(r.head_deg[f], r.head_deg[f - 1] - 1e-9) << f;
+    ASSERT_LE(r.head_deg[f], goal + 1e-6) << f;
+    ASSERT_LE((r.head_deg[f] - r.head_deg[f - 1]) / kDt, gaze.head_max_speed_deg_per_sec + 1e-6)
+        << f;
   }
-  // With the gaze still, the head closes the same share of the rest each frame: a first-order
-  // lag with head_time_constant_sec.
-  const double alpha = 1.0 - std::exp(-kDt / gaze.head_time_constant_sec);
-  for (int f = step + 60; f < step + 80; ++f) {
-    EXPECT_NEAR(r.head_deg[f + 1] - r.head_deg[f], alpha * (goal - r.head_deg[f]), 1e-9) << f;
-  }
-  EXPECT_NEAR(r.head_deg[359], goal, 0.01 * goal);  // 2 s = 13 time constants on
+  // 90 % of the way in head_settle_sec (one frame of the discrete step either way), at rest
+  // on the goal after 2 s.
+  const int settle = step + static_cast<int>(std::lround(gaze.head_settle_sec / kDt));
+  EXPECT_NEAR(r.head_deg[settle], 0.9 * goal, 0.03 * goal);
+  EXPECT_NEAR(r.head_deg[359], goal, 0.01 * goal);
 }
 
-TEST(GazeControllerTest, EyeRangePullsTheHeadAlong) {
+TEST(GazeControllerTest, AfterALargeShiftTheEyesKeepAtMostTheirResidual) {
   GazeParams gaze;
-  gaze.head_gain = 0.3;  // alone the head would turn 0.3 x (60 - 14) = 13.8 deg
+  gaze.head_gain = 0.3;  // alone the head would leave the eyes 46 deg off
   gaze.blink_on_large_shift_probability = 1.0;
   const Response r = RunFrames(gaze, TargetStep(1.0, 60.0), 360);
-  for (int f = 0; f < 360; ++f) {
-    ASSERT_LE(r.gaze_deg[f] - r.head_deg[f], gaze.eye_range_deg + 1e-9) << f;
-  }
-  EXPECT_NEAR(r.head_deg[359], 60.0 - gaze.eye_range_deg, 1e-6);
+  const double goal = HeadYawGoalDeg(gaze, 60.0);
+  EXPECT_GT(goal, 60.0 - gaze.eye_residual_max_deg);  // the pitch takes part of the residual
+  EXPECT_NEAR(r.head_deg[359], goal, 0.01 * goal);
   // The 60 degree shift comes with one blink, at its start.
   ASSERT_EQ(r.blink_frames.size(), 1u);
   EXPECT_EQ(r.blink_frames[0], 120);
   EXPECT_GE(r.blink_sec[0], 0.08);
   EXPECT_LE(r.blink_sec[0], 0.5);
+}
+
+TEST(GazeControllerTest, HeadSpeedLimitHoldsInTheWorldWhileTheBodyTurns) {
+  // The body turns left at 500 deg/s while the eyes go to a target 90 deg to the left: the
+  // head turns with the body, and its own turn on top is held to the limit in the world.
+  const GazeParams gaze;
+  const GazeControlParams params(gaze);
+  GazeControlState state;
+  const std::vector<Fixation> fixations = TargetStep(0.05, 90.0);
+  const GazeTargetFn target = [](const GazeTarget& t) { return t.point; };
+  std::mt19937_64 blink_rng(5);
+  GazeStepInputs in;
+  in.p_WE = Eigen::Vector3d(0, 0, kEyeHeight);
+  double last_world_yaw = 0.0;
+  const double body_rate = 500.0 * kDegToRad;
+  double max_world_rate = 0.0;
+  for (int f = 0; f < 60; ++f) {
+    in.t_sec = f * kDt;
+    const double body_yaw = std::min(body_rate * in.t_sec, 0.5 * kPi);
+    in.R_WB = Eigen::AngleAxisd(body_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    StepGaze(params, fixations, target, in, &blink_rng, &state);
+    state.last_dir_W = GazeDirection(params, fixations, target, state, in.t_sec, in.p_WE);
+    const double world_yaw = body_yaw + state.head_yaw;
+    if (f > 0) max_world_rate = std::max(max_world_rate, (world_yaw - last_world_yaw) / kDt);
+    last_world_yaw = world_yaw;
+  }
+  EXPECT_GT(max_world_rate / kDegToRad, 0.9 * gaze.head_max_speed_deg_per_sec);
+  EXPECT_LE(max_world_rate / kDegToRad, gaze.head_max_speed_deg_per_sec + 1e-6);
 }
 
 TEST(GazeControllerTest, ArrivingFixationLandsOnItsTime) {
@@ -119,14 +166,14 @@ TEST(GazeControllerTest, LimitToEyeRangeHoldsTheGazeAtTheRange) {
   const GazeControlParams params{GazeParams{}};
   const Eigen::Matrix3d R_WG = Eigen::Matrix3d::Identity();  // goggles forward: -Y
   const Eigen::Vector3d forward(0, -1, 0);
-  // 50 degrees to the side: held at 35.
-  const Eigen::Vector3d side = PointAt(50.0).normalized() - Eigen::Vector3d(0, 0, 0);
+  // 60 degrees to the side: held at 45.
+  const Eigen::Vector3d side = PointAt(60.0).normalized() - Eigen::Vector3d(0, 0, 0);
   const Eigen::Vector3d d_side(side.x(), side.y(), 0.0);
   const Eigen::Vector3d held = LimitToEyeRange(params, R_WG, d_side.normalized());
-  EXPECT_NEAR(std::acos(held.dot(forward)) / kDegToRad, 35.0, 1e-9);
-  EXPECT_NEAR(YawDeg(held), 35.0, 1e-9);
-  // 45 degrees down: the range reaches the rest's 15 degrees further down (50): not held.
-  const Eigen::Vector3d down(0, -std::cos(45.0 * kDegToRad), -std::sin(45.0 * kDegToRad));
+  EXPECT_NEAR(std::acos(held.dot(forward)) / kDegToRad, 45.0, 1e-9);
+  EXPECT_NEAR(YawDeg(held), 45.0, 1e-9);
+  // 54 degrees down: the range reaches the rest's 10 degrees further down (55): not held.
+  const Eigen::Vector3d down(0, -std::cos(54.0 * kDegToRad), -std::sin(54.0 * kDegToRad));
   EXPECT_TRUE(LimitToEyeRange(params, R_WG, down).isApprox(down, 1e-12));
 }
 

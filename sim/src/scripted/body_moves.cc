@@ -251,12 +251,13 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
             heading += w * WrapAngle(*final_yaw - heading);
             follow += (1.0 - alpha) * std::pow(w, 4);
           }
-          double turn = follow * WrapAngle(heading - yaw_);
-          if (follow > alpha) {
-            // The stiffened filter would pass a corner of the path straight on.
-            const double max_turn = walk_.final_turn_rate_deg_per_sec * kDegToRad * kDt;
-            turn = std::clamp(turn, -max_turn, max_turn);
-          }
+          // The heading turns no faster than walk_turn_rate_deg_per_sec (setting off with the
+          // rest of the turn on the spot), final_turn_rate_deg_per_sec where the stiffened
+          // filter would pass a corner of the path straight on.
+          const double max_turn = (follow > alpha ? walk_.final_turn_rate_deg_per_sec
+                                                  : walk_.walk_turn_rate_deg_per_sec) *
+                                  kDegToRad * kDt;
+          const double turn = std::clamp(follow * WrapAngle(heading - yaw_), -max_turn, max_turn);
           yaw_ = WrapAngle(yaw_ + turn);
           phase_ += 2.0 * kPi * v / (m_.stride_length * p_.height_scale) * kDt;
           // Near the ends: within near_end_start_m of the start and near_end_stop_m of the end,

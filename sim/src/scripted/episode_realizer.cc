@@ -152,6 +152,7 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
   const bool head_checked = sf->motion < c.head_check_motion || sf->hand_flight;
   if (!head_checked) return;
   const World& world = *posing->world;
+  const double yaw0 = head->head_yaw, pitch0 = head->head_pitch;
   // The body again with the head's present yaw and pitch.
   auto recompose = [&] {
     CommandHead(params.gaze, *head, &sf->cmd);
@@ -199,6 +200,12 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
       head->head_pitch = best;
       recompose();
     }
+  }
+  // The head moves out of the way no faster than it can turn.
+  if (head->head_yaw != yaw0 || head->head_pitch != pitch0) {
+    const double yaw1 = head->head_yaw, pitch1 = head->head_pitch;
+    AdoptHeadChange(params, yaw0, pitch0, head);
+    if (head->head_yaw != yaw1 || head->head_pitch != pitch1) recompose();
   }
 }
 

@@ -7,11 +7,14 @@ namespace intentsim::sim::scripted {
 
 GazeControlParams::GazeControlParams(const GazeParams& g)
     : gaze(g),
-      head_alpha(1.0 - std::exp(-kDt / g.head_time_constant_sec)),
+      // A critically damped move covers 90 % of its step at omega t = 3.89.
+      head_omega(3.89 / g.head_settle_sec),
+      head_max_speed(g.head_max_speed_deg_per_sec * kDegToRad),
       eye_range(g.eye_range_deg * kDegToRad),
       // The eyes rest this far below the head's forward axis (down positive, as the pitch
       // angles).
-      eye_rest(g.eye_rest_pitch_deg * kDegToRad) {}
+      eye_rest(g.eye_rest_pitch_deg * kDegToRad),
+      eye_residual_max(g.eye_residual_max_deg * kDegToRad) {}
 
 GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixation>& fixations,
                         const GazeTargetFn& target_point, const GazeStepInputs& in,
@@ -71,29 +74,57 @@ GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixat
   }
   const Eigen::Vector3d d_est = GazeDirection(params, fixations, target_point, s, t, p_eye);
 
-  // Head: toward the gaze beyond the dead zone, toward the hand goal in reaches; lagged;
-  // the eye stays within its range.
+  // Head: its share of each shift beyond the dead zone; the eyes keep the rest of the shift as
+  // their offset from the head while the fixation lasts (the head follows a target that moves
+  // about the body). Toward the hand goal in reaches.
   auto angles = [&](const Eigen::Vector3d& v_W) {
     const Eigen::Vector3d v = in.R_WB.transpose() * v_W;
     return Eigen::Vector2d(std::atan2(v.x(), -v.y()), std::atan2(-v.z(), v.head<2>().norm()));
   };
   const Eigen::Vector2d g_ang = angles(d_est);
-  const double eye_rest = params.eye_rest, eye_range = params.eye_range;
-  Eigen::Vector2d goal(HeadGoalDeg(gp, g_ang.x() / kDegToRad) * kDegToRad,
-                       HeadGoalDeg(gp, (g_ang.y() - eye_rest) / kDegToRad) * kDegToRad);
+  const Eigen::Vector2d head(s.head_yaw, s.head_pitch);
+  // Where the eyes go: the active fixation's target (the head moves with the saccade to it).
+  const Eigen::Vector2d t_ang =
+      angles((target_point(fixations[s.fixation].target) - p_eye).normalized());
+  if (switched || !s.residual_set) {
+    // The shift, from where the head points now to where the eyes go (about their rest).
+    const Eigen::Vector2d shift(WrapAngle(t_ang.x() - head.x()),
+                                t_ang.y() - params.eye_rest - head.y());
+    const double amp = shift.norm();
+    const double head_part = amp > 0.0 ? HeadShiftDeg(gp, amp / kDegToRad) * kDegToRad / amp : 0.0;
+    s.eye_residual =
+        shift - head_part * Eigen::Vector2d(shift.x(), gp.head_pitch_share * shift.y());
+    if (s.eye_residual.norm() > params.eye_residual_max) {
+      s.eye_residual *= params.eye_residual_max / s.eye_residual.norm();
+    }
+    s.residual_set = true;
+  }
+  Eigen::Vector2d goal(t_ang.x() - s.eye_residual.x(),
+                       t_ang.y() - params.eye_rest - s.eye_residual.y());
   if (in.p_WHandGoal) {
     const Eigen::Vector2d h_ang = angles((*in.p_WHandGoal - p_eye).normalized());
     goal = (1.0 - gp.head_hand_weight) * goal +
-           gp.head_hand_weight * Eigen::Vector2d(h_ang.x(), h_ang.y() - eye_rest);
+           gp.head_hand_weight * Eigen::Vector2d(h_ang.x(), h_ang.y() - params.eye_rest);
   }
-  s.head_yaw += params.head_alpha * WrapAngle(goal.x() - s.head_yaw);
-  s.head_pitch += params.head_alpha * (goal.y() - s.head_pitch);
-  s.head_yaw = std::clamp(s.head_yaw, g_ang.x() - eye_range, g_ang.x() + eye_range);
-  // The eyes turn up to eye_range above the head's forward axis and eye_range below their rest.
-  s.head_pitch = std::clamp(s.head_pitch, g_ang.y() - eye_rest - eye_range, g_ang.y() + eye_range);
-  s.head_yaw =
-      std::clamp(s.head_yaw, -gp.head_yaw_max_deg * kDegToRad, gp.head_yaw_max_deg * kDegToRad);
-  s.head_pitch = std::clamp(s.head_pitch, -gp.head_pitch_up_max_deg * kDegToRad,
+  goal.x() =
+      std::clamp(goal.x(), -gp.head_yaw_max_deg * kDegToRad, gp.head_yaw_max_deg * kDegToRad);
+  goal.y() = std::clamp(goal.y(), -gp.head_pitch_up_max_deg * kDegToRad,
+                        gp.head_pitch_down_max_deg * kDegToRad);
+  // Critically damped toward the goal (semi-implicit Euler), the speed held to its limit.
+  const double w = params.head_omega;
+  const Eigen::Vector2d error(WrapAngle(goal.x() - head.x()), goal.y() - head.y());
+  s.head_rate += kDt * (w * w * error - 2.0 * w * s.head_rate);
+  // The limit holds for the head in the world: the body's turn counts.
+  const double base_yaw = std::atan2(in.R_WB(1, 0), in.R_WB(0, 0));
+  const Eigen::Vector2d base_rate(s.base_yaw ? WrapAngle(base_yaw - *s.base_yaw) / kDt : 0.0, 0.0);
+  s.base_yaw = base_yaw;
+  const Eigen::Vector2d world_rate = s.head_rate + base_rate;
+  if (world_rate.norm() > params.head_max_speed) {
+    s.head_rate = world_rate * (params.head_max_speed / world_rate.norm()) - base_rate;
+  }
+  s.head_yaw = std::clamp(head.x() + kDt * s.head_rate.x(), -gp.head_yaw_max_deg * kDegToRad,
+                          gp.head_yaw_max_deg * kDegToRad);
+  s.head_pitch = std::clamp(head.y() + kDt * s.head_rate.y(), -gp.head_pitch_up_max_deg * kDegToRad,
                             gp.head_pitch_down_max_deg * kDegToRad);
   result.gaze_angles = g_ang;
   return result;
@@ -135,6 +166,19 @@ Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Ma
   const double range = params.eye_range + params.eye_rest * down_share;
   if (off > range) return Slerp(h_W, d_W, range / off).normalized();
   return d_W;
+}
+
+void AdoptHeadChange(const GazeControlParams& params, double yaw0, double pitch0,
+                     GazeControlState* state) {
+  GazeControlState& s = *state;
+  // The angles before the step: where the head was in the last frame.
+  const Eigen::Vector2d before = Eigen::Vector2d(yaw0, pitch0) - kDt * s.head_rate;
+  Eigen::Vector2d change = Eigen::Vector2d(s.head_yaw, s.head_pitch) - before;
+  const double max_step = params.head_max_speed * kDt;
+  if (change.norm() > max_step) change *= max_step / change.norm();
+  s.head_yaw = before.x() + change.x();
+  s.head_pitch = before.y() + change.y();
+  s.head_rate = change / kDt;
 }
 
 void CommandHead(const GazeParams& params, const GazeControlState& state, BodyCommand* cmd) {

@@ -1,9 +1,9 @@
 #pragma once
 // The eyes and the head of the scripted human frame by frame (private to intentsim::sim): which
 // fixation of the timeline is active, the saccade to it (minimum-jerk, hypometric primary and
-// corrective saccade, blinks on large shifts), the head's goal beyond its dead zone with a
-// first-order lag, and the eyes' range about the head. Immutable parameters, mutable state, one
-// step per frame (docs/synthetic-humans.md, "Gaze").
+// corrective saccade, blinks on large shifts), the head's share of each shift beyond its dead
+// zone, reached by a critically damped, speed-limited move, and the eyes' range about the head.
+// Immutable parameters, mutable state, one step per frame (docs/synthetic-humans.md, "Gaze").
 //
 // Angles: yaw left positive and pitch down positive, relative to the base frame B (level,
 // yawed with the body), radians.
@@ -25,9 +25,11 @@ namespace intentsim::sim::scripted {
 struct GazeControlParams {
   explicit GazeControlParams(const GazeParams& gaze);
   GazeParams gaze;
-  double head_alpha;  ///< share of the head's remaining turn per frame (head_time_constant_sec)
-  double eye_range;   ///< GazeParams::eye_range_deg, radians
-  double eye_rest;    ///< GazeParams::eye_rest_pitch_deg (below the head's forward axis), radians
+  double head_omega;      ///< natural frequency of the head's move, rad/s (head_settle_sec)
+  double head_max_speed;  ///< GazeParams::head_max_speed_deg_per_sec, rad/s
+  double eye_range;       ///< GazeParams::eye_range_deg, radians
+  double eye_rest;  ///< GazeParams::eye_rest_pitch_deg (below the head's forward axis), radians
+  double eye_residual_max;  ///< GazeParams::eye_residual_max_deg, radians
 };
 
 /// The eyes' and the head's state, carried from frame to frame.
@@ -39,6 +41,13 @@ struct GazeControlState {
   double corrective_sec = 0.0;  ///< duration of the corrective saccade
   Eigen::Vector3d last_dir_W = Eigen::Vector3d(0, -1, 0);  ///< last frame's gaze, world, unit
   double head_yaw = 0.0, head_pitch = 0.0;                 ///< radians
+  Eigen::Vector2d head_rate = Eigen::Vector2d::Zero();     ///< yaw and pitch rates, rad/s
+  /// The eyes' offset from the head that the head keeps for the active fixation (yaw, pitch
+  /// about the eyes' rest): what is left of the shift to it after the head's share.
+  Eigen::Vector2d eye_residual = Eigen::Vector2d::Zero();
+  bool residual_set = false;  ///< eye_residual was set for the first fixation
+  /// The base frame's yaw in the last frame (the head's speed limit holds in the world).
+  std::optional<double> base_yaw;
 };
 
 /// The world point of a gaze target in the current frame.
@@ -62,9 +71,10 @@ struct GazeStepResult {
 };
 
 /// One frame: moves to the fixation due at `in.t_sec` (early for one that must arrive at its
-/// time), starts the saccade to it (drawing a blink from `blink_rng` for large shifts), then
-/// turns the head toward the gaze with its lag, keeping the eyes within their range of the head
-/// and the head within its limits. `fixations` non-empty, ordered by time.
+/// time), starts the saccade to it (drawing a blink from `blink_rng` for large shifts) and sets
+/// the head's share of the shift, then moves the head toward its goal (the gaze less the eyes'
+/// residual offset), critically damped and speed-limited, within its limits. `fixations`
+/// non-empty, ordered by time.
 GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixation>& fixations,
                         const GazeTargetFn& target_point, const GazeStepInputs& in,
                         std::mt19937_64* blink_rng, GazeControlState* state);
@@ -80,6 +90,12 @@ Eigen::Vector3d GazeDirection(const GazeControlParams& params,
 /// it the gaze waits for the head and body. The range reaches eye_rest further down.
 Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Matrix3d& R_WG,
                                 const Eigen::Vector3d& d_W);
+
+/// After the head's angles of `state` were changed from outside the controller (the head kept
+/// clear of furniture): the change from `yaw0`, `pitch0` (the angles the step gave) is held to
+/// what the head's speed limit allows in one frame, and the head's rates take the change.
+void AdoptHeadChange(const GazeControlParams& params, double yaw0, double pitch0,
+                     GazeControlState* state);
 
 /// Writes the head's angles of `state` into `cmd`, the yaw with the stride-locked oscillation
 /// of the gait (GazeParams::stride_head_yaw_rad at full amplitude).

@@ -76,16 +76,32 @@ struct GazeParams {
   double switch_object_share = 0.45;
   /// Share of actions that re-fixate the previous placement once during the approach.
   double previous_spot_probability = 0.10;
-  // Head-eye coordination (Freedman & Sparks 1997; Fuller 1992; Stahl).
-  double head_dead_zone_deg = 14.0;      ///< gaze shifts within this are made by the eyes alone
-  double head_gain = 0.80;               ///< head share of the gaze angle beyond the dead zone
-  double head_time_constant_sec = 0.15;  ///< first-order lag of the head toward its goal
-  double eye_range_deg = 35.0;           ///< eye-in-head limit; the head is pulled along beyond it
-  double head_hand_weight = 0.10;        ///< head pulled toward the hand goal during reaches
+  // Head-eye coordination (Freedman & Sparks 1997; Stahl 1999; Freedman 2008).
+  /// Gaze shifts within this amplitude (about the head's present direction) are made by the
+  /// eyes alone (the eye-only range, 15-20 deg, Stahl 1999); larger ones recruit the head.
+  double head_dead_zone_deg = 14.0;
+  /// The head's share of a shift's amplitude beyond the dead zone (slope 0.6-0.9 of head over
+  /// gaze amplitude, Stahl 1999; Freedman & Sparks 1997). Pitch and yaw alike: looking down at a
+  /// table flexes the neck.
+  double head_gain = 0.80;
+  /// The head's move to its goal: critically damped, 90 % done in head_settle_sec (head
+  /// movements of 20-60 deg gaze shifts last 0.2-0.5 s, Freedman & Sparks 1997), never faster
+  /// than head_max_speed_deg_per_sec (peaks of 200-400 deg/s in reaching, Freedman 2008).
+  /// The head's share in pitch relative to its share in yaw (1: the same).
+  double head_pitch_share = 1.0;
+  double head_settle_sec = 0.40;
+  double head_max_speed_deg_per_sec = 300.0;
+  /// After a large shift the eyes stay at most this far from the head's direction (the rest of
+  /// the shift is the head's).
+  double eye_residual_max_deg = 20.0;
+  /// Eye-in-head limit: beyond it the gaze waits for the head (oculomotor range about 45-50
+  /// deg, Guitton & Volle 1987).
+  double eye_range_deg = 45.0;
+  double head_hand_weight = 0.10;  ///< head pulled toward the hand goal during reaches
   /// The eyes' rest direction, this far below the head's forward axis (the normal line of
   /// sight, 10-15 deg below the horizontal with the head erect). The head's dead zone is about
   /// it; the eyes reach eye_range_deg above the forward axis and eye_range_deg below the rest.
-  double eye_rest_pitch_deg = 15.0;
+  double eye_rest_pitch_deg = 10.0;
   /// The head's limits relative to the base frame: yaw either way, pitch up and down.
   double head_yaw_max_deg = 80.0, head_pitch_up_max_deg = 40.0, head_pitch_down_max_deg = 60.0;
   /// Stride-locked head yaw at full gait amplitude, radians (1.7 deg).
@@ -123,9 +139,9 @@ double SaccadeDurationSec(const GazeParams& params, double amplitude_deg);
 /// Draws from a lognormal with the given median and sigma of log, clamped to [lo, hi].
 double SampleLogNormal(std::mt19937_64& rng, double median, double sigma_log, double lo, double hi);
 
-/// The head's goal angle for a gaze angle relative to the trunk (degrees, one axis): zero inside
-/// the dead zone, head_gain times the excess beyond it.
-double HeadGoalDeg(const GazeParams& params, double gaze_deg);
+/// The head's part of a gaze shift of `amplitude_deg` about the head's present direction
+/// (degrees): zero within the dead zone, head_gain times the excess beyond it.
+double HeadShiftDeg(const GazeParams& params, double amplitude_deg);
 
 /// Rotation from the camera-style eye-tracker frame (+z forward, +x right, +y down) to the
 /// goggles frame (MoGaze body convention: forward -Y, left +X, up +Z), with a small mounting

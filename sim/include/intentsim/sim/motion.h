@@ -66,6 +66,11 @@ struct ArmIkTarget {
   double max_swivel_step = 0.0;
 };
 
+/// The smallest angle between the upper arm and the forearm the arm IK gives, degrees: the
+/// elbow's flexion is limited to about 145-150 deg (Soucie et al. 2011, normal joint range of
+/// motion).
+inline constexpr double kMinElbowIncludedDeg = 31.0;
+
 /// Result of the right-arm inverse kinematics: local joint angles for the 66-column row.
 struct ArmIkSolution {
   Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();  ///< rShoulderRotX/Y/Z

@@ -61,7 +61,11 @@ struct WalkParams {
   /// the walk put hips and elbows into the shelves during arrivals). A walk that ends 20 deg or
   /// more short of its final heading turns the rest on the spot.
   double face_turn_m = 0.6;
-  double final_turn_rate_deg_per_sec = 720.0;
+  double final_turn_rate_deg_per_sec = 300.0;
+  /// Elsewhere along a walk the heading turns at most this fast (a walk setting off with up to
+  /// set_off_turn_deg left of its turn had turned at up to 850 deg/s; people turn their trunk
+  /// at 100-200 deg/s while walking, X).
+  double walk_turn_rate_deg_per_sec = 200.0;
   /// The gait amplitude changes by at most this much a frame (full to none in 0.25 s).
   double gait_amplitude_rate = 1.0 / 30.0;
   /// Shorter steps near the ends of a walk: within near_end_start_m of the start and
@@ -180,11 +184,11 @@ struct ClearanceParams {
 
 /// Timing and speed of the body (defaults and their sources: docs/synthetic-humans.md).
 struct MotionParams {
-  double walk_speed = 1.35;              ///< cruise walking speed, m/s (Bohannon 1997)
-  double walk_ramp_sec = 0.5;            ///< speed ramp at the start and end of a walk
+  double walk_speed = 0.95;              ///< cruise walking speed, m/s (short indoor walks; X)
+  double walk_ramp_sec = 0.7;            ///< speed ramp at the start and end of a walk
   double carry_speed_factor = 0.90;      ///< walking speed factor carrying an open container
-  double turn_rate_deg_per_sec = 250.0;  ///< turning on the spot
-  double reach_duration_sec = 0.60;      ///< reach movement time, mean (Jeannerod 1984; X)
+  double turn_rate_deg_per_sec = 150.0;  ///< turning on the spot
+  double reach_duration_sec = 0.84;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
   /// The reach (and the place) begins this long before the person has arrived: during the
   /// last steps and the final turn (at most the whole arrival).
@@ -201,7 +205,7 @@ struct MotionParams {
   double side_grasp_tilt_deg = 20.0;
   double grasp_hold_sec = 0.03;    ///< hand on the object before lift-off (X; calibrated)
   double release_hold_sec = 0.12;  ///< hand stays after release
-  double retract_sec = 0.50;       ///< hand back to carry/neutral
+  double retract_sec = 0.70;       ///< hand back to carry/neutral (with the step back)
   /// Idle at the previous placement, including the decision time (lognormal; median ×
   /// participant factor in ParticipantParams::Default).
   double idle_median_sec = 0.5;
