@@ -95,7 +95,7 @@ TEST(GazeControllerTest, EyesJumpFirstAndTheHeadFollowsCriticallyDamped) {
   EXPECT_GT(goal, 5.0);
   EXPECT_LT(goal, 30.0 - gaze.head_dead_zone_deg);
   EXPECT_GT(r.head_deg[primary_end], 0.0);
-  EXPECT_LT(r.head_deg[primary_end], 0.4 * goal);
+  EXPECT_LT(r.head_deg[primary_end], 0.5 * goal);
   for (int f = step; f < 360; ++f) {
     ASSERT_GE(r.head_deg[f], r.head_deg[f - 1] - 1e-9) << f;
     ASSERT_LE(r.head_deg[f], goal + 1e-6) << f;

@@ -158,11 +158,23 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
     CommandHead(params.gaze, *head, &sf->cmd);
     posing->Compose(sf->cmd);
   };
+  // The clearest head pose tried: the one kept at the end.
+  double best_depth = std::numeric_limits<double>::infinity();
+  double best_yaw = yaw0, best_pitch = pitch0;
+  auto measure = [&] {
+    const double depth = HeadPenetration(world);
+    if (depth < best_depth) {
+      best_depth = depth;
+      best_yaw = head->head_yaw;
+      best_pitch = head->head_pitch;
+    }
+    return depth;
+  };
   // The pitch (with `turn`, yaw and pitch) × head_back_factor, up to head_back_steps times,
   // while the head or neck is deeper than head_clearance_m; returns their depth at the end.
   auto head_back = [&](bool turn) {
     for (int k = 0;; ++k) {
-      const double depth = HeadPenetration(world);
+      const double depth = measure();
       if (depth <= c.head_clearance_m || k == c.head_back_steps) return depth;
       if (turn) head->head_yaw *= c.head_back_factor;
       head->head_pitch *= c.head_back_factor;
@@ -170,19 +182,16 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
     }
   };
   std::optional<double> head_depth;  // of the head pose as it is now, once measured
-  if (head->head_pitch > c.head_check_pitch_deg * kDegToRad) head_depth = head_back(false);
   const auto clear = [&] { return head_depth && *head_depth <= c.head_clearance_m; };
-  if (!clear() && std::max(std::abs(head->head_yaw), std::abs(head->head_pitch)) >
-                      c.head_check_turn_deg * kDegToRad) {
-    head_depth = head_back(true);
-  }
-  // A head still in a board above a trunk that leans far forward under it (more than
+  // A head in a board above a trunk that leans far forward under it (more than
   // head_down_lean_deg) goes down from under the board when it pitches down: toward the
   // farthest down the eyes' range allows (the eyes looking up eye_range_deg to the gaze, at most
   // head_pitch_down_max_deg), in head_back_steps steps, until clear; the shallowest of these if
-  // none is.
-  if (!clear() && sf->cmd.lean > c.head_down_lean_deg * kDegToRad) {
-    double depth = head_depth ? *head_depth : HeadPenetration(world);
+  // none is. Tried first (pitching back up would take the head further into the board), and
+  // again after the turn back toward the trunk's facing.
+  const bool leaning = sf->cmd.lean > c.head_down_lean_deg * kDegToRad;
+  const auto pitch_down = [&] {
+    double depth = head_depth ? *head_depth : measure();
     const double from = head->head_pitch;
     const double down =
         std::min(params.gaze.head_pitch_down_max_deg * kDegToRad, gaze_pitch + params.eye_range);
@@ -190,7 +199,7 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
     for (int k = 1; k <= c.head_back_steps && depth > c.head_clearance_m && down > from; ++k) {
       head->head_pitch = from + (down - from) * k / c.head_back_steps;
       recompose();
-      const double d = HeadPenetration(world);
+      const double d = measure();
       if (d < depth) {
         depth = d;
         best = head->head_pitch;
@@ -200,6 +209,21 @@ void KeepHeadClear(const ClearanceParams& c, const GazeControlParams& params, do
       head->head_pitch = best;
       recompose();
     }
+    head_depth = depth;
+  };
+  if (leaning) pitch_down();
+  if (!clear() && head->head_pitch > c.head_check_pitch_deg * kDegToRad) {
+    head_depth = head_back(false);
+  }
+  if (!clear() && std::max(std::abs(head->head_yaw), std::abs(head->head_pitch)) >
+                      c.head_check_turn_deg * kDegToRad) {
+    head_depth = head_back(true);
+  }
+  if (!clear() && leaning) pitch_down();
+  if (head_depth && *head_depth > best_depth) {
+    head->head_yaw = best_yaw;
+    head->head_pitch = best_pitch;
+    recompose();
   }
   // The head moves out of the way no faster than it can turn.
   if (head->head_yaw != yaw0 || head->head_pitch != pitch0) {

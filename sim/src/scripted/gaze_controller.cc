@@ -101,6 +101,8 @@ GazeStepResult StepGaze(const GazeControlParams& params, const std::vector<Fixat
   }
   Eigen::Vector2d goal(t_ang.x() - s.eye_residual.x(),
                        t_ang.y() - params.eye_rest - s.eye_residual.y());
+  goal += s.clearance_offset;
+  s.clearance_offset *= std::exp(-kDt / kClearanceMemorySec);
   if (in.p_WHandGoal) {
     const Eigen::Vector2d h_ang = angles((*in.p_WHandGoal - p_eye).normalized());
     goal = (1.0 - gp.head_hand_weight) * goal +
@@ -173,6 +175,7 @@ void AdoptHeadChange(const GazeControlParams& params, double yaw0, double pitch0
   GazeControlState& s = *state;
   // The angles before the step: where the head was in the last frame.
   const Eigen::Vector2d before = Eigen::Vector2d(yaw0, pitch0) - kDt * s.head_rate;
+  s.clearance_offset += Eigen::Vector2d(s.head_yaw - yaw0, s.head_pitch - pitch0);
   Eigen::Vector2d change = Eigen::Vector2d(s.head_yaw, s.head_pitch) - before;
   const double max_step = params.head_max_speed * kDt;
   if (change.norm() > max_step) change *= max_step / change.norm();

@@ -48,7 +48,13 @@ struct GazeControlState {
   bool residual_set = false;  ///< eye_residual was set for the first fixation
   /// The base frame's yaw in the last frame (the head's speed limit holds in the world).
   std::optional<double> base_yaw;
+  /// Added to the head's goal: where the head was kept clear of furniture it keeps away from
+  /// it for a while (AdoptHeadChange adds to it; it fades with kClearanceMemorySec).
+  Eigen::Vector2d clearance_offset = Eigen::Vector2d::Zero();
 };
+
+/// The time constant with which GazeControlState::clearance_offset fades, seconds.
+inline constexpr double kClearanceMemorySec = 0.5;
 
 /// The world point of a gaze target in the current frame.
 using GazeTargetFn = std::function<Eigen::Vector3d(const GazeTarget&)>;
@@ -93,7 +99,9 @@ Eigen::Vector3d LimitToEyeRange(const GazeControlParams& params, const Eigen::Ma
 
 /// After the head's angles of `state` were changed from outside the controller (the head kept
 /// clear of furniture): the change from `yaw0`, `pitch0` (the angles the step gave) is held to
-/// what the head's speed limit allows in one frame, and the head's rates take the change.
+/// what the head's speed limit allows in one frame, the head's
+/// rates take the change, and the head's goal keeps the whole change for the next frames
+/// (clearance_offset).
 void AdoptHeadChange(const GazeControlParams& params, double yaw0, double pitch0,
                      GazeControlState* state);
 

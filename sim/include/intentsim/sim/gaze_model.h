@@ -84,12 +84,13 @@ struct GazeParams {
   /// gaze amplitude, Stahl 1999; Freedman & Sparks 1997). Pitch and yaw alike: looking down at a
   /// table flexes the neck.
   double head_gain = 0.80;
-  /// The head's move to its goal: critically damped, 90 % done in head_settle_sec (head
-  /// movements of 20-60 deg gaze shifts last 0.2-0.5 s, Freedman & Sparks 1997), never faster
-  /// than head_max_speed_deg_per_sec (peaks of 200-400 deg/s in reaching, Freedman 2008).
   /// The head's share in pitch relative to its share in yaw (1: the same).
   double head_pitch_share = 1.0;
-  double head_settle_sec = 0.40;
+  /// The head's move to its goal: critically damped, 90 % done in head_settle_sec (head
+  /// movements of 20-60 deg gaze shifts last 0.2-0.5 s, Freedman & Sparks 1997; 0.28 s calibrated
+  /// on S2 of `intentsim stats`), never faster
+  /// than head_max_speed_deg_per_sec (peaks of 200-400 deg/s in reaching, Freedman 2008).
+  double head_settle_sec = 0.28;
   double head_max_speed_deg_per_sec = 300.0;
   /// After a large shift the eyes stay at most this far from the head's direction (the rest of
   /// the shift is the head's).

@@ -188,7 +188,7 @@ struct MotionParams {
   double walk_ramp_sec = 0.7;            ///< speed ramp at the start and end of a walk
   double carry_speed_factor = 0.90;      ///< walking speed factor carrying an open container
   double turn_rate_deg_per_sec = 150.0;  ///< turning on the spot
-  double reach_duration_sec = 0.84;      ///< reach movement time, mean (Jeannerod 1984; X)
+  double reach_duration_sec = 0.60;      ///< reach movement time, mean (Jeannerod 1984; X)
   double reach_duration_sd_sec = 0.10;
   /// The reach (and the place) begins this long before the person has arrived: during the
   /// last steps and the final turn (at most the whole arrival).
@@ -208,7 +208,7 @@ struct MotionParams {
   double retract_sec = 0.70;       ///< hand back to carry/neutral (with the step back)
   /// Idle at the previous placement, including the decision time (lognormal; median ×
   /// participant factor in ParticipantParams::Default).
-  double idle_median_sec = 0.5;
+  double idle_median_sec = 1.5;
   double idle_sigma_log = 0.6;
   double idle_max_sec = 6.0;
   /// The first action's idle (no previous placement to leave): a fixed stand, seconds.
