@@ -3,7 +3,8 @@
 # CI (.ci/run) runs it with --sanitize --tsan.
 #   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
 #               (preset asan) and runs the suite there (without the long whole-episode motion
-#               regressions, ScriptedEpisodeRegressionTest), leak checks on, then builds the
+#               regressions, ScriptedEpisodeRegressionTest and RealismRegressionTest), leak
+#               checks on, then builds the
 #               libFuzzer targets (clang) into build-fuzz and fuzzes each one while it finds new
 #               coverage (scripts/fuzz.sh: corpus and regression inputs first)
 #   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
