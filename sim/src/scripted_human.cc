@@ -91,6 +91,7 @@ void WalkParams::Validate() const {
   CheckRange(t, "near_end_blend_m", near_end_blend_m, 0.01, 5.0);
   CheckRange(t, "tuck_full_m", tuck_full_m, 0.0, 2.0);
   CheckRange(t, "tuck_none_m", tuck_none_m, tuck_full_m + 1e-3, 2.0);
+  CheckRange(t, "tuck_rate_per_sec", tuck_rate_per_sec, 0.1, 1000.0);
   CheckRange(t, "tuck_lead_sec", tuck_lead_sec, 0.0, 5.0);
   CheckRange(t, "tuck_free_ends_m", tuck_free_ends_m, 0.0, 5.0);
   CheckRange(t, "tucked_hand_shift_B.norm()", tucked_hand_shift_B.norm(), 0.0, 0.5);

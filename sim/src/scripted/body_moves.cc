@@ -236,12 +236,18 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
       kNumNearEndStepVariants,
       [&](int variant) {
         const bool all_along = variant == 3 || variant == 4;
+        double last_tuck = frames.empty() ? 0.0 : frames.back().cmd.arm_tuck;
+        const double tuck_step = walk_.tuck_rate_per_sec * kDt;
         for (int k = 1; k <= n; ++k) {
           const double t = k * kDt;
           const double d = profile.Distance(t);
           const double v = profile.Speed(t);
           base_ = bases[k - 1];
-          tuck_ = tuck[k - 1];
+          // The arms draw in and out at most at WalkParams::tuck_rate_per_sec, from the tuck
+          // before the walk, and are out again at its end.
+          tuck_ = std::clamp(tuck[k - 1], last_tuck - tuck_step, last_tuck + tuck_step);
+          tuck_ = std::min(tuck_, (n - k) * tuck_step);
+          last_tuck = tuck_;
           double heading =
               YawFacing(line.Tangent(std::min(d + walk_.heading_lookahead_m, line.length())));
           double follow = alpha;

@@ -75,6 +75,10 @@ struct WalkParams {
   /// (none beyond tuck_none_m), from tuck_lead_sec ahead; not for the furniture at either end
   /// within tuck_free_ends_m of the path's ends.
   double tuck_full_m = 0.30, tuck_none_m = 0.42, tuck_lead_sec = 0.4, tuck_free_ends_m = 0.8;
+  /// The arms draw in (and out) at most this much a second, from the tuck before the walk and
+  /// back to none at its end (a walk that set off beside a chair drew the right hand in 15 cm
+  /// within a frame; X).
+  double tuck_rate_per_sec = 4.0;
   /// The right hand drawn in moves by this much, base frame (+x left, +y back, +z up), metres.
   Eigen::Vector3d tucked_hand_shift_B = Eigen::Vector3d(0.11, -0.02, 0.10);
   /// Throws std::invalid_argument naming the violated constraint.
