@@ -182,6 +182,125 @@ void PostureParams::Validate() const {
   CheckRange(t, "pelvis_bob", pelvis_bob, 0.0, 0.1);
   CheckRange(t, "trunk_sway", trunk_sway, 0.0, 0.5);
   CheckRange(t, "head_share", head_share, 0.0, 1.0);
+  CheckRange(t, "min_knee_flex", min_knee_flex, 0.0, 0.5);
+}
+
+void GaitParams::Validate() const {
+  const char* t = "GaitParams";
+  CheckRange(t, "stance_share", stance_share, 0.5, 0.8);
+  CheckRange(t, "walk_ratio_m_s", walk_ratio_m_s, 0.1, 1.0);
+  CheckRange(t, "plant_share", plant_share, 0.0, 1.0);
+  CheckRange(t, "heel_strike_pitch_deg", heel_strike_pitch_deg, 0.0, 40.0);
+  CheckRange(t, "loading_share", loading_share, 0.0, 0.5);
+  CheckRange(t, "loading_max_sec", loading_max_sec, 0.0, 1.0);
+  CheckRange(t, "heel_rise_share", heel_rise_share, loading_share, 1.0);
+  CheckRange(t, "heel_rise_max_sec", heel_rise_max_sec, 0.0, 1.0);
+  CheckRange(t, "toe_off_pitch_deg", toe_off_pitch_deg, 0.0, 70.0);
+  CheckRange(t, "swing_lift_m", swing_lift_m, 0.0, 0.3);
+  CheckRange(t, "shuffle_lift_m", shuffle_lift_m, 0.0, swing_lift_m);
+  CheckRange(t, "swing_ramp_share", swing_ramp_share, 0.05, 0.5);
+  CheckRange(t, "min_swing_sec", min_swing_sec, 0.05, 2.0);
+  CheckRange(t, "max_swing_sec", max_swing_sec, min_swing_sec, 5.0);
+  CheckRange(t, "step_tolerance_m", step_tolerance_m, 0.01, 1.0);
+  CheckRange(t, "step_tolerance_deg", step_tolerance_deg, 1.0, 90.0);
+  CheckRange(t, "shuffle_sec", shuffle_sec, 0.05, 2.0);
+  CheckRange(t, "shuffle_lead_sec", shuffle_lead_sec, 0.0, 2.0);
+  CheckRange(t, "min_double_support_sec", min_double_support_sec, 0.0, 1.0);
+  CheckRange(t, "max_twist_deg", max_twist_deg, step_tolerance_deg, 90.0);
+  CheckRange(t, "pelvis_smooth_sec", pelvis_smooth_sec, 0.0, 1.0);
+  CheckRange(t, "max_pelvis_drop_m", max_pelvis_drop_m, 0.0, 0.5);
+}
+
+double LegGeometry::Reach(Leg leg, double knee_flex) const {
+  const int i = static_cast<int>(leg);
+  return std::sqrt(thigh[i] * thigh[i] + shank[i] * shank[i] +
+                   2.0 * thigh[i] * shank[i] * std::cos(knee_flex + knee_tilt[i]));
+}
+
+namespace {
+
+// LegGeometry::knee_tilt of the bones hip-knee `t_hk` and knee-ankle `t_ka`.
+double KneeTilt(const Eigen::Vector3d& t_hk, const Eigen::Vector3d& t_ka) {
+  return std::atan2(t_ka.y(), -t_ka.z()) - std::atan2(t_hk.y(), -t_hk.z());
+}
+
+}  // namespace
+
+LegGeometry LegGeometryOf(const BoneOffsets& offsets) {
+  auto col = [&](HumanJoint j) { return offsets.col(static_cast<int>(j)); };
+  LegGeometry g;
+  g.p_BHip[0] = col(HumanJoint::kLHip);
+  g.p_BHip[1] = col(HumanJoint::kRHip);
+  g.thigh[0] = col(HumanJoint::kLKnee).norm();
+  g.thigh[1] = col(HumanJoint::kRKnee).norm();
+  g.shank[0] = col(HumanJoint::kLAnkle).norm();
+  g.shank[1] = col(HumanJoint::kRAnkle).norm();
+  g.knee_tilt[0] = KneeTilt(col(HumanJoint::kLKnee), col(HumanJoint::kLAnkle));
+  g.knee_tilt[1] = KneeTilt(col(HumanJoint::kRKnee), col(HumanJoint::kRAnkle));
+  g.p_AToe = col(HumanJoint::kRToe);
+  // Sole below the ankle: the toe joint drop plus half the toe box height.
+  g.sole = -g.p_AToe.z() + 0.0273;
+  // The heel: the back end of the foot box (0.052 m behind the ankle in MoGaze p1_1, 0.385 of
+  // the ankle-toe length), on the floor.
+  g.p_AHeel = Eigen::Vector3d(0.0, -0.385 * g.p_AToe.y(), -g.sole);
+  g.standing_height = g.thigh[1] + g.shank[1] + g.sole;
+  return g;
+}
+
+LegIkSolution SolveLegIk(const BoneOffsets& offsets, Leg leg, const Eigen::Isometry3d& X_WBase,
+                         const FootTarget& target, double min_knee_flex) {
+  const bool left = leg == Leg::kLeft;
+  const int hip = static_cast<int>(left ? HumanJoint::kLHip : HumanJoint::kRHip);
+  const Eigen::Vector3d t_hk = offsets.col(hip + 1), t_ka = offsets.col(hip + 2);
+  const double l1 = t_hk.norm(), l2 = t_ka.norm();
+  const Eigen::Vector3d p_WH = X_WBase * offsets.col(hip).eval();
+  const Eigen::Matrix3d R_WF = (Eigen::AngleAxisd(target.yaw, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(target.pitch, Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
+  LegIkSolution out;
+  const Eigen::Vector3d d = target.p_WAnkle - p_WH;
+  double dist = d.norm();
+  const Eigen::Vector3d d_hat =
+      dist > 1e-9 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+  // The knee joint flexed at least min_knee_flex and at most ~160 deg.
+  const double tilt = KneeTilt(t_hk, t_ka);
+  const double max_dist =
+      std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(min_knee_flex + tilt));
+  const double min_dist = std::sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(2.8));
+  if (dist > max_dist + 1e-9 || dist < min_dist) {
+    out.reachable = false;
+    dist = std::clamp(dist, min_dist, max_dist);
+  }
+  const double cos_alpha =
+      std::clamp((l1 * l1 + dist * dist - l2 * l2) / (2.0 * l1 * dist), -1.0, 1.0);
+  const double sin_alpha = std::sqrt(std::max(0.0, 1.0 - cos_alpha * cos_alpha));
+  // The knee points along the foot's heading (the leg's plane holds it and the hip-ankle line).
+  const Eigen::Vector3d forward(std::sin(target.yaw), -std::cos(target.yaw), 0.0);
+  Eigen::Vector3d e = forward - forward.dot(d_hat) * d_hat;
+  if (e.norm() < 1e-6) {
+    const Eigen::Vector3d body = X_WBase.linear() * Eigen::Vector3d(0.0, -1.0, 0.0);
+    e = body - body.dot(d_hat) * d_hat;
+    if (e.norm() < 1e-6) e = AnyOrthogonal(d_hat);
+  }
+  e.normalize();
+  const Eigen::Vector3d p_WK = p_WH + l1 * (cos_alpha * d_hat + sin_alpha * e);
+  const Eigen::Vector3d u = (p_WK - p_WH) / l1;
+  // The knee axis: the thigh's local x (left) across the leg's plane.
+  const Eigen::Vector3d n = e.cross(d_hat).normalized();
+  const Eigen::Vector3d n_perp = (n - n.dot(u) * u).normalized();
+  const Eigen::Vector3d a = t_hk.normalized();
+  Eigen::Vector3d b = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(a) * a;
+  b = b.norm() > 1e-6 ? Eigen::Vector3d(b.normalized()) : AnyOrthogonal(a);
+  const Eigen::Matrix3d R_WT = AlignFrames(a, b, u, n_perp);
+  // The knee turns the shank onto knee -> ankle (about the thigh's x but for the bone's small
+  // sideways offset).
+  const Eigen::Vector3d s_T = R_WT.transpose() * (p_WH + dist * d_hat - p_WK);
+  const Eigen::Matrix3d R_TK = Eigen::Quaterniond::FromTwoVectors(t_ka, s_T).toRotationMatrix();
+  out.hip = DecomposeXyz(X_WBase.linear().transpose() * R_WT);
+  out.knee = DecomposeXyz(R_TK);
+  out.ankle = DecomposeXyz((R_WT * R_TK).transpose() * R_WF);
+  out.toe = Eigen::Vector3d(target.toe, 0.0, 0.0);
+  return out;
 }
 
 Eigen::Isometry3d BaseFrame(const Eigen::Vector2d& p_W_base, double yaw) {
@@ -196,11 +315,10 @@ PostureComposer::PostureComposer(const HumanModel& model, const BoneOffsets& off
     : model_(model), offsets_(offsets), params_(params) {
   params_.Validate();
   auto col = [&](HumanJoint j) { return offsets_.col(static_cast<int>(j)); };
-  thigh_ = col(HumanJoint::kRKnee).norm();
-  shank_ = col(HumanJoint::kRAnkle).norm();
-  // Sole below the ankle: the toe joint drop plus half the toe box height.
-  const double sole = -col(HumanJoint::kRToe).z() + 0.0273;
-  standing_height_ = thigh_ + shank_ + sole;
+  legs_ = LegGeometryOf(offsets_);
+  thigh_ = legs_.thigh[1];
+  shank_ = legs_.shank[1];
+  standing_height_ = legs_.standing_height;
   shoulder_height_ = standing_height_ + col(HumanJoint::kPelvis).z() + col(HumanJoint::kTorso).z() +
                      col(HumanJoint::kRInnerShoulder).z();
   arm_reach_ = col(HumanJoint::kRElbow).norm() + col(HumanJoint::kRWrist).norm();
@@ -226,29 +344,45 @@ void PostureComposer::FillBody(const BodyCommand& c, Eigen::Ref<Eigen::VectorXd>
   values.setZero();
   const double amp = std::clamp(c.gait_amplitude, 0.0, 1.0);
   const double phi = c.gait_phase;
-  // Pelvis bob at twice the stride frequency (lowest at double support).
-  const double bob = params_.pelvis_bob * amp * 0.5 * (1.0 - std::cos(2.0 * phi));
   values[0] = c.p_W_base.x();
   values[1] = c.p_W_base.y();
-  values[2] = standing_height_ - std::max(0.0, c.crouch) - params_.pelvis_bob * amp + bob;
   SetAngles(values, HumanJoint::kBase, 0.0, 0.0, c.yaw);
-
-  // Knee-bend crouch: hip flexed theta, knee 2 theta, ankle back by theta (foot flat under hip).
-  const double legs = thigh_ + shank_;
-  const double crouch_theta =
-      std::acos(std::clamp((legs - std::max(0.0, c.crouch)) / legs, 0.3, 1.0));
-  auto leg = [&](HumanJoint hip, HumanJoint knee, HumanJoint ankle, double phase) {
-    const double flex = params_.hip_swing * amp * std::sin(phase);
-    const double swing = std::max(0.0, std::cos(phase));
-    const double knee_flex = params_.knee_swing * amp * swing * swing + 0.08 * amp;
-    const double hip_x = -(crouch_theta + flex);
-    const double knee_x = 2.0 * crouch_theta + knee_flex;
-    SetAngles(values, hip, hip_x, 0.0, 0.0);
-    SetAngles(values, knee, knee_x, 0.0, 0.0);
-    SetAngles(values, ankle, -(hip_x + knee_x), 0.0, 0.0);
-  };
-  leg(HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, phi);
-  leg(HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, phi + kPi);
+  if (c.feet) {
+    // Planted feet: the legs by IK from hips at the base's height onto the targets.
+    values[2] = standing_height_ - std::max(0.0, c.crouch) - std::max(0.0, c.feet->pelvis_drop);
+    Eigen::Isometry3d X_WBase = BaseFrame(c.p_W_base, c.yaw);
+    X_WBase.translation().z() = values[2];
+    for (const Leg leg : {Leg::kLeft, Leg::kRight}) {
+      const bool left = leg == Leg::kLeft;
+      const LegIkSolution ik = SolveLegIk(
+          offsets_, leg, X_WBase, left ? c.feet->left : c.feet->right, params_.min_knee_flex);
+      SetAngles(values, left ? HumanJoint::kLHip : HumanJoint::kRHip, ik.hip);
+      SetAngles(values, left ? HumanJoint::kLKnee : HumanJoint::kRKnee, ik.knee);
+      SetAngles(values, left ? HumanJoint::kLAnkle : HumanJoint::kRAnkle, ik.ankle);
+      SetAngles(values, left ? HumanJoint::kLToe : HumanJoint::kRToe, ik.toe);
+    }
+  } else {
+    // Pelvis bob at twice the stride frequency (lowest at double support).
+    const double bob = params_.pelvis_bob * amp * 0.5 * (1.0 - std::cos(2.0 * phi));
+    values[2] = standing_height_ - std::max(0.0, c.crouch) - params_.pelvis_bob * amp + bob;
+    // Knee-bend crouch: hip flexed theta, knee 2 theta, ankle back by theta (foot flat under
+    // hip).
+    const double legs = thigh_ + shank_;
+    const double crouch_theta =
+        std::acos(std::clamp((legs - std::max(0.0, c.crouch)) / legs, 0.3, 1.0));
+    auto leg = [&](HumanJoint hip, HumanJoint knee, HumanJoint ankle, double phase) {
+      const double flex = params_.hip_swing * amp * std::sin(phase);
+      const double swing = std::max(0.0, std::cos(phase));
+      const double knee_flex = params_.knee_swing * amp * swing * swing + 0.08 * amp;
+      const double hip_x = -(crouch_theta + flex);
+      const double knee_x = 2.0 * crouch_theta + knee_flex;
+      SetAngles(values, hip, hip_x, 0.0, 0.0);
+      SetAngles(values, knee, knee_x, 0.0, 0.0);
+      SetAngles(values, ankle, -(hip_x + knee_x), 0.0, 0.0);
+    };
+    leg(HumanJoint::kLHip, HumanJoint::kLKnee, HumanJoint::kLAnkle, phi);
+    leg(HumanJoint::kRHip, HumanJoint::kRKnee, HumanJoint::kRAnkle, phi + kPi);
+  }
 
   // Trunk: lean split over pelvis and torso; the thorax counter-rotates against the pelvis.
   const double sway = params_.trunk_sway * amp * std::sin(phi);

@@ -9,6 +9,7 @@
 #include "check.h"
 #include "scripted/body_script.h"
 #include "scripted/episode_realizer.h"
+#include "scripted/footsteps.h"
 #include "scripted/gaze_timeline.h"
 #include "scripted/script.h"
 
@@ -44,6 +45,7 @@ void MotionParams::Validate() const {
   CheckRange(t, "stand_off", stand_off, 0.05, 1.0);
   CheckRange(t, "reach_overlap_sec", reach_overlap_sec, 0.0, 2.0);
   posture.Validate();
+  gait.Validate();
   grasp.Validate();
   walking.Validate();
   hands.Validate();
@@ -373,11 +375,14 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   PlanActions(scene, spec, start, &scripter, &actions, &choices);
 
   // Pass 1: the body script.
-  const scripted::BodyScript script = scripter.Run(actions, choices, start_poses, spec.cancel);
+  scripted::BodyScript script = scripter.Run(actions, choices, start_poses, spec.cancel);
   // Pass 2: the gaze timeline.
   std::mt19937_64 gaze_rng = stream(scripted::kGazeStream);
   const std::vector<scripted::Fixation> fixations =
       scripted::BuildGazeTimeline(scene, participant.gaze, script, &gaze_rng);
+  // The feet planted in world (after the gaze timeline, which reads the script as pass 1 left
+  // it).
+  scripted::PlanFootsteps(participant, composer, &script.frames);
   // Pass 3: the frames in the world.
   return scripted::RealizeEpisode(scene, model, participant, spec, start_poses, script, fixations,
                                   &composer, stats);

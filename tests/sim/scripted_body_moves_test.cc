@@ -5,24 +5,15 @@
 
 #include "angles.h"
 #include "scripted/body_moves.h"
+#include "sim/scripted_test_util.h"
 
 namespace intentsim::sim::scripted {
 namespace {
 
-// A post far away, so that the floor grid has a footprint; the moves happen in the open.
-const char* const kOpenFloor = R"({
-  "name": "open_floor",
-  "bodies": [
-    {"name": "post", "kind": "obstacle", "xyz": [8, 8, 0.5],
-     "shapes": [{"type": "box", "size": [0.2, 0.2, 1.0]}]}
-  ],
-  "placements": []
-})";
-
 class BodyMovesTest : public ::testing::Test {
  protected:
   BodyMovesTest()
-      : scene_(SceneModel::Parse(kOpenFloor, "open_floor")),
+      : scene_(OpenFloor()),
         participant_(ParticipantParams::Default(1)),
         composer_(HumanModel::MoGaze(), participant_.Offsets(), participant_.motion.posture),
         grid_(WalkingGrid(scene_, participant_.motion.walking, false)),

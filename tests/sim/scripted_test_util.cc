@@ -29,4 +29,16 @@ SceneModel TableWithCupsAndPlate() {
                            "table_with_cups");
 }
 
+SceneModel OpenFloor() {
+  return SceneModel::Parse(R"({
+    "name": "open_floor",
+    "bodies": [
+      {"name": "post", "kind": "obstacle", "xyz": [8, 8, 0.5],
+       "shapes": [{"type": "box", "size": [0.2, 0.2, 1.0]}]}
+    ],
+    "placements": []
+  })",
+                           "open_floor");
+}
+
 }  // namespace intentsim::sim::scripted

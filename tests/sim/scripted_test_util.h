@@ -9,4 +9,8 @@ namespace intentsim::sim::scripted {
 /// on "right", and a plate on "plate_spot"; placement "middle" is free.
 SceneModel TableWithCupsAndPlate();
 
+/// An open floor: one post far away (at (8, 8)), so that the floor grid has a footprint; moves
+/// near the origin happen in the open.
+SceneModel OpenFloor();
+
 }  // namespace intentsim::sim::scripted

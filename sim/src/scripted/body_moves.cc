@@ -23,6 +23,16 @@ constexpr int kWalkTailJoints[] = {
 
 }  // namespace
 
+double RightArmSwing(const PostureParams& posture, double amp, double tuck, double phase) {
+  return -posture.arm_swing * amp * (1.0 - kArmTuckSwingCut * tuck) * std::sin(phase);
+}
+
+Eigen::Isometry3d SwingAboutShoulder(double height, double angle) {
+  const Eigen::Vector3d shoulder_B(0.0, 0.0, height);
+  return Eigen::Translation3d(shoulder_B) * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()) *
+         Eigen::Translation3d(-shoulder_B);
+}
+
 template <typename PhaseFn>
 void BodyMoves::Guarded(int variants, PhaseFn phase, size_t rewrites, int fallbacks, size_t tail) {
   const State saved = Save();
@@ -111,20 +121,18 @@ double BodyMoves::GaitAmp(double wanted) const {
 void BodyMoves::EmitStep(double amp, double motion) {
   const double a = GaitAmp(amp);
   Emit(WalkingHand(a), a, false, motion);
+  frames.back().walking = walking_;
+  frames.back().hand_swings = true;
 }
 
 Eigen::Isometry3d BodyMoves::WalkingHand(double amp) const {
   Eigen::Isometry3d X = hand_rel_;
   if (held_ < 0) {
-    // The arm swings as a pendulum about the shoulder, against the left arm (whose hand goes
-    // back while sin(phase) > 0): the hand's orientation swings with it.
-    const double swing =
-        -p_.motion.posture.arm_swing * amp * (1.0 - kArmTuckSwingCut * tuck_) * std::sin(phase_);
-    const Eigen::Vector3d shoulder_B(0.0, 0.0, composer_->shoulder_height());
-    const Eigen::Isometry3d about_shoulder = Eigen::Translation3d(shoulder_B) *
-                                             Eigen::AngleAxisd(swing, Eigen::Vector3d::UnitX()) *
-                                             Eigen::Translation3d(-shoulder_B);
-    X = about_shoulder * X;
+    // The arm swings as a pendulum about the shoulder, against the left arm: the hand's
+    // orientation swings with it.
+    X = SwingAboutShoulder(composer_->shoulder_height(),
+                           RightArmSwing(p_.motion.posture, amp, tuck_, phase_)) *
+        X;
     X.translation() += tuck_ * walk_.tucked_hand_shift_B;
   }
   return BaseFrame(base_, yaw_) * X;
@@ -236,6 +244,7 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
       kNumNearEndStepVariants,
       [&](int variant) {
         const bool all_along = variant == 3 || variant == 4;
+        walking_ = true;
         for (int k = 1; k <= n; ++k) {
           const double t = k * kDt;
           const double d = profile.Distance(t);
@@ -270,6 +279,7 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
                        (1.0 - near_end * (1.0 - kNearEndStepVariants[variant])),
                    std::clamp(v / m_.walk_speed, 0.0, 1.0));
         }
+        walking_ = false;
         tuck_ = 0.0;
       },
       0, 3, static_cast<size_t>(std::clamp(arrival_rewrite, 0, n)));
@@ -347,6 +357,7 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
       c.lean = lean_;
       c.crouch = crouch_;
       rewrite->hand_flight = flight;
+      rewrite->hand_swings = false;
       continue;
     }
     // The feet step only while the base moves (not while the hand is drawn out first); the

@@ -25,6 +25,15 @@
 
 namespace intentsim::sim::scripted {
 
+/// The right arm's swing while walking empty-handed, radians about the base's x axis through
+/// the shoulder height (against the left arm, whose hand goes back while sin(phase) > 0):
+/// PostureParams::arm_swing x `amp`, less kArmTuckSwingCut of it with the arms drawn in.
+double RightArmSwing(const PostureParams& posture, double amp, double tuck, double phase);
+
+/// The rotation of the base frame by `angle` about its x axis through the point `height`
+/// above the base origin (the right hand's swing as a pendulum about the shoulder).
+Eigen::Isometry3d SwingAboutShoulder(double height, double angle);
+
 /// The body of one participant moving through the script.
 class BodyMoves {
  public:
@@ -189,7 +198,8 @@ class BodyMoves {
   Eigen::Vector2d base_ = Eigen::Vector2d::Zero();
   double yaw_ = 0.0, phase_ = 0.0, lean_ = 0.0, crouch_ = 0.0;
   Eigen::Isometry3d hand_rel_ = Eigen::Isometry3d::Identity();
-  double tuck_ = 0.0;  // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
+  double tuck_ = 0.0;     // arm tuck of the frames being emitted (BodyCommand::arm_tuck)
+  bool walking_ = false;  // the frames being emitted are a walk's (ScriptFrame::walking)
   int held_ = -1;
   Eigen::Vector3d elbow_B_ = kElbowHint_B;  // preferred elbow direction, base frame
 };

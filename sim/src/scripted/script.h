@@ -37,6 +37,11 @@ struct ScriptFrame {
   int held = -1;             ///< goal body index attached to the hand in this frame
   bool hand_flight = false;  ///< the hand moves to a grasp or place target
   double motion = 0.0;       ///< walking intensity in [0, 1]
+  /// Emitted by a walk (BodyMoves::Walk): the footstep plan steps with the gait there.
+  bool walking = false;
+  /// The right-hand target is the walking pose swung with the gait (BodyMoves' walking hand,
+  /// SwingAboutShoulder), as the footstep plan may swing it again with its own gait phase.
+  bool hand_swings = false;
 };
 
 /// Fixed choices of a scripted action (ScriptedAction with names resolved to indices).

@@ -94,12 +94,78 @@ Eigen::Vector3d LimitSwivel(const Eigen::Vector3d& from, const Eigen::Vector3d& 
 ArmIkSolution SolveRightArmIk(const HumanModel& model, const BoneOffsets& offsets,
                               const Eigen::Isometry3d& X_WInner, const ArmIkTarget& target);
 
-/// A compact description of the whole body at one instant; PostureComposer turns it into joint
-/// values.
 /// Share of the arm swing that a full arm tuck (BodyCommand::arm_tuck = 1) removes, for the left
 /// arm here and for the right hand's swing planned by the scripted human.
 inline constexpr double kArmTuckSwingCut = 0.7;
 
+/// One foot placed in world: where the ankle joint is and how the foot is turned. The foot frame
+/// is the ankle's body frame (forward -Y, left +X, up +Z as the base's, when flat).
+struct FootTarget {
+  Eigen::Vector3d p_WAnkle = Eigen::Vector3d::Zero();  ///< ankle joint position, world, metres
+  double yaw = 0.0;  ///< heading of the foot about world z, radians (as BodyCommand::yaw)
+  /// Rotation of the foot about its lateral axis (after the yaw), radians: > 0 heel up (the foot
+  /// rolls over the toe joint at push-off), < 0 toes up (heel strike).
+  double pitch = 0.0;
+  /// Toe joint flexion (RotX), radians: -pitch keeps the toes flat on the floor while the heel
+  /// is up.
+  double toe = 0.0;
+};
+
+/// Both feet placed in world by a footstep plan (scripted/footsteps.h) and the pelvis drop that
+/// keeps them within the legs' reach.
+struct FeetCommand {
+  FootTarget left, right;
+  /// The base (pelvis) lowered by this much below the standing height, beyond the crouch,
+  /// metres (>= 0).
+  double pelvis_drop = 0.0;
+};
+
+/// The planted-foot gait of the scripted human: the footstep plan (scripted/footsteps.h) and
+/// its steps (defaults and sources: docs/synthetic-humans.md, "Gait").
+struct GaitParams {
+  /// Share of a foot's gait cycle on the floor while walking (Perry 1992: ~60 %).
+  double stance_share = 0.60;
+  /// Step length while walking: height_scale x sqrt(walk_ratio_m_s x speed), metres (the walk
+  /// ratio, step length over cadence, ~0.0064 m/(steps/min) = 0.384 m s across speeds, Sekiya
+  /// et al. 1997): 0.72 m and 1.87 steps/s at 1.35 m/s.
+  double walk_ratio_m_s = 0.384;
+  /// The landing foot is placed under its hip as the hip will be at this share of its stance
+  /// (the heel strikes ahead of the hip, the toes leave the floor further behind).
+  double plant_share = 0.40;
+  /// Heel-toe roll at full gait amplitude: the foot lands toes up by heel_strike_pitch_deg and
+  /// rolls flat about the heel over loading_share of the stance (at most loading_max_sec); the
+  /// heel rises from heel_rise_share of the stance (at most heel_rise_max_sec before the
+  /// toe-off) and the foot rolls over the toe joint to toe_off_pitch_deg.
+  double heel_strike_pitch_deg = 15.0, loading_share = 0.17, loading_max_sec = 0.12;
+  double heel_rise_share = 0.70, heel_rise_max_sec = 0.25, toe_off_pitch_deg = 35.0;
+  /// Lift of the swinging ankle above the straight line from lift-off to landing: swing_lift_m
+  /// at full gait amplitude, shuffle_lift_m at none (and for the steps while standing).
+  double swing_lift_m = 0.04, shuffle_lift_m = 0.02;
+  /// The swing's horizontal movement speeds up and slows down along minimum-jerk ramps over
+  /// this share of it at each end, at a constant speed between (the foot's peak speed is
+  /// 1 / (1 - share) times its mean).
+  double swing_ramp_share = 0.3;
+  /// A walking swing that the gait phase does not end (the walk stops) lands after at least
+  /// min_swing_sec; no swing lasts longer than max_swing_sec.
+  double min_swing_sec = 0.2, max_swing_sec = 0.8;
+  /// Standing, turning on the spot and stepping: a planted foot further than step_tolerance_m
+  /// or step_tolerance_deg from its place under the hip shuffle_lead_sec ahead (the legs absorb
+  /// less) takes a step of shuffle_sec toward its place shuffle_lead_sec after the landing, once
+  /// the other foot has been down for min_double_support_sec.
+  double step_tolerance_m = 0.10, step_tolerance_deg = 25.0;
+  double shuffle_sec = 0.25, shuffle_lead_sec = 0.15, min_double_support_sec = 0.06;
+  /// A planted foot turned further than this from the body's heading pivots on the ball of the
+  /// foot (the toe joint) to stay within it: the legs twist no further, degrees.
+  double max_twist_deg = 35.0;
+  /// The pelvis drop that keeps the feet within reach is smoothed over this long, seconds, and
+  /// at most max_pelvis_drop_m (a foot further out is reached for with a straight leg).
+  double pelvis_smooth_sec = 0.04, max_pelvis_drop_m = 0.15;
+  /// Throws std::invalid_argument naming the violated constraint.
+  void Validate() const;
+};
+
+/// A compact description of the whole body at one instant; PostureComposer turns it into joint
+/// values.
 struct BodyCommand {
   Eigen::Vector2d p_W_base = Eigen::Vector2d::Zero();  ///< floor position of the base, world
   double yaw = 0.0;             ///< heading: rotation of the base about world z, radians
@@ -115,6 +181,11 @@ struct BodyCommand {
   double head_yaw = 0.0, head_pitch = 0.0;
   /// Right-hand target (IK) in world.
   ArmIkTarget right_hand;
+  /// Feet placed in world: the legs by SolveLegIk onto them, the base at the standing height
+  /// less crouch and FeetCommand::pelvis_drop. None: the legs swing sinusoidally with the gait
+  /// phase and amplitude about hips that move with the base (no foot planted), the pelvis bobs
+  /// by PostureParams::pelvis_bob.
+  std::optional<FeetCommand> feet;
 };
 
 /// Kinematic parameters of the posture composer (per participant).
@@ -125,9 +196,60 @@ struct PostureParams {
   double pelvis_bob = 0.02;  ///< vertical pelvis oscillation at full gait, metres
   double trunk_sway = 0.05;  ///< trunk yaw counter-rotation at full gait, radians
   double head_share = 0.6;   ///< share of head rotation taken by the head joint (rest: neck)
+  /// The leg IK never straightens a knee further than this, radians (~5 deg; a standing knee is
+  /// flexed 0-5 deg): the footstep plan lowers the pelvis instead.
+  double min_knee_flex = 0.09;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
+
+/// Left (0) and right (1) leg.
+enum class Leg : int { kLeft = 0, kRight = 1 };
+
+/// One participant's leg geometry from the bone offsets (metres), indexed by Leg.
+struct LegGeometry {
+  /// The hip joints relative to the base origin, base frame: the base origin is at the hips'
+  /// height.
+  Eigen::Vector3d p_BHip[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double thigh[2] = {0.0, 0.0};  ///< hip-knee lengths
+  double shank[2] = {0.0, 0.0};  ///< knee-ankle lengths
+  /// The shank bone's tilt about the knee axis from the thigh's line at a zero knee angle,
+  /// radians (the knee-ankle offset is not quite along the thigh: the bones' angle is the knee
+  /// joint's plus this).
+  double knee_tilt[2] = {0.0, 0.0};
+  /// The ankle joint above the floor with the foot flat on it (the toe box on the floor).
+  double sole = 0.0;
+  /// The toe joint and the heel's floor contact point in the foot (ankle) frame.
+  Eigen::Vector3d p_AToe = Eigen::Vector3d::Zero(), p_AHeel = Eigen::Vector3d::Zero();
+  /// The base above the floor standing on flat feet with the right (MoGaze: the shorter) leg
+  /// straight.
+  double standing_height = 0.0;
+  /// Hip-ankle distance of `leg` with the knee flexed by `knee_flex` radians.
+  double Reach(Leg leg, double knee_flex) const;
+};
+
+/// The leg geometry of `offsets` (MoGaze joint order).
+LegGeometry LegGeometryOf(const BoneOffsets& offsets);
+
+/// Result of the leg inverse kinematics: local joint angles for the 66-column row.
+struct LegIkSolution {
+  Eigen::Vector3d hip = Eigen::Vector3d::Zero();    ///< l/rHipRotX/Y/Z
+  Eigen::Vector3d knee = Eigen::Vector3d::Zero();   ///< l/rKneeRotX/Y/Z (flexion about X >= 0)
+  Eigen::Vector3d ankle = Eigen::Vector3d::Zero();  ///< l/rAnkleRotX/Y/Z
+  Eigen::Vector3d toe = Eigen::Vector3d::Zero();    ///< l/rToeRotX/Y/Z
+  /// False when the ankle target was further from the hip than the leg reaches with the knee
+  /// at `min_knee_flex` (or closer than it folds): the leg is then stretched toward it.
+  bool reachable = true;
+};
+
+/// Analytic two-link inverse kinematics of a MoGaze leg: the knee on the circle of the hip-ankle
+/// solution toward the foot's forward direction (never bending backward, flexed at least
+/// `min_knee_flex` radians), the thigh aligned with hip -> knee (hip flexion, abduction and
+/// rotation), the knee a hinge onto knee -> ankle, the ankle turning the foot to the target's
+/// yaw and pitch, the toe joint as given. `X_WBase` is the world pose of the base frame (the
+/// hips' parent). Exact when reachable. No allocation.
+LegIkSolution SolveLegIk(const BoneOffsets& offsets, Leg leg, const Eigen::Isometry3d& X_WBase,
+                         const FootTarget& target, double min_knee_flex);
 
 /// Builds the 66 MoGaze joint values of a BodyCommand: legs from gait and crouch, trunk from lean
 /// and gait, neck/head from the head angles, the left arm from the gait swing, the right arm by
@@ -155,6 +277,8 @@ class PostureComposer {
   /// The right hand's carrying pose (forearm forward at waist height) in the base frame B.
   const Eigen::Isometry3d& carry_hand_B() const { return carry_hand_B_; }
   const BoneOffsets& offsets() const { return offsets_; }
+  const LegGeometry& legs() const { return legs_; }
+  const PostureParams& params() const { return params_; }
 
  private:
   void FillBody(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values) const;
@@ -165,6 +289,7 @@ class PostureComposer {
   HumanPose chain_pose_;  // Reach's scratch
   double standing_height_ = 0.0, shoulder_height_ = 0.0, arm_reach_ = 0.0;
   double thigh_ = 0.0, shank_ = 0.0;
+  LegGeometry legs_;
   Eigen::Isometry3d neutral_hand_B_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d carry_hand_B_ = Eigen::Isometry3d::Identity();
 };

@@ -223,6 +223,7 @@ struct MotionParams {
   /// one: people stand roughly in front of the shelf section, not of each object.
   double stand_lateral_sd_m = 0.25;
   PostureParams posture;
+  GaitParams gait;
   GraspParams grasp;
   WalkParams walking;
   HandMoveParams hands;
