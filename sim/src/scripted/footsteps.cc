@@ -324,13 +324,12 @@ class FootstepPlanner {
           }
         }
       } else if (both_down) {
-        // The foot furthest out of its place a little ahead (a turn begins to step before it
-        // has gone far) steps.
+        // The foot furthest out of its place steps.
         int best = -1;
         double worst = 1.0;
         for (int f = 0; f < kNumFeet; ++f) {
           if (k - feet[f].landed < min_ds || k - feet[1 - f].landed < min_ds) continue;
-          const double out = out_of_place(feet[f], std::min(k + lead, n_ - 1), f, false);
+          const double out = out_of_place(feet[f], k, f, false);
           if (out > worst) {
             worst = out;
             best = f;
@@ -416,8 +415,12 @@ class FootstepPlanner {
         const double twist_b = WrapAngle(b.yaw - frames_[s.land].cmd.yaw);
         for (int k = s.lift; k < s.land; ++k) {
           const double tau = static_cast<double>(k - s.lift + 1) / (s.land - s.lift + 1);
-          const double m = swing_profile_.Distance(tau);
-          const double bump = 16.0 * tau * tau * (1.0 - tau) * (1.0 - tau);
+          // The foot is over its plant point a tenth of the swing before it touches down
+          // (it does not glide in over the floor).
+          const double m = swing_profile_.Distance(std::min(1.0, tau / 0.9));
+          // The ankle rises early in the swing (the knee flexes, the heel comes up behind)
+          // and comes down to the heel strike: tau^2 (1 - tau)^3, highest at 0.4.
+          const double bump = 3125.0 / 108.0 * tau * tau * std::pow(1.0 - tau, 3);
           FootTarget& t = targets_[f][k];
           t.p_WAnkle = a.p_WAnkle + (b.p_WAnkle - a.p_WAnkle) * m;
           t.p_WAnkle.z() += lift * bump;

@@ -125,22 +125,26 @@ struct FeetCommand {
 struct GaitParams {
   /// Share of a foot's gait cycle on the floor while walking (Perry 1992: ~60 %).
   double stance_share = 0.60;
-  /// Step length while walking: height_scale x sqrt(walk_ratio_m_s x speed), metres (the walk
-  /// ratio, step length over cadence, ~0.0064 m/(steps/min) = 0.384 m s across speeds, Sekiya
-  /// et al. 1997): 0.72 m and 1.87 steps/s at 1.35 m/s.
-  double walk_ratio_m_s = 0.384;
+  /// Step length while walking: height_scale x sqrt(walk_ratio_m_s x speed), metres: the walk
+  /// ratio (step length over cadence) is about constant across speeds (Sekiya et al. 1997:
+  /// ~0.0064 m/(steps/min) = 0.384 m s); 0.28 m s here (calibrated: the legs of the MoGaze
+  /// skeleton, whose hips do not turn with the pelvis, reach real-length steps only with the
+  /// pelvis ~10 cm down): 0.62 m and 2.2 steps/s at 1.35 m/s, 0.53 m and 1.9 steps/s at 1 m/s.
+  double walk_ratio_m_s = 0.28;
   /// The landing foot is placed under its hip as the hip will be at this share of its stance
   /// (the heel strikes ahead of the hip, the toes leave the floor further behind).
-  double plant_share = 0.40;
+  double plant_share = 0.45;
   /// Heel-toe roll at full gait amplitude: the foot lands toes up by heel_strike_pitch_deg and
   /// rolls flat about the heel over loading_share of the stance (at most loading_max_sec); the
   /// heel rises from heel_rise_share of the stance (at most heel_rise_max_sec before the
   /// toe-off) and the foot rolls over the toe joint to toe_off_pitch_deg.
   double heel_strike_pitch_deg = 15.0, loading_share = 0.17, loading_max_sec = 0.12;
-  double heel_rise_share = 0.70, heel_rise_max_sec = 0.25, toe_off_pitch_deg = 35.0;
-  /// Lift of the swinging ankle above the straight line from lift-off to landing: swing_lift_m
-  /// at full gait amplitude, shuffle_lift_m at none (and for the steps while standing).
-  double swing_lift_m = 0.04, shuffle_lift_m = 0.02;
+  double heel_rise_share = 0.70, heel_rise_max_sec = 0.25, toe_off_pitch_deg = 50.0;
+  /// Lift of the swinging ankle above the straight line from lift-off to landing, highest at
+  /// 40 % of the swing (the knee flexes, the heel comes up behind): shuffle_lift_m plus
+  /// swing_lift_m - shuffle_lift_m at full gait amplitude; shuffle_lift_m for the steps while
+  /// standing.
+  double swing_lift_m = 0.12, shuffle_lift_m = 0.02;
   /// The swing's horizontal movement speeds up and slows down along minimum-jerk ramps over
   /// this share of it at each end, at a constant speed between (the foot's peak speed is
   /// 1 / (1 - share) times its mean).
@@ -159,7 +163,7 @@ struct GaitParams {
   double max_twist_deg = 35.0;
   /// The pelvis drop that keeps the feet within reach is smoothed over this long, seconds, and
   /// at most max_pelvis_drop_m (a foot further out is reached for with a straight leg).
-  double pelvis_smooth_sec = 0.04, max_pelvis_drop_m = 0.15;
+  double pelvis_smooth_sec = 0.01, max_pelvis_drop_m = 0.15;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
