@@ -212,6 +212,8 @@ void GaitParams::Validate() const {
   CheckRange(t, "max_twist_deg", max_twist_deg, step_tolerance_deg, 90.0);
   CheckRange(t, "pelvis_smooth_sec", pelvis_smooth_sec, 0.0, 1.0);
   CheckRange(t, "max_pelvis_drop_m", max_pelvis_drop_m, 0.0, 0.5);
+  CheckRange(t, "furniture_blend_sec", furniture_blend_sec, 0.0, 2.0);
+  CheckRange(t, "hand_swing_fade_sec", hand_swing_fade_sec, 0.01, 2.0);
 }
 
 double LegGeometry::Reach(Leg leg, double knee_flex) const {
@@ -440,6 +442,13 @@ ArmIkSolution PostureComposer::Reach(const BodyCommand& command, Eigen::Ref<Eige
   ChainForwardKinematics(model_, offsets_, values, hand.joint, &chain_pose_, kShoulder);
   *p_WRHand = chain_pose_.X_WJ[hand.joint] * hand.p_JP;
   return ik;
+}
+
+void PostureComposer::ComposeBody(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
+                                  HumanPose* pose) const {
+  CheckValues("ComposeBody", values);
+  FillBody(command, values);
+  ForwardKinematics(model_, offsets_, values, pose);
 }
 
 ArmIkSolution PostureComposer::Compose(const BodyCommand& command,

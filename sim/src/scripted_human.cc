@@ -11,6 +11,7 @@
 #include "scripted/episode_realizer.h"
 #include "scripted/footsteps.h"
 #include "scripted/gaze_timeline.h"
+#include "scripted/planning_world.h"
 #include "scripted/script.h"
 
 namespace intentsim::sim {
@@ -382,8 +383,9 @@ Recording SimulateEpisode(const SceneModel& scene, const ParticipantParams& part
   const std::vector<scripted::Fixation> fixations =
       scripted::BuildGazeTimeline(scene, participant.gaze, script, &gaze_rng);
   // The feet planted in world (after the gaze timeline, which reads the script as pass 1 left
-  // it).
-  scripted::PlanFootsteps(participant, composer, &script.frames);
+  // it), kept out of the furniture.
+  scripted::PlanningWorld planning(scene, model, &composer);
+  scripted::PlanFootsteps(participant, composer, &script.frames, &planning);
   // Pass 3: the frames in the world.
   return scripted::RealizeEpisode(scene, model, participant, spec, start_poses, script, fixations,
                                   &composer, stats);

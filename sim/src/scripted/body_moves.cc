@@ -372,6 +372,7 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
       phase_ += 2.0 * kPi * walk_.step_hz * kDt;
     }
     Emit(X, step, flight, feet ? 0.2 : 0.0);
+    frames.back().feet_still = trunk_start > 0.0 && tau <= trunk_start;
   }
   // The hand now rests at `target`; keep it relative to the (still) base.
   hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;

@@ -8,6 +8,7 @@
 
 #include "angles.h"
 #include "scripted/body_moves.h"
+#include "scripted/planning_world.h"
 
 namespace intentsim::sim::scripted {
 namespace {
@@ -39,8 +40,9 @@ Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
 class FootstepPlanner {
  public:
   FootstepPlanner(const ParticipantParams& participant, const PostureComposer& composer,
-                  std::vector<ScriptFrame>* frames)
+                  std::vector<ScriptFrame>* frames, PlanningWorld* planning)
       : p_(participant),
+        planning_(planning),
         g_(participant.motion.gait),
         legs_(composer.legs()),
         shoulder_height_(composer.shoulder_height()),
@@ -64,6 +66,7 @@ class FootstepPlanner {
     PhaseTheRest();
     Pose();
     LowerPelvis();
+    if (planning_ != nullptr) ClearFurniture();
   }
 
  private:
@@ -89,6 +92,9 @@ class FootstepPlanner {
 
   // The walks: [first, end) of each.
   void FindWalks() {
+    next_still_.assign(n_ + 1, n_);
+    for (int k = n_ - 1; k >= 0; --k)
+      next_still_[k] = frames_[k].feet_still ? k : next_still_[k + 1];
     old_phase_.resize(n_);
     phase_.assign(n_, 0.0);
     for (int k = 0; k < n_; ++k) old_phase_[k] = frames_[k].cmd.gait_phase;
@@ -149,29 +155,49 @@ class FootstepPlanner {
       phase_[k] = old[k] + shift;
     }
     const PostureParams& posture = p_.motion.posture;
+    // The swing goes over to the new phase gradually from a frame whose hand does not swing
+    // (a reach that begins during the arrival rewrites the hand from pass 1's swing, a held
+    // object) and back to pass 1's before the next one: over hand_fade frames, minimum-jerk.
+    auto swings = [&](int k) { return frames_[k].hand_swings && frames_[k].held < 0; };
+    const int hand_fade = Frames(g_.hand_swing_fade_sec);
+    std::vector<int> to_fixed(n_ + 1, hand_fade);
+    for (int k = n_ - 1; k >= 0; --k)
+      to_fixed[k] = swings(k) ? std::min(hand_fade, to_fixed[k + 1] + 1) : 0;
+    int from_fixed = hand_fade;
+    turn_.assign(n_, 0.0);
     for (int k = 0; k < n_; ++k) {
       ScriptFrame& f = frames_[k];
       BodyCommand& c = f.cmd;
-      if (f.hand_swings && f.held < 0) {
-        const double turn = RightArmSwing(posture, c.gait_amplitude, c.arm_tuck, phase_[k]) -
-                            RightArmSwing(posture, c.gait_amplitude, c.arm_tuck, old[k]);
-        if (turn != 0.0) {
-          const Eigen::Isometry3d X_WB = BaseFrame(c.p_W_base, c.yaw);
-          Eigen::Isometry3d X_BH = Eigen::Isometry3d::Identity();
-          X_BH.linear() = X_WB.linear().transpose() * c.right_hand.R_WHand;
-          X_BH.translation() = X_WB.inverse() * c.right_hand.p_WHand;
-          // The drawn-in shift is added after the swing (BodyMoves' walking hand).
-          const Eigen::Vector3d shift = c.arm_tuck * p_.motion.walking.tucked_hand_shift_B;
-          X_BH.translation() -= shift;
-          X_BH = SwingAboutShoulder(shoulder_height_, turn) * X_BH;
-          X_BH.translation() += shift;
-          const Eigen::Isometry3d X_WH = X_WB * X_BH;
-          c.right_hand.R_WHand = X_WH.linear();
-          c.right_hand.p_WHand = X_WH.translation();
-        }
+      from_fixed = swings(k) ? std::min(hand_fade, from_fixed + 1) : 0;
+      if (swings(k)) {
+        const double fade =
+            MinimumJerk(static_cast<double>(std::min(from_fixed, to_fixed[k])) / hand_fade).s;
+        const double turn =
+            fade * (RightArmSwing(posture, c.gait_amplitude, c.arm_tuck, phase_[k]) -
+                    RightArmSwing(posture, c.gait_amplitude, c.arm_tuck, old[k]));
+        turn_[k] = turn;
+        SwingHand(turn, &c);
       }
       c.gait_phase = phase_[k];
     }
+  }
+
+  // Turns the right-hand target of `c` by `angle` more about the shoulder (the walking hand's
+  // swing, SwingAboutShoulder; the drawn-in shift is added after the swing, as BodyMoves'
+  // walking hand does).
+  void SwingHand(double angle, BodyCommand* c) const {
+    if (angle == 0.0) return;
+    const Eigen::Isometry3d X_WB = BaseFrame(c->p_W_base, c->yaw);
+    Eigen::Isometry3d X_BH = Eigen::Isometry3d::Identity();
+    X_BH.linear() = X_WB.linear().transpose() * c->right_hand.R_WHand;
+    X_BH.translation() = X_WB.inverse() * c->right_hand.p_WHand;
+    const Eigen::Vector3d shift = c->arm_tuck * p_.motion.walking.tucked_hand_shift_B;
+    X_BH.translation() -= shift;
+    X_BH = SwingAboutShoulder(shoulder_height_, angle) * X_BH;
+    X_BH.translation() += shift;
+    const Eigen::Isometry3d X_WH = X_WB * X_BH;
+    c->right_hand.R_WHand = X_WH.linear();
+    c->right_hand.p_WHand = X_WH.translation();
   }
 
   // The walking step of `foot` lifting at frame k in its swing window `window` (none when the
@@ -195,6 +221,12 @@ class FootstepPlanner {
     // The walk ends first: the foot lands all the same.
     if (s.land < 0) s.land = std::clamp(j, k + Frames(g_.min_swing_sec), k + max_swing);
     s.land = std::min(s.land, n_ - 1);
+    // Down and rolled flat before legs that stand still (ScriptFrame::feet_still); a swing
+    // that has no time for it is not taken.
+    if (next_still_[k] < n_) {
+      s.land = std::min(s.land, next_still_[k] - 1 - Frames(g_.loading_max_sec));
+      if (s.land - k < Frames(g_.min_swing_sec)) return std::nullopt;
+    }
     if (s.land <= k) return std::nullopt;
     // Under the hip as it will be at plant_share of the stance (or where the walk ends).
     int u = s.land;
@@ -214,7 +246,7 @@ class FootstepPlanner {
     Swing s;
     s.lift = k;
     s.land = std::min(k + Frames(g_.shuffle_sec), n_ - 1);
-    if (s.land <= k) return std::nullopt;
+    if (s.land <= k || next_still_[k] <= s.land) return std::nullopt;
     int t = std::min(s.land + Frames(g_.shuffle_lead_sec), n_ - 1);
     for (int j = k + 1; j <= t && !walking; ++j) {
       if (Walking(j)) {
@@ -462,16 +494,149 @@ class FootstepPlanner {
     };
     std::vector<double> drop = need;
     if (w > 0) drop = window(window(window(need, 2 * w, true), w, false), w, false);
+    drop_.resize(n_);
     for (int k = 0; k < n_; ++k) {
       FeetCommand feet;
       feet.left = targets_[0][k];
       feet.right = targets_[1][k];
-      feet.pelvis_drop = std::max(drop[k], need[k]);
+      feet.pelvis_drop = drop_[k] = std::max(drop[k], need[k]);
       frames_[k].cmd.feet = feet;
     }
   }
 
+  // Where a planted leg or the body above the hips goes deeper than plan_clearance_m into the
+  // furniture (the plan does not see it; pass 1 checked its movements with the swinging legs,
+  // its gait phase, its pelvis height and its right hand's swing), that part goes over to pass
+  // 1's: a leg to the swinging leg of the frame's pass-1 gait phase, the body above (the left
+  // arm and the trunk swing with the gait phase) to the pass-1 phase and right-hand swing; fully in
+  // the frames in contact and blended in and out over GaitParams::furniture_blend_sec
+  // (minimum-jerk) around them; the pelvis drop goes over to pass 1's pelvis height with the part
+  // that went over the most. The blends are checked again and widened where they are in contact.
+  // Frames are checked as in pass 1: every second one, both neighbours of one in contact, and the
+  // last.
+  void ClearFurniture() {
+    constexpr int kParts = PlanningWorld::kNumParts, kUpper = PlanningWorld::kUpperBody;
+    const double clear = p_.motion.clearance.plan_clearance_m;
+    const double enough = 1.5 * clear;
+    const int ramp = Frames(g_.furniture_blend_sec);
+    std::vector<char> bad[kParts];
+    for (int q = 0; q < kParts; ++q) bad[q].assign(n_, 0);
+    double depth[kParts];
+    bool any = false;
+    auto check = [&](int k) {
+      planning_->PartPenetrations(frames_[k].cmd, enough, depth);
+      bool touch = false;
+      for (int q = 0; q < kParts; ++q) {
+        touch = touch || depth[q] > 0.0;
+        if (depth[q] > clear) bad[q][k] = 1, any = true;
+      }
+      return touch;
+    };
+    for (int k = 0; k < n_; k += 2) {
+      if (check(k)) {
+        if (k > 0) check(k - 1);
+        if (k + 1 < n_) check(k + 1);
+      }
+    }
+    if (n_ > 0) check(n_ - 1);
+    if (!any) return;
+    std::vector<double> weight[kParts];
+    for (int q = 0; q < kParts; ++q) weight[q].assign(n_, 0.0);
+    std::vector<double> new_phase(n_), applied(n_, 0.0);  // applied: the hand swing taken back
+    for (int k = 0; k < n_; ++k) new_phase[k] = frames_[k].cmd.gait_phase;
+    // Pass 1's legs of frame k as foot targets, and its pelvis drop.
+    Eigen::VectorXd values = Eigen::VectorXd::Zero(kNumJointColumns);
+    HumanPose pose;
+    auto pass1 = [&](int k, FootTarget old[kNumFeet], double* old_drop) {
+      BodyCommand c = frames_[k].cmd;
+      c.feet.reset();
+      c.gait_phase = old_phase_[k];
+      planning_->composer().ComposeBody(c, values, &pose);
+      const HumanJoint ankle[kNumFeet] = {HumanJoint::kLAnkle, HumanJoint::kRAnkle};
+      for (int f = 0; f < kNumFeet; ++f) {
+        old[f].p_WAnkle = pose[ankle[f]].translation();
+        old[f].yaw = c.yaw;
+      }
+      *old_drop = std::max(0.0, legs_.standing_height - std::max(0.0, c.crouch) - values[2]);
+    };
+    // The runs of ScriptFrame::feet_still frames, each with the frame before it: [first, end).
+    std::vector<std::pair<int, int>> still_runs;
+    for (int k = 0; k < n_; ++k) {
+      if (!frames_[k].feet_still || (k > 0 && frames_[k - 1].feet_still)) continue;
+      int e = k;
+      while (e < n_ && frames_[e].feet_still) ++e;
+      still_runs.emplace_back(std::max(0, k - 1), e);
+    }
+    for (int round = 0; round < 4 && any; ++round) {
+      any = false;
+      // The weights: 1 in the frames in contact, minimum-jerk down to 0 over `ramp` frames on
+      // either side; legs that stand still (ScriptFrame::feet_still, from the frame before) go
+      // over fully or not at all.
+      std::vector<int> changed;
+      std::vector<int> dist(n_);
+      for (int q = 0; q < kParts; ++q) {
+        for (bool again = true; again;) {
+          for (int k = 0; k < n_; ++k) {
+            dist[k] = bad[q][k] ? 0 : (k > 0 ? dist[k - 1] + 1 : ramp + 1);
+          }
+          for (int k = n_ - 2; k >= 0; --k) dist[k] = std::min(dist[k], dist[k + 1] + 1);
+          again = false;
+          for (const auto& [a, b] : still_runs) {
+            const bool near =
+                std::any_of(dist.begin() + a, dist.begin() + b, [&](int d) { return d <= ramp; });
+            if (!near || std::all_of(bad[q].begin() + a, bad[q].begin() + b,
+                                     [](char x) { return x != 0; })) {
+              continue;
+            }
+            std::fill(bad[q].begin() + a, bad[q].begin() + b, 1);
+            again = true;
+          }
+        }
+        for (int k = 0; k < n_; ++k) {
+          if (dist[k] > ramp) continue;
+          const double w = 1.0 - MinimumJerk(static_cast<double>(dist[k]) / (ramp + 1)).s;
+          if (w > weight[q][k]) {
+            weight[q][k] = w;
+            changed.push_back(k);
+          }
+        }
+      }
+      std::sort(changed.begin(), changed.end());
+      changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+      for (const int k : changed) {
+        FootTarget old[kNumFeet];
+        double old_drop = 0.0;
+        pass1(k, old, &old_drop);
+        BodyCommand& c = frames_[k].cmd;
+        FeetCommand& feet = *c.feet;
+        for (int f = 0; f < kNumFeet; ++f) {
+          const double w = weight[f][k];
+          const FootTarget& a = targets_[f][k];
+          FootTarget& t = f == 0 ? feet.left : feet.right;
+          t.p_WAnkle = a.p_WAnkle + w * (old[f].p_WAnkle - a.p_WAnkle);
+          t.yaw = a.yaw + w * WrapAngle(old[f].yaw - a.yaw);
+          t.pitch = (1.0 - w) * a.pitch;
+          t.toe = (1.0 - w) * a.toe;
+        }
+        const double wu = weight[kUpper][k];
+        c.gait_phase = new_phase[k] + wu * WrapAngle(old_phase_[k] - new_phase[k]);
+        SwingHand(-(wu - applied[k]) * turn_[k], &c);
+        applied[k] = wu;
+        const double w = std::max({weight[0][k], weight[1][k], wu});
+        feet.pelvis_drop = drop_[k] + w * (old_drop - drop_[k]);
+      }
+      // The blends in contact widen the parts' going-over.
+      for (const int k : changed) {
+        planning_->PartPenetrations(frames_[k].cmd, enough, depth);
+        for (int q = 0; q < kParts; ++q) {
+          if (depth[q] > clear && weight[q][k] < 1.0) bad[q][k] = 1, any = true;
+        }
+      }
+    }
+  }
+
   const ParticipantParams& p_;
+  PlanningWorld* planning_;  // for ClearFurniture; none: the plan only
   const GaitParams& g_;
   const LegGeometry& legs_;
   double shoulder_height_, min_knee_flex_;
@@ -485,13 +650,16 @@ class FootstepPlanner {
   std::vector<Swing> swings_[kNumFeet];
   std::vector<Plant> plants_[kNumFeet];  // per frame: where the foot is down (the last plant)
   std::vector<FootTarget> targets_[kNumFeet];
+  std::vector<double> drop_;     // per frame: the plan's pelvis drop
+  std::vector<double> turn_;     // per frame: the right hand's swing added by the plan
+  std::vector<int> next_still_;  // per frame: the first ScriptFrame::feet_still one from it
 };
 
 }  // namespace
 
 void PlanFootsteps(const ParticipantParams& participant, const PostureComposer& composer,
-                   std::vector<ScriptFrame>* frames) {
-  FootstepPlanner(participant, composer, frames).Run();
+                   std::vector<ScriptFrame>* frames, PlanningWorld* planning) {
+  FootstepPlanner(participant, composer, frames, planning).Run();
 }
 
 }  // namespace intentsim::sim::scripted

@@ -19,6 +19,15 @@
 //   the body's heading pivots on the ball of the foot.
 // - The pelvis is lowered (FeetCommand::pelvis_drop, smoothed) where a leg would otherwise have
 //   to be longer than it is.
+// - No short step and no landing roll falls in frames whose legs stand still
+//   (ScriptFrame::feet_still: a retract drawing the hand out); the right hand's swing goes over
+//   to the new phase gradually (GaitParams::hand_swing_fade_sec) next to frames whose hand does
+//   not swing, so a reach that begins during the arrival starts where pass 1 left the hand.
+// - With the scene's planning world: where a planted leg, or the body above the hips (which
+//   swings with the new phase, over the lowered pelvis), goes deeper than plan_clearance_m into
+//   the furniture, which the plan does not see, that part goes back to what pass 1 checked (the
+//   swinging leg; the pass-1 phase, pelvis height and right-hand swing), blended in and out over
+//   GaitParams::furniture_blend_sec.
 // Deterministic, no random numbers. Frames: world W (z up, metres).
 
 #include <vector>
@@ -29,10 +38,14 @@
 
 namespace intentsim::sim::scripted {
 
+class PlanningWorld;
+
 /// Plans the feet of the body script `frames` of `participant` (`composer`: the participant's):
 /// sets every frame's BodyCommand::feet, its gait_phase (the walks' own phase) and, where
 /// ScriptFrame::hand_swings and nothing is held, the right-hand target swung with that phase.
+/// With a `planning` world (the scene's), a planted leg that would go deeper than
+/// ClearanceParams::plan_clearance_m into the furniture goes over to pass 1's checked leg there.
 void PlanFootsteps(const ParticipantParams& participant, const PostureComposer& composer,
-                   std::vector<ScriptFrame>* frames);
+                   std::vector<ScriptFrame>* frames, PlanningWorld* planning = nullptr);
 
 }  // namespace intentsim::sim::scripted

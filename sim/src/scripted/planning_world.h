@@ -24,6 +24,12 @@ class PlanningWorld {
   /// `enough` once it reaches that). Non-empty `joints`: only the links of those joints count.
   double Penetration(const BodyCommand& c, double enough = std::numeric_limits<double>::infinity(),
                      std::span<const int> joints = {});
+  /// The parts of PartPenetrations.
+  enum Part : int { kLeftLeg = 0, kRightLeg = 1, kUpperBody = 2, kNumParts = 3 };
+  /// Deepest penetration into furniture of each Part's links (a leg: its hip, knee, ankle and
+  /// toe joints' links; the upper body: the others) in the posture of `c`, metres (a depth >=
+  /// `enough` once it reaches that), from one composition of the posture.
+  void PartPenetrations(const BodyCommand& c, double enough, double depth[kNumParts]);
   /// The right arm's IK for `c` and the point it puts the right hand at (PostureComposer::Reach).
   ArmIkSolution Reach(const BodyCommand& c, Eigen::Vector3d* p_WRHand);
   PostureComposer& composer() { return *composer_; }

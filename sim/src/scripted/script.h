@@ -42,6 +42,9 @@ struct ScriptFrame {
   /// The right-hand target is the walking pose swung with the gait (BodyMoves' walking hand,
   /// SwingAboutShoulder), as the footstep plan may swing it again with its own gait phase.
   bool hand_swings = false;
+  /// The legs stand still (a retract's drawing the hand out, before the trunk and feet move):
+  /// the footstep plan takes no short step over these frames.
+  bool feet_still = false;
 };
 
 /// Fixed choices of a scripted action (ScriptedAction with names resolved to indices).

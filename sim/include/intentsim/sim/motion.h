@@ -169,6 +169,12 @@ struct GaitParams {
   /// The pelvis drop that keeps the feet within reach is smoothed over this long, seconds, and
   /// at most max_pelvis_drop_m (a foot further out is reached for with a straight leg).
   double pelvis_smooth_sec = 0.01, max_pelvis_drop_m = 0.15;
+  /// Where a planted leg would go into the furniture (the plan does not see it), the leg goes
+  /// over to the swinging leg that pass 1 checked, blended in and out over this long, seconds.
+  double furniture_blend_sec = 0.25;
+  /// The right hand's swing goes over to the plan's gait phase (from pass 1's) over this long
+  /// after a frame whose hand does not swing and back before the next one, seconds.
+  double hand_swing_fade_sec = 0.3;
   /// Throws std::invalid_argument naming the violated constraint.
   void Validate() const;
 };
@@ -270,6 +276,10 @@ class PostureComposer {
   /// Returns the IK result of the right arm. No allocation.
   ArmIkSolution Compose(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
                         HumanPose* pose);
+  /// Compose without the right arm's IK: the right arm's joints are zero in `values` and
+  /// `pose` (for checks of the other links). No allocation.
+  void ComposeBody(const BodyCommand& command, Eigen::Ref<Eigen::VectorXd> values,
+                   HumanPose* pose) const;
   /// The right arm's IK result for `command` as Compose gives it, and the right hand point it
   /// puts the hand at (`p_WRHand`), computed along the base-to-hand chain only: for searches that
   /// ask whether a posture reaches. `values` is scratch (66). No allocation.
