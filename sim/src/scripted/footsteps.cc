@@ -465,8 +465,8 @@ class FootstepPlanner {
   }
 
   // The pelvis drop: where an ankle target lies further from its hip than the leg reaches
-  // (the knee at min_knee_flex), the base goes down; smoothed (a running maximum, then two
-  // running means, which keep it at least as deep as needed).
+  // (the knee at min_knee_flex), the base goes down, and never above pass 1's pelvis; smoothed (a
+  // running maximum, then two running means, which keep it at least as deep as needed).
   void LowerPelvis() {
     std::vector<double> need(n_, 0.0);
     for (int k = 0; k < n_; ++k) {
@@ -480,6 +480,11 @@ class FootstepPlanner {
         const double top = ankle.z() + (d < reach ? std::sqrt(reach * reach - d * d) : 0.0);
         need[k] = std::max(need[k], std::clamp(hip_z - top, 0.0, g_.max_pelvis_drop_m));
       }
+      // Never above pass 1's pelvis (its swinging legs' dip, PostureParams::pelvis_bob, at the
+      // pass-1 phase): the trunk and head stay as low as pass 1 checked them, under a board.
+      const double amp = std::clamp(c.gait_amplitude, 0.0, 1.0);
+      need[k] = std::max(need[k], p_.motion.posture.pelvis_bob * amp * 0.5 *
+                                      (1.0 + std::cos(2.0 * old_phase_[k])));
     }
     const int w = static_cast<int>(std::lround(g_.pelvis_smooth_sec * kFps));
     auto window = [&](const std::vector<double>& in, int half, bool max) {
