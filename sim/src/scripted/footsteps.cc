@@ -547,7 +547,8 @@ class FootstepPlanner {
     if (!any) return;
     std::vector<double> weight[kParts];
     for (int q = 0; q < kParts; ++q) weight[q].assign(n_, 0.0);
-    std::vector<double> new_phase(n_), applied(n_, 0.0);  // applied: the hand swing taken back
+    std::vector<double> new_phase(n_), applied(n_, 0.0), phase_back(n_, 0.0);
+    double turns = 0.0;  // applied: the hand swing taken back
     for (int k = 0; k < n_; ++k) new_phase[k] = frames_[k].cmd.gait_phase;
     // Pass 1's legs of frame k as foot targets, and its pelvis drop.
     Eigen::VectorXd values = Eigen::VectorXd::Zero(kNumJointColumns);
@@ -608,6 +609,16 @@ class FootstepPlanner {
       }
       std::sort(changed.begin(), changed.end());
       changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+      // The phase difference pass 1 - plan, continuous over each run of frames whose upper body
+      // goes back (both phases are; wrapping it per frame would jump by 2 pi where it passes
+      // pi): the whole turns nearest it at the run's first frame taken off.
+      for (int k = 0; k < n_; ++k) {
+        const double d = old_phase_[k] - new_phase[k];
+        if (weight[kUpper][k] > 0.0 && (k == 0 || weight[kUpper][k - 1] <= 0.0)) {
+          turns = 2.0 * kPi * std::round(d / (2.0 * kPi));
+        }
+        phase_back[k] = d - turns;
+      }
       for (const int k : changed) {
         FootTarget old[kNumFeet];
         double old_drop = 0.0;
@@ -624,7 +635,7 @@ class FootstepPlanner {
           t.toe = (1.0 - w) * a.toe;
         }
         const double wu = weight[kUpper][k];
-        c.gait_phase = new_phase[k] + wu * WrapAngle(old_phase_[k] - new_phase[k]);
+        c.gait_phase = new_phase[k] + wu * phase_back[k];
         SwingHand(-(wu - applied[k]) * turn_[k], &c);
         applied[k] = wu;
         const double w = std::max({weight[0][k], weight[1][k], wu});
