@@ -32,6 +32,9 @@ void GazeParams::Validate() const {
   CheckRange(t, "exit_at_contact_probability", exit_at_contact_probability, 0.0, 1.0);
   CheckRange(t, "exit_delay_median_sec", exit_delay_median_sec, 0.0, 2.0);
   CheckRange(t, "exit_delay_sigma_log", exit_delay_sigma_log, 0.0, 2.0);
+  CheckRange(t, "exit_delay_min_sec", exit_delay_min_sec, 0.0, 2.0);
+  CheckRange(t, "exit_delay_max_sec", exit_delay_max_sec, 0.0, 2.0);
+  CheckOrder(t, "exit_delay_min_sec", exit_delay_min_sec, "exit_delay_max_sec", exit_delay_max_sec);
   CheckRange(t, "place_lead_min_sec", place_lead_min_sec, 0.0, 5.0);
   CheckRange(t, "release_hold_sec", release_hold_sec, 0.0, 2.0);
   CheckRange(t, "fixation_median_sec", fixation_median_sec, 0.01, 5.0);
@@ -40,6 +43,7 @@ void GazeParams::Validate() const {
   CheckRange(t, "fixation_max_sec", fixation_max_sec, 0.01, 10.0);
   CheckOrder(t, "fixation_min_sec", fixation_min_sec, "fixation_max_sec", fixation_max_sec);
   CheckRange(t, "refixation_amplitude_deg", refixation_amplitude_deg, 0.0, 10.0);
+  CheckRange(t, "refixation_min_sec", refixation_min_sec, 0.0, 5.0);
   CheckRange(t, "saccade_slope_ms_per_deg", saccade_slope_ms_per_deg, 0.0, 10.0);
   CheckRange(t, "saccade_intercept_ms", saccade_intercept_ms, 0.0, 200.0);
   CheckRange(t, "hypometric_gain", hypometric_gain, 0.5, 1.0);
@@ -55,6 +59,13 @@ void GazeParams::Validate() const {
   CheckRange(t, "look_ahead_duration_max_sec", look_ahead_duration_max_sec, 0.01, 5.0);
   CheckOrder(t, "look_ahead_duration_min_sec", look_ahead_duration_min_sec,
              "look_ahead_duration_max_sec", look_ahead_duration_max_sec);
+  CheckRange(t, "busy_after_contact_sec", busy_after_contact_sec, 0.0, 5.0);
+  CheckRange(t, "scripted_glance_end_sec", scripted_glance_end_sec, 0.0, 2.0);
+  CheckRange(t, "scripted_glance_min_slot_sec", scripted_glance_min_slot_sec, 0.01, 5.0);
+  CheckRange(t, "scripted_glance_slot_share", scripted_glance_slot_share, 0.01, 1.0);
+  CheckRange(t, "scripted_glance_max_sec", scripted_glance_max_sec, 0.01, 5.0);
+  CheckRange(t, "scripted_glance_step_sec", scripted_glance_step_sec, 0.001, 1.0);
+  CheckRange(t, "scripted_glance_check_sec", scripted_glance_check_sec, 0.001, 1.0);
   CheckRange(t, "distractor_object_share", distractor_object_share, 0.0, 1.0);
   CheckRange(t, "idle_fixation_factor", idle_fixation_factor, 0.1, 10.0);
   CheckRange(t, "walk_fixation_factor", walk_fixation_factor, 0.1, 10.0);
@@ -63,6 +74,9 @@ void GazeParams::Validate() const {
   CheckRange(t, "approach_jitter_m", approach_jitter_m, 0.0, 1.0);
   CheckRange(t, "destination_jitter_m", destination_jitter_m, 0.0, 1.0);
   CheckRange(t, "furniture_jitter_m", furniture_jitter_m, 0.0, 1.0);
+  CheckRange(t, "destination_height_m", destination_height_m, 0.0, 1.0);
+  CheckRange(t, "spot_height_m", spot_height_m, 0.0, 0.5);
+  CheckRange(t, "look_away_side_m", look_away_side_m, 0.0, 5.0);
   CheckRange(t, "path_fixation_share", path_fixation_share, 0.0, 1.0);
   CheckRange(t, "path_lookahead_m", path_lookahead_m, 0.0, 10.0);
   CheckRange(t, "destination_switch_sec", destination_switch_sec, 0.0, 10.0);

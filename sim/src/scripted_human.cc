@@ -32,7 +32,9 @@ void MotionParams::Validate() const {
   CheckRange(t, "retract_sec", retract_sec, 0.1, 5.0);
   CheckRange(t, "idle_median_sec", idle_median_sec, 0.0, 60.0);
   CheckRange(t, "idle_sigma_log", idle_sigma_log, 0.0, 3.0);
+  CheckRange(t, "idle_min_sec", idle_min_sec, 0.0, 60.0);
   CheckRange(t, "idle_max_sec", idle_max_sec, 0.2, 600.0);
+  CheckOrder(t, "idle_min_sec", idle_min_sec, "idle_max_sec", idle_max_sec);
   CheckRange(t, "first_idle_sec", first_idle_sec, 0.0, 10.0);
   CheckRange(t, "closing_stand_sec", closing_stand_sec, 0.0, 10.0);
   CheckRange(t, "closing_stand_random_max_sec", closing_stand_random_max_sec, 0.0, 10.0);
@@ -74,6 +76,9 @@ void WalkParams::Validate() const {
   CheckRange(t, "margin_high_m", margin_high_m, 0.0, 1.0);
   CheckRange(t, "carry_margin_high_m", carry_margin_high_m, 0.0, 1.0);
   CheckRange(t, "soft_margin_m", soft_margin_m, 0.0, 1.0);
+  CheckRange(t, "straight_path_m", straight_path_m, 0.0, 5.0);
+  CheckRange(t, "approach_step_m", approach_step_m, 0.01, 1.0);
+  CheckRange(t, "approach_max_m", approach_max_m, approach_step_m, 2.0);
   CheckRange(t, "set_off_turn_deg", set_off_turn_deg, 0.0, 180.0);
   CheckRange(t, "min_turn_deg", min_turn_deg, 0.0, 180.0);
   CheckRange(t, "turn_settle_sec", turn_settle_sec, 0.0, 5.0);
@@ -121,7 +126,11 @@ void HandMoveParams::Validate() const {
 void StandSiteParams::Validate() const {
   const char* t = "StandSiteParams";
   CheckRange(t, "toward_side_weight_m", toward_side_weight_m, 0.0, 5.0);
+  CheckRange(t, "room_side_weight_m", room_side_weight_m, 0.0, 5.0);
+  CheckRange(t, "blocked_side_penalty_m", blocked_side_penalty_m, 0.0, 100.0);
+  CheckRange(t, "side_check_step_m", side_check_step_m, 0.01, 1.0);
   CheckRange(t, "step_back_m", step_back_m, 0.0, 2.0);
+  CheckRange(t, "step_back_step_m", step_back_step_m, 0.01, 1.0);
   CheckRange(t, "high_board_z_m", high_board_z_m, 0.0, 5.0);
   CheckRange(t, "clean_depth_m", clean_depth_m, 0.0, 0.5);
   CheckRange(t, "clear_depth_m", clear_depth_m, 0.0, 0.5);

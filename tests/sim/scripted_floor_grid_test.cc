@@ -114,8 +114,8 @@ TEST(FloorGridTest, PathToAStandPointEndsThereFromTheApproachSide) {
   const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   // A stand point 0.28 m in front of the tall box's +y side, walked to from behind the box.
   const Eigen::Vector2d stand(0.0, 0.2 + 0.28), outward(0, 1);
-  const std::vector<Eigen::Vector2d> path =
-      PathToStandPoint(grid, Eigen::Vector2d(0.0, -1.5), stand, outward, scene.name());
+  const std::vector<Eigen::Vector2d> path = PathToStandPoint(
+      grid, WalkParams{}, Eigen::Vector2d(0.0, -1.5), stand, outward, scene.name());
   EXPECT_EQ(path.front(), Eigen::Vector2d(0.0, -1.5));
   EXPECT_EQ(path.back(), stand);
   // It comes round the box: some point is beside it (|x| beyond the margin).
@@ -129,8 +129,8 @@ TEST(FloorGridTest, PathToAStandPointThrowsWhenTheWallsCloseItIn) {
   const FloorGrid grid = WalkingGrid(scene, WalkParams{}, false);
   EXPECT_THAT(
       [&] {
-        PathToStandPoint(grid, Eigen::Vector2d(0, 0), Eigen::Vector2d(3, 0), Eigen::Vector2d(1, 0),
-                         scene.name());
+        PathToStandPoint(grid, WalkParams{}, Eigen::Vector2d(0, 0), Eigen::Vector2d(3, 0),
+                         Eigen::Vector2d(1, 0), scene.name());
       },
       ThrowsMessage<std::runtime_error>(
           HasSubstr("no collision-free path in scene 'walls' from (0.000000, 0.000000)")));

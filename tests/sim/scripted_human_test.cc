@@ -1261,6 +1261,23 @@ TEST(ParticipantParamsTest, ValidateNamesTheFieldsOfTheModuleParameters) {
        "distractor_object_share <= 1.000000"},
       {[](ParticipantParams& p) { p.gaze.furniture_jitter_m = -0.1; },
        "GazeParams::furniture_jitter_m = -0.100000. Violated constraint"},
+      // The last inline literals of the timeline, the body script, the stand sites and the
+      // approach point.
+      {[](ParticipantParams& p) { p.gaze.exit_delay_min_sec = 0.5; },
+       "GazeParams::exit_delay_min_sec = 0.500000, exit_delay_max_sec = 0.400000. Violated "
+       "constraint: exit_delay_min_sec <= exit_delay_max_sec"},
+      {[](ParticipantParams& p) { p.gaze.scripted_glance_step_sec = 0.0; },
+       "GazeParams::scripted_glance_step_sec = 0.000000. Violated constraint: 0.001000 <= "
+       "scripted_glance_step_sec <= 1.000000"},
+      {[](ParticipantParams& p) { p.motion.idle_min_sec = 7.0; },
+       "MotionParams::idle_min_sec = 7.000000, idle_max_sec = 6.000000. Violated constraint: "
+       "idle_min_sec <= idle_max_sec"},
+      {[](ParticipantParams& p) { p.motion.walking.approach_max_m = 0.01; },
+       "WalkParams::approach_max_m = 0.010000. Violated constraint: 0.050000 <= approach_max_m "
+       "<= 2.000000"},
+      {[](ParticipantParams& p) { p.motion.site.step_back_step_m = 0.0; },
+       "StandSiteParams::step_back_step_m = 0.000000. Violated constraint: 0.010000 <= "
+       "step_back_step_m <= 1.000000"},
   };
   for (const auto& [set, message] : cases) {
     ParticipantParams p = ParticipantParams::Default(1);

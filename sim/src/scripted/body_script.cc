@@ -23,6 +23,7 @@ class BodyScripter::Impl {
        PostureComposer* composer, std::mt19937_64* rng)
       : scene_(scene),
         m_(participant.motion),
+        g_(participant.gaze),
         composer_(composer),
         rng_(*rng),
         grid_(WalkingGrid(scene, participant.motion.walking, false)),
@@ -95,7 +96,8 @@ class BodyScripter::Impl {
 
   // The path from the current base to `site` over the free floor of `grid`.
   std::vector<Eigen::Vector2d> PathTo(const FloorGrid& grid, const Site& site) const {
-    return PathToStandPoint(grid, moves_.base(), site.base, site.outward, scene_.name());
+    return PathToStandPoint(grid, m_.walking, moves_.base(), site.base, site.outward,
+                            scene_.name());
   }
 
   void RunAction(const PickPlaceAction& action, const ActionChoices& choices) {
@@ -125,8 +127,8 @@ class BodyScripter::Impl {
       moves_.Stand(m_.first_idle_sec);
     } else {
       ev.idle_start = moves_.frame() - retract_tail_;
-      const double idle =
-          SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log, 0.2, m_.idle_max_sec);
+      const double idle = SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log,
+                                          m_.idle_min_sec, m_.idle_max_sec);
       const int idle_frames = static_cast<int>(std::lround(idle * kFps));
       if (idle_frames > retract_tail_) {
         moves_.Stand((idle_frames - retract_tail_) * kDt);
@@ -167,11 +169,12 @@ class BodyScripter::Impl {
       moves_.Stand(
           SampleLogNormal(rng_, m_.decide_median_sec, m_.decide_sigma_log, 0.0, m_.decide_max_sec));
     }
+    // Every other goal's distance: the gaze picks the neighbours (GazeParams::neighbour_radius_m).
     for (size_t gi = 0; gi < scene_.goal_bodies().size(); ++gi) {
       const int b = scene_.goal_bodies()[gi];
       if (b == action.body) continue;
       const double dist = (object_pose_[b].translation() - X_WObj_pick.translation()).norm();
-      if (dist < 1.5) ev.neighbours.emplace_back(static_cast<int>(gi), dist);
+      ev.neighbours.emplace_back(static_cast<int>(gi), dist);
     }
 
     // Reach, grasp, lift.
@@ -271,25 +274,26 @@ class BodyScripter::Impl {
     const SceneBody& pick_furniture = scene_.body(scene_.placements()[action.from].body);
     const SceneBody& place_furniture = scene_.body(scene_.placements()[action.to].body);
     ev.pick_destination = 0.5 * (pick_furniture.X_WB.translation() + floor_pick);
-    ev.pick_destination.z() = floor_pick.z() + 0.05;
+    ev.pick_destination.z() = floor_pick.z() + g_.destination_height_m;
     ev.place_destination = 0.5 * (place_furniture.X_WB.translation() + floor_place);
-    ev.place_destination.z() = floor_place.z() + 0.05;
-    ev.place_spot = floor_place + Eigen::Vector3d(0, 0, 0.01);
+    ev.place_destination.z() = floor_place.z() + g_.destination_height_m;
+    ev.place_spot = floor_place + Eigen::Vector3d(0, 0, g_.spot_height_m);
     {
-      // Along the furniture's front, 0.4 m to the side of the object (the side nearer the
-      // furniture centre), at the object's height.
+      // Along the furniture's front, look_away_side_m to the side of the object (the side nearer
+      // the furniture centre), at the destinations' height.
       const Eigen::Vector2d side = LeftOf(pick.outward);
       const Eigen::Vector2d rel =
           pick_furniture.X_WB.translation().head<2>() - floor_pick.head<2>();
       const double sign = rel.dot(side) >= 0.0 ? 1.0 : -1.0;
-      ev.look_away = floor_pick + Eigen::Vector3d(0, 0, 0.05);
-      ev.look_away.head<2>() += sign * 0.4 * side;
+      ev.look_away = floor_pick + Eigen::Vector3d(0, 0, g_.destination_height_m);
+      ev.look_away.head<2>() += sign * g_.look_away_side_m * side;
     }
     events_.push_back(ev);
   }
 
   const SceneModel& scene_;
   const MotionParams& m_;
+  const GazeParams& g_;  // the gaze targets of the events
   PostureComposer* composer_;
   std::mt19937_64& rng_;
   FloorGrid grid_;          // walking with the hands at the sides

@@ -225,23 +225,24 @@ Eigen::Vector2d Polyline::Tangent(double d) const {
   return (points[i + 1] - points[i]).normalized();
 }
 
-Eigen::Vector2d ApproachPoint(const FloorGrid& grid, const Eigen::Vector2d& stand,
-                              const Eigen::Vector2d& outward) {
-  for (double d = 0.35; d > 0.05; d -= 0.05) {
+Eigen::Vector2d ApproachPoint(const FloorGrid& grid, const WalkParams& walk,
+                              const Eigen::Vector2d& stand, const Eigen::Vector2d& outward) {
+  for (double d = walk.approach_max_m; d > walk.approach_step_m; d -= walk.approach_step_m) {
     const Eigen::Vector2d p = stand + outward * d;
     const auto [ix, iy] = grid.Cell(p);
     if (grid.Free(ix, iy)) return p;
   }
-  return stand + outward * 0.05;
+  return stand + outward * walk.approach_step_m;
 }
 
-std::vector<Eigen::Vector2d> PathToStandPoint(const FloorGrid& grid, const Eigen::Vector2d& from,
+std::vector<Eigen::Vector2d> PathToStandPoint(const FloorGrid& grid, const WalkParams& walk,
+                                              const Eigen::Vector2d& from,
                                               const Eigen::Vector2d& stand,
                                               const Eigen::Vector2d& outward,
                                               const std::string& scene_name) {
   const Eigen::Vector2d goal = stand;
-  if ((goal - from).norm() < 0.6) return {from, goal};
-  const Eigen::Vector2d goal_approach = ApproachPoint(grid, goal, outward);
+  if ((goal - from).norm() < walk.straight_path_m) return {from, goal};
+  const Eigen::Vector2d goal_approach = ApproachPoint(grid, walk, goal, outward);
   std::vector<Eigen::Vector2d> head{from};
   const auto a = grid.NearestFree(from);
   const auto b = grid.NearestFree(goal_approach);

@@ -122,17 +122,19 @@ struct Polyline {
   Eigen::Vector2d Tangent(double d) const;
 };
 
-/// The point in front of a stand point where the free floor of `grid` begins, at most 0.35 m
-/// out along `outward` (unit).
-Eigen::Vector2d ApproachPoint(const FloorGrid& grid, const Eigen::Vector2d& stand,
-                              const Eigen::Vector2d& outward);
+/// The point in front of a stand point where the free floor of `grid` begins, at most
+/// WalkParams::approach_max_m out along `outward` (unit), searched inward in approach_step_m
+/// steps.
+Eigen::Vector2d ApproachPoint(const FloorGrid& grid, const WalkParams& walk,
+                              const Eigen::Vector2d& stand, const Eigen::Vector2d& outward);
 
 /// The walking path from `from` to the stand point `stand` at the furniture whose outward normal
-/// is `outward`: straight when it is closer than 0.6 m; else A* to the approach point in front
-/// of it, corners cut where that stays out of the hard margins, then straight to the stand point
-/// from the last point that sees it over free floor. Throws std::runtime_error naming the scene
-/// (`scene_name`) and both points when there is no path.
-std::vector<Eigen::Vector2d> PathToStandPoint(const FloorGrid& grid, const Eigen::Vector2d& from,
+/// is `outward`: straight when it is closer than WalkParams::straight_path_m; else A* to the
+/// approach point in front of it, corners cut where that stays out of the hard margins, then
+/// straight to the stand point from the last point that sees it over free floor. Throws
+/// std::runtime_error naming the scene (`scene_name`) and both points when there is no path.
+std::vector<Eigen::Vector2d> PathToStandPoint(const FloorGrid& grid, const WalkParams& walk,
+                                              const Eigen::Vector2d& from,
                                               const Eigen::Vector2d& stand,
                                               const Eigen::Vector2d& outward,
                                               const std::string& scene_name);

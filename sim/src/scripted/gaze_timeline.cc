@@ -64,8 +64,9 @@ class TimelineBuilder {
       // The gaze leaves the object shortly after grasp completion (contact) or after lift-off.
       const int exit_ref =
           !avoid && Uniform() < g_.exit_at_contact_probability ? e.contact : e.lift;
-      const double t_exit = exit_ref * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec,
-                                                             g_.exit_delay_sigma_log, 0.03, 0.4);
+      const double t_exit =
+          exit_ref * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec, g_.exit_delay_sigma_log,
+                                           g_.exit_delay_min_sec, g_.exit_delay_max_sec);
       GazeTarget obj;
       obj.kind = GazeTarget::Kind::kGoal;
       obj.goal = e.goal;
@@ -77,11 +78,12 @@ class TimelineBuilder {
           out_[first].target.offset.setZero();
         }
       }
-      // Scripted distractors: evenly spread over the approach before t_obj, each up to 0.4 s.
+      // Scripted distractors: evenly spread over the approach before t_obj, each up to
+      // scripted_glance_max_sec.
       if (!c.distractors.empty()) {
-        const double w0 = std::min(t_walk, t_obj), w1 = t_obj - 0.05;
+        const double w0 = std::min(t_walk, t_obj), w1 = t_obj - g_.scripted_glance_end_sec;
         const double slot = (w1 - w0) / static_cast<double>(c.distractors.size());
-        if (slot < 0.15) {
+        if (slot < g_.scripted_glance_min_slot_sec) {
           throw std::invalid_argument("EpisodeSpec::script[" + std::to_string(c.index) +
                                       "].distractors: " + std::to_string(c.distractors.size()) +
                                       " glances do not fit in the " +
@@ -100,13 +102,15 @@ class TimelineBuilder {
           }
           // Within its slot, the glance goes where the target is most in front of the body
           // (the eyes and head cannot look behind).
-          const double dur = std::min(0.5, 0.8 * slot);
+          const double dur =
+              std::min(g_.scripted_glance_max_sec, g_.scripted_glance_slot_share * slot);
           const Eigen::Vector3d p_target = scene_.body(body).X_WB.translation();
           double best_t = w0 + static_cast<double>(d) * slot, best_angle = 1e9;
           for (double t = w0 + static_cast<double>(d) * slot;
-               t <= w0 + static_cast<double>(d + 1) * slot - dur + 1e-9; t += 0.05) {
+               t <= w0 + static_cast<double>(d + 1) * slot - dur + 1e-9;
+               t += g_.scripted_glance_step_sec) {
             double worst = 0.0;
-            for (double u = t; u <= t + dur; u += 0.1) {
+            for (double u = t; u <= t + dur; u += g_.scripted_glance_check_sec) {
               const int f =
                   std::clamp(static_cast<int>(u * kFps), 0, static_cast<int>(frames.size()) - 1);
               const Eigen::Vector2d to = p_target.head<2>() - frames[f].cmd.p_W_base;
@@ -146,7 +150,7 @@ class TimelineBuilder {
         if (!next.gaze_lead_sec && next.look_at_object)
           look_aheads_.push_back({t, dur, target, false});
       }
-      busy_.push_back({t_obj, e.contact * kDt + 0.1});
+      busy_.push_back({t_obj, e.contact * kDt + g_.busy_after_contact_sec});
       busy_.push_back({t_spot, t_end});
     }
     if (!events.empty()) {
@@ -206,7 +210,7 @@ class TimelineBuilder {
   }
   // Re-fixations on one target.
   void Dwell(double t0, double t1, GazeTarget target, double jitter_m) {
-    for (double t = t0; t < t1; t += std::max(Fix(), 0.25)) {
+    for (double t = t0; t < t1; t += std::max(Fix(), g_.refixation_min_sec)) {
       target.offset = Jitter(jitter_m);
       Push(t, target);
     }

@@ -64,7 +64,7 @@ struct ActionEvents {
   Eigen::Vector3d place_destination = Eigen::Vector3d::Zero();
   Eigen::Vector3d place_spot = Eigen::Vector3d::Zero();
   Eigen::Vector3d hand_pick = Eigen::Vector3d::Zero(), hand_place = Eigen::Vector3d::Zero();
-  /// Other goals near the object when it is picked: (goal index, distance in metres).
+  /// Every other goal when the object is picked: (goal index, distance in metres).
   std::vector<std::pair<int, double>> neighbours;
 };
 

@@ -77,16 +77,16 @@ FurnitureSide StandSiteSearch::ChooseSide(int placement,
       if (table) {
         // The edge nearest the placement; ties (the centre) go to the room side. Sides where
         // another body (a chair) leaves no room to stand and step back are avoided.
-        score = -edge + 0.05 * n.dot(to_room.normalized());
+        score = -edge + site_.room_side_weight_m * n.dot(to_room.normalized());
         if (toward) {
           const Eigen::Vector2d to_person = *toward - f.X_WB.translation().head<2>();
           if (to_person.norm() > 1e-6)
             score += site_.toward_side_weight_m * n.dot(to_person.normalized());
         }
         const Eigen::Vector2d stand = pl.p_WP.head<2>() + n * (std::max(0.0, edge) + m_.stand_off);
-        for (double d = 0.0; d <= site_.step_back_m + 1e-9; d += 0.1) {
+        for (double d = 0.0; d <= site_.step_back_m + 1e-9; d += site_.side_check_step_m) {
           const int other = grid_.HardBodyAt(stand + n * d);
-          if (other >= 0 && other != pl.body) score -= 10.0;
+          if (other >= 0 && other != pl.body) score -= site_.blocked_side_penalty_m;
         }
       } else {
         // Shelves open along their local y toward the room.
@@ -240,7 +240,8 @@ Site StandSiteSearch::FindAt(int placement, const HandPoseFn& hand_of, const Fur
 double StandSiteSearch::StepBack(const Eigen::Vector2d& stand, const Eigen::Vector2d& outward,
                                  int body) const {
   double ok = 0.0;
-  for (double d = 0.05; d <= site_.step_back_m + 1e-9; d += 0.05) {
+  for (double d = site_.step_back_step_m; d <= site_.step_back_m + 1e-9;
+       d += site_.step_back_step_m) {
     const int other = grid_.HardBodyAt(stand + outward * d);
     if (other >= 0 && other != body) break;
     ok = d;

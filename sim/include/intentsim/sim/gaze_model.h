@@ -32,6 +32,8 @@ struct GazeParams {
   double late_lead_min_sec = -0.55, late_lead_max_sec = 0.10;
   double exit_delay_median_sec = 0.10;  ///< gaze leaves the object after lift-off, median
   double exit_delay_sigma_log = 0.50;
+  /// The drawn exit delay is clamped to [exit_delay_min_sec, exit_delay_max_sec] (X).
+  double exit_delay_min_sec = 0.03, exit_delay_max_sec = 0.4;
   /// Share of grasps whose gaze exit is timed from contact (grasp completion), not lift-off.
   double exit_at_contact_probability = 0.5;
   double place_lead_min_sec = 0.50;  ///< placement fixated at least this long before release
@@ -40,6 +42,9 @@ struct GazeParams {
   double fixation_median_sec = 0.30, fixation_sigma_log = 0.50;
   double fixation_min_sec = 0.08, fixation_max_sec = 1.50;
   double refixation_amplitude_deg = 1.5;  ///< small re-fixations on the same target
+  /// Re-fixations of one target (the object, the placement) follow each other after the drawn
+  /// fixation time, at least this long (X).
+  double refixation_min_sec = 0.25;
   double saccade_slope_ms_per_deg = 2.2, saccade_intercept_ms = 21.0;
   double hypometric_gain = 0.93;       ///< primary saccade lands at this share (> 10 deg)
   double corrective_delay_sec = 0.15;  ///< corrective saccade after the primary
@@ -51,6 +56,18 @@ struct GazeParams {
   /// between look_ahead_duration_min_sec and _max_sec (uniform).
   double look_ahead_min_sec = 2.0, look_ahead_max_sec = 4.0;
   double look_ahead_duration_min_sec = 0.2, look_ahead_duration_max_sec = 0.4;
+  /// No look-ahead falls on the hand's flight to the object: from the object's fixation until
+  /// this long after contact (nor on the placement's fixation; X).
+  double busy_after_contact_sec = 0.1;
+  /// Scripted distractors (ScriptedAction::distractors) share the approach before the object's
+  /// fixation, up to scripted_glance_end_sec before it, in equal slots of at least
+  /// scripted_glance_min_slot_sec. Each glance lasts scripted_glance_slot_share of its slot, at
+  /// most scripted_glance_max_sec, and starts where its target is most in front of the body:
+  /// start times tried every scripted_glance_step_sec, the angle to the target taken every
+  /// scripted_glance_check_sec over the glance (X).
+  double scripted_glance_end_sec = 0.05, scripted_glance_min_slot_sec = 0.15;
+  double scripted_glance_slot_share = 0.8, scripted_glance_max_sec = 0.5;
+  double scripted_glance_step_sec = 0.05, scripted_glance_check_sec = 0.1;
   /// Share of distractor glances at another object; the rest go to a macro location's
   /// furniture.
   double distractor_object_share = 0.75;
@@ -63,6 +80,12 @@ struct GazeParams {
   /// a walk's destination, and on furniture glanced at as a distractor.
   double object_jitter_m = 0.01, spot_jitter_m = 0.015, approach_jitter_m = 0.02,
          destination_jitter_m = 0.05, furniture_jitter_m = 0.15;
+  /// A walk's destination (between the furniture's origin and the placement point) and the
+  /// look-away point are fixated destination_height_m above the placement point, the placement
+  /// spot_height_m above it. The look-away point (approaches that must not look at the object)
+  /// lies look_away_side_m along the furniture's front from the object, on the side nearer the
+  /// furniture's centre (X).
+  double destination_height_m = 0.05, spot_height_m = 0.01, look_away_side_m = 0.4;
   double path_fixation_share = 0.30;    ///< share of a walk spent looking at the path ahead
   double path_lookahead_m = 1.5;        ///< path fixations this far ahead of the feet
   double destination_switch_sec = 1.0;  ///< gaze moves from the destination to the object

@@ -43,6 +43,10 @@ struct WalkParams {
   double margin_legs_m = 0.24, margin_low_m = 0.22, margin_high_m = 0.32;
   double carry_margin_high_m = 0.42;
   double soft_margin_m = 0.10;  ///< the costly margin beyond the hard one
+  /// A walk to a stand point closer than straight_path_m goes straight; else it is planned to
+  /// the approach point in front of the stand point: the first free cell from approach_max_m out
+  /// inward in approach_step_m steps (approach_step_m out when none is free), metres.
+  double straight_path_m = 0.6, approach_max_m = 0.35, approach_step_m = 0.05;
   /// A walk sets off once the turn on the spot toward the path is within this angle.
   double set_off_turn_deg = 80.0;
   double min_turn_deg = 20.0;  ///< smaller turns on the spot are not made
@@ -131,7 +135,16 @@ struct GraspParams {
 struct StandSiteParams {
   /// A table side facing the person scores this much more (metres of edge distance).
   double toward_side_weight_m = 0.45;
+  /// Of two table sides equally near the placement, the one facing the room centre scores up
+  /// to this much more (metres of edge distance).
+  double room_side_weight_m = 0.05;
+  /// A table side scores blocked_side_penalty_m less for each point, every side_check_step_m
+  /// out to step_back_m beyond its stand point, in the hard margin of another body (a chair).
+  double blocked_side_penalty_m = 10.0, side_check_step_m = 0.1;
   double step_back_m = 0.3;  ///< after a grasp or a release the person steps back up to this
+  /// The step back is the longest multiple of step_back_step_m up to step_back_m that keeps
+  /// clear of other bodies' hard margins.
+  double step_back_step_m = 0.05;
   /// Supports higher than this are high boards: side grasps near the top, and CanPlace asks the
   /// search whether the body stays within clean_depth_m of the furniture there.
   double high_board_z_m = 1.40;
@@ -210,6 +223,8 @@ struct MotionParams {
   /// participant factor in ParticipantParams::Default).
   double idle_median_sec = 1.5;
   double idle_sigma_log = 0.6;
+  /// The drawn idle is clamped to [idle_min_sec, idle_max_sec] (X).
+  double idle_min_sec = 0.2;
   double idle_max_sec = 6.0;
   /// The first action's idle (no previous placement to leave): a fixed stand, seconds.
   double first_idle_sec = 0.4;
