@@ -1,5 +1,6 @@
-// Reader tests on files written here directly with the HDF5 C++ API in the MoGaze layout (not
-// through the project's writer), the real files' quirks, the errors, and the writer round trip.
+// Reader tests on files written directly with the HDF5 C++ API in the MoGaze layout (not through
+// the project's writer; sim/raw_recording_util.h), the real files' quirks, the errors, and the
+// writer round trip.
 #include "intentsim/sim/recording_io.h"
 
 #include <H5Cpp.h>
@@ -14,14 +15,13 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
 #include "angles.h"
 #include "intentsim/sim/recording.h"
-#include "intentsim/sim/recording_source.h"
+#include "sim/raw_recording_util.h"
 
 namespace intentsim::sim {
 namespace {
@@ -29,169 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-fs::path FreshDir(const std::string& name) {
-  fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "recording_test" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-// --- a MoGaze-layout writer independent of the project's ----------------------------------
-
-void VarStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
-  std::vector<const char*> p;
-  for (const auto& s : v) p.push_back(s.c_str());
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  hsize_t d[1] = {v.size()};
-  obj.createAttribute(name, t, H5::DataSpace(1, d)).write(t, p.data());
-}
-
-void FixedStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
-  const size_t len = 32;
-  std::vector<char> buf(len * v.size(), 0);
-  for (size_t i = 0; i < v.size(); ++i) std::memcpy(&buf[i * len], v[i].data(), v[i].size());
-  H5::StrType t(H5::PredType::C_S1, len);
-  hsize_t d[1] = {v.size()};
-  obj.createAttribute(name, t, H5::DataSpace(1, d)).write(t, buf.data());
-}
-
-H5::DataSet Matrix(H5::H5Location& where, const std::string& name, const std::vector<double>& v,
-                   hsize_t rows, hsize_t cols,
-                   const H5::PredType& type = H5::PredType::IEEE_F64LE) {
-  hsize_t d[2] = {rows, cols};
-  H5::DataSet ds = where.createDataSet(name, type, H5::DataSpace(2, d));
-  ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
-  return ds;
-}
-
-struct RawSegment {
-  long long start, end;
-  std::string label;
-};
-
-// The layout of a small MoGaze recording: a person standing with a gaze straight ahead.
-struct RawRecording {
-  int human_rows = 40, object_rows = 41, gaze_rows = 41;
-  bool fixed_length_description = true;
-  bool write_gaze = true;
-  std::vector<std::string> columns = HumanModel::MoGaze().column_names();
-  std::vector<RawSegment> segments = {{0, 10, "null"},
-                                      {10, 20, "cup_red"},
-                                      {21, 25, "null"},
-                                      {25, 30, "null"},
-                                      {31, 40, "cup_red"}};
-  double yaw = kPi / 2;  // base yaw: the person faces world +X
-  int nan_joint_row = -1;
-  int low_confidence_row = -1;
-  /// The file's column c holds the model's column column_order[c] (empty: the model's order).
-  std::vector<int> column_order;
-
-  Eigen::Vector3d base() const { return {0.2, 0.5, 0.9}; }
-
-  void Write(const fs::path& dir, const std::string& name) const {
-    const std::string prefix = (dir / name).string();
-    {
-      H5::H5File f(prefix + "_human_data.hdf5", H5F_ACC_TRUNC);
-      std::vector<double> data(human_rows * 66, 0.0);
-      for (int i = 0; i < human_rows; ++i) {
-        data[i * 66 + 0] = base().x() + 0.001 * i;  // drifts slowly along +X
-        data[i * 66 + 1] = base().y();
-        data[i * 66 + 2] = base().z();
-        data[i * 66 + 5] = yaw;
-      }
-      if (nan_joint_row >= 0) data[nan_joint_row * 66 + 20] = std::nan("");
-      std::vector<std::string> names = columns;
-      if (!column_order.empty()) {
-        const std::vector<double> model_order = data;
-        for (int i = 0; i < human_rows; ++i) {
-          for (int c = 0; c < 66; ++c) data[i * 66 + c] = model_order[i * 66 + column_order[c]];
-        }
-        for (int c = 0; c < 66; ++c) names[c] = columns[column_order[c]];
-      }
-      H5::DataSet ds = Matrix(f, "data", data, human_rows, 66);
-      if (fixed_length_description) {
-        FixedStringsAttr(ds, "description", names);
-      } else {
-        VarStringsAttr(ds, "description", names);
-      }
-      long long start = 0;
-      ds.createAttribute("startframe", H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR))
-          .write(H5::PredType::NATIVE_LLONG, &start);
-      const HumanModel& m = HumanModel::MoGaze();
-      FixedStringsAttr(ds, "keys_fixed", m.fixed_key_names());
-      std::vector<double> fixed = m.FixedFromOffsets(m.default_offsets());
-      hsize_t d[1] = {fixed.size()};
-      ds.createAttribute("values_fixed", H5::PredType::IEEE_F64LE, H5::DataSpace(1, d))
-          .write(H5::PredType::NATIVE_DOUBLE, fixed.data());
-    }
-    if (write_gaze) {
-      H5::H5File f(prefix + "_gaze_data.hdf5", H5F_ACC_TRUNC);
-      // Tracker frame: camera style, +z forward. Calibration = identity here, so the goggles'
-      // own +z must point where the person looks; the goggles body is rotated accordingly.
-      std::vector<double> g(gaze_rows * 6, 0.0);
-      for (int i = 0; i < gaze_rows; ++i) {
-        g[i * 6 + 0] = i;
-        g[i * 6 + 4] = 1000.0;
-        g[i * 6 + 5] = i == low_confidence_row ? 0.2 : 0.95;
-      }
-      H5::DataSet ds = Matrix(f, "gaze", g, gaze_rows, 6);
-      std::vector<double> calib = {0, 0, 0, 1};
-      hsize_t d[1] = {4};
-      ds.createAttribute("calibration", H5::PredType::IEEE_F64LE, H5::DataSpace(1, d))
-          .write(H5::PredType::NATIVE_DOUBLE, calib.data());
-    }
-    {
-      H5::H5File f(prefix + "_object_data.hdf5", H5F_ACC_TRUNC);
-      H5::Group g = f.createGroup("bodies");
-      auto body = [&](const std::string& key, Eigen::Vector3d p, Eigen::Quaterniond q) {
-        std::vector<double> v;
-        for (int i = 0; i < object_rows; ++i) {
-          v.insert(v.end(), {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()});
-        }
-        Matrix(g, key, v, object_rows, 7);
-      };
-      // Goggles rotated so their +z axis is world +X (rotation of +90° about world Y).
-      const Eigen::Quaterniond q_goggles(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()));
-      body("obj 1", {0.6, 2.2, 0.69}, Eigen::Quaterniond::Identity());   // table
-      body("obj 10", {2.0, 0.5, 1.6}, Eigen::Quaterniond::Identity());   // cup_red
-      body("obj 11", {-1.1, 0.0, 0.8}, Eigen::Quaterniond::Identity());  // laiva_shelf
-      body("obj 15", {0.25, 0.5, 1.6}, q_goggles);                       // goggles
-    }
-    {
-      H5::H5File f(prefix + "_segmentations.hdf5", H5F_ACC_TRUNC);
-      struct Rec {
-        long long start, end;
-        char label[32];
-      };
-      H5::CompType t(sizeof(Rec));
-      t.insertMember("start", HOFFSET(Rec, start), H5::PredType::NATIVE_LLONG);
-      t.insertMember("end", HOFFSET(Rec, end), H5::PredType::NATIVE_LLONG);
-      t.insertMember("label", HOFFSET(Rec, label), H5::StrType(H5::PredType::C_S1, 32));
-      std::vector<Rec> recs;
-      for (const auto& s : segments) {
-        Rec r{s.start, s.end, {}};
-        std::memcpy(r.label, s.label.data(), s.label.size());
-        recs.push_back(r);
-      }
-      hsize_t d[1] = {recs.size()}, maxd[1] = {H5S_UNLIMITED}, chunk[1] = {8};
-      H5::DSetCreatPropList props;
-      props.setChunk(1, chunk);
-      H5::DataSet ds = f.createDataSet("segments", t, H5::DataSpace(1, d, maxd), props);
-      ds.write(recs.data(), t);
-      VarStringsAttr(ds, "labels", {"null", "cup_red"});
-    }
-    std::ofstream(dir / "scene.xml")
-        << "<scene>\n"
-           "  <body id=\"1\" name=\"table\"><meshfile src=\"mogaze/meshfiles/table.obj\"/>"
-           "<color>1 0.5 0.4 0.3</color></body>\n"
-           "  <body id=\"10\" name=\"cup_red\"><meshfile src=\"mogaze/meshfiles/cup.obj\"/>"
-           "<color>1 0.9 0 0</color></body>\n"
-           "  <body id=\"11\" name=\"laiva_shelf\"/>\n"
-           "  <body id=\"15\" name=\"goggles\"/>\n"
-           "</scene>\n";
-  }
-};
 
 // A default RawRecording written as `prefix` into a fresh folder `dir_name`, read back.
 Recording ReadFreshRaw(const std::string& dir_name, const std::string& prefix) {
@@ -246,32 +83,6 @@ TEST(RecordingIoTest, JointColumnsInAnyOrderReadTheSame) {
   EXPECT_NEAR(shuffled.joints(3, 5), kPi / 2, 1e-12);      // base yaw
 }
 
-TEST(RecordingIoTest, FramesCarryJointsGazeAndObjects) {
-  const fs::path dir = FreshDir("frames");
-  RawRecording raw;
-  raw.Write(dir, "p1_1");
-  auto source = OpenRecording((dir / "p1_1").string());
-  ASSERT_EQ(source->goals().names, std::vector<std::string>{"cup_red"});
-  ASSERT_EQ(source->goals().locations, (std::vector<std::string>{"table", "laiva_shelf"}));
-  predictor::Frame frame = predictor::MakeFrame(source->goals());
-  source->ReadFrame(10, &frame);
-  // Head by hand: base at (0.21, 0.5, 0.9) turned +90° about Z; the head offset (0, -0.0181, ...)
-  // turns to (+0.0181, 0, ...).
-  const Eigen::Vector3d head(0.2 + 0.001 * 10 + 0.0181, 0.5,
-                             0.9 + 0.0741 + 0.2008 + 0.2336 + 0.1399);
-  EXPECT_TRUE(frame.pose(predictor::TrackedJoint::kHead).translation().isApprox(head, 1e-9));
-  const Eigen::Vector3d forward =
-      frame.pose(predictor::TrackedJoint::kHead).linear() * Eigen::Vector3d(0, -1, 0);
-  EXPECT_TRUE(forward.isApprox(Eigen::Vector3d::UnitX(), 1e-9));
-  // Gaze: from the goggles body, along their +z turned to world +X.
-  ASSERT_TRUE(frame.gaze.valid);
-  EXPECT_TRUE(frame.gaze.origin_W.isApprox(Eigen::Vector3d(0.25, 0.5, 1.6), 1e-12));
-  EXPECT_TRUE(frame.gaze.direction_W.isApprox(Eigen::Vector3d::UnitX(), 1e-9));
-  EXPECT_TRUE(frame.p_WG.row(0).isApprox(Eigen::RowVector3d(2.0, 0.5, 1.6), 1e-12));
-  EXPECT_EQ(source->goals().locations[frame.goal_location[0]], "table");
-  EXPECT_DOUBLE_EQ(frame.time_sec, 10.0 / 120.0);
-}
-
 TEST(RecordingIoTest, SegmentQuirksAreNormalised) {
   const fs::path dir = FreshDir("segments");
   RawRecording raw;  // null end == next start; two nulls in a row; end one past the last frame
@@ -290,38 +101,6 @@ TEST(RecordingIoTest, SegmentQuirksAreNormalised) {
   ASSERT_EQ(picks.size(), 2u);
   EXPECT_EQ(picks[1].start, 21);
   EXPECT_EQ(picks[1].grasp, 31);
-}
-
-TEST(RecordingIoTest, MissingGazeFileMeansInvalidGazeNotAnError) {
-  const fs::path dir = FreshDir("nogaze");
-  RawRecording raw;
-  raw.write_gaze = false;
-  raw.Write(dir, "p3_1");
-  auto source = OpenRecording((dir / "p3_1").string());
-  EXPECT_FALSE(source->has_gaze());
-  EXPECT_TRUE(source->recording().report.gaze_file_missing);
-  predictor::Frame frame = predictor::MakeFrame(source->goals());
-  source->ReadFrame(5, &frame);
-  EXPECT_FALSE(frame.gaze.valid);
-  EXPECT_EQ(source->num_frames(), 40);
-}
-
-TEST(RecordingIoTest, LowConfidenceAndNanAreHandled) {
-  const fs::path dir = FreshDir("nan");
-  RawRecording raw;
-  raw.low_confidence_row = 7;
-  raw.nan_joint_row = 3;
-  raw.fixed_length_description = false;  // variable-length strings read as well
-  raw.Write(dir, "p2_1");
-  auto source = OpenRecording((dir / "p2_1").string());
-  EXPECT_EQ(source->recording().report.invalid_gaze_frames, 1);
-  EXPECT_EQ(source->recording().report.nan_joint_frames, 1);
-  EXPECT_TRUE(source->recording().joints.row(3).isApprox(source->recording().joints.row(2), 0));
-  predictor::Frame frame = predictor::MakeFrame(source->goals());
-  source->ReadFrame(7, &frame);
-  EXPECT_FALSE(frame.gaze.valid);
-  source->ReadFrame(8, &frame);
-  EXPECT_TRUE(frame.gaze.valid);
 }
 
 TEST(RecordingIoTest, ErrorsNameFileDatasetAndExpectation) {
@@ -521,23 +300,6 @@ TEST(RecordingIoTest, PlainH5pyReadsWhatTheWriterWrites) {
   const std::string script = std::string(INTENTSIM_SOURCE_DIR) + "/tests/sim/read_with_h5py.py";
   const std::string cmd = "/usr/bin/python3 " + script + " " + (out / "p7_1").string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-}
-
-TEST(RecordingIoTest, OpenParticipantsSelectsBySplitAndNamesMissingOnes) {
-  const fs::path dir = FreshDir("split");
-  RawRecording raw;
-  raw.Write(dir, "p2_1");
-  raw.Write(dir, "p1_2");
-  raw.Write(dir, "p1_1");
-  const auto sources = OpenParticipants(dir.string(), {1});
-  ASSERT_EQ(sources.size(), 2u);
-  EXPECT_EQ(sources[0]->name(), "p1_1");
-  EXPECT_EQ(sources[1]->name(), "p1_2");
-  EXPECT_THAT(
-      [&] {
-        OpenParticipants(dir.string(), {2, 3});
-      },
-      ThrowsMessage<std::invalid_argument>(HasSubstr("participant 3 has no recording in")));
 }
 
 }  // namespace
