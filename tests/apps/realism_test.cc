@@ -48,6 +48,8 @@ TEST(RealismRegressionTest, StatisticsOfTheRealRecordingsAndPlausibilityLimitsHo
       EXPECT_LE(all.at(link).at("speed_max_deg_per_sec").get<double>(), 600.0) << link;
       EXPECT_LT(all.at(link).at("speed_p999_deg_per_sec").get<double>(), 400.0) << link;
     }
+    // Planted feet: the lower foot's median horizontal speed while walking under 0.1 m/s.
+    EXPECT_LT(all.at("walking").at("foot_speed_median_m_per_sec").get<double>(), 0.1);
     // The elbows never close past 30 deg.
     EXPECT_GE(all.at("elbow").at("angle_min_deg").get<double>(), 30.0);
     // Placed objects lie still once settled.
