@@ -16,7 +16,6 @@ namespace intentsim::sim {
 namespace {
 
 namespace fs = std::filesystem;
-using test::kPi;
 using ::testing::ContainsRegex;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
@@ -24,7 +23,7 @@ using ::testing::ThrowsMessage;
 
 constexpr double kFps = 120.0;
 constexpr int kFrames = 1200;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = test::kPi / 180.0;
 
 // 1200 frames: an approach [0, 399], a carry of cup_red [400, 799] and a last approach
 // [800, 1199], which the protocols leave out.
@@ -164,7 +163,7 @@ TEST(MotionStatsTest, ASegmentNeedsEightyPercentGoodSamples) {
 TEST(MotionStatsTest, HeadTurningAtAKnownRate) {
   for (const double rate_deg : {300.0, 720.0}) {
     Recording rec = ThreeSegments();
-    for (int i = 0; i < kFrames; ++i) rec.joints(i, 5) = kPi / 2 + rate_deg * kDeg * i / kFps;
+    for (int i = 0; i < kFrames; ++i) rec.joints(i, 5) = test::kPi / 2 + rate_deg * kDeg * i / kFps;
     const MotionStats s = Stats(rec);
     EXPECT_NEAR(*s.head_speed_deg_per_sec.max(), rate_deg, 1e-6);
     EXPECT_NEAR(*s.head_speed_deg_per_sec.Quantile(0.999), rate_deg, 1e-6);
