@@ -11,7 +11,7 @@
 #include "intentsim/predictor/stream.h"
 #include "scripted/body_moves.h"
 #include "scripted/footsteps.h"
-#include "sim/scripted_test_util.h"
+#include "sim/open_floor_moves_test_util.h"
 
 namespace intentsim::sim::scripted {
 namespace {
@@ -25,20 +25,8 @@ struct Played {
   Eigen::MatrixXd rows;  // one frame per row, 66 joint values
 };
 
-class FootstepsTest : public ::testing::Test {
+class FootstepsTest : public OpenFloorMovesTest {
  protected:
-  FootstepsTest()
-      : scene_(OpenFloor()),
-        participant_(ParticipantParams::Default(1)),
-        composer_(HumanModel::MoGaze(), participant_.Offsets(), participant_.motion.posture),
-        grid_(WalkingGrid(scene_, participant_.motion.walking, false)),
-        planning_(scene_, HumanModel::MoGaze(), &composer_),
-        moves_(participant_, &composer_, grid_, &planning_) {
-    moves_.set_base(Eigen::Vector2d(0, 0));
-    moves_.set_yaw(0.0);
-    moves_.set_hand_rel(composer_.neutral_hand_B());
-  }
-
   // Plans the feet of the moves so far and plays them.
   Played PlanAndPlay() {
     PlanFootsteps(participant_, composer_, &moves_.frames);
@@ -63,13 +51,6 @@ class FootstepsTest : public ::testing::Test {
   }
 
   double FloorToe() const { return composer_.legs().sole + composer_.legs().p_AToe.z(); }
-
-  SceneModel scene_;
-  ParticipantParams participant_;
-  PostureComposer composer_;
-  FloorGrid grid_;
-  PlanningWorld planning_;
-  BodyMoves moves_;
 };
 
 double HorizontalSpeed(const std::vector<HumanPose>& poses, HumanJoint j, int k) {
