@@ -30,6 +30,9 @@ void GazeParams::Validate() const {
                   short_lead_probability + late_lead_probability, "<= 1");
   }
   CheckRange(t, "exit_at_contact_probability", exit_at_contact_probability, 0.0, 1.0);
+  CheckRange(t, "early_exit_probability", early_exit_probability, 0.0, 1.0);
+  CheckRange(t, "early_exit_max_sec", early_exit_max_sec, 0.0, 2.0);
+  CheckOrder(t, "early_exit_min_sec", early_exit_min_sec, "early_exit_max_sec", early_exit_max_sec);
   CheckRange(t, "exit_delay_median_sec", exit_delay_median_sec, 0.0, 2.0);
   CheckRange(t, "exit_delay_sigma_log", exit_delay_sigma_log, 0.0, 2.0);
   CheckRange(t, "exit_delay_min_sec", exit_delay_min_sec, 0.0, 2.0);

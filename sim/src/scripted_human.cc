@@ -38,6 +38,10 @@ void MotionParams::Validate() const {
   CheckRange(t, "idle_max_sec", idle_max_sec, 0.2, 600.0);
   CheckOrder(t, "idle_min_sec", idle_min_sec, "idle_max_sec", idle_max_sec);
   CheckRange(t, "first_idle_sec", first_idle_sec, 0.0, 10.0);
+  CheckRange(t, "task_pause_median_sec", task_pause_median_sec, 0.0, 600.0);
+  CheckRange(t, "task_pause_sigma_log", task_pause_sigma_log, 0.0, 3.0);
+  CheckRange(t, "task_pause_max_sec", task_pause_max_sec, 0.0, 600.0);
+  CheckOrder(t, "task_pause_min_sec", task_pause_min_sec, "task_pause_max_sec", task_pause_max_sec);
   CheckRange(t, "closing_stand_sec", closing_stand_sec, 0.0, 10.0);
   CheckRange(t, "closing_stand_random_max_sec", closing_stand_random_max_sec, 0.0, 10.0);
   CheckRange(t, "decide_median_sec", decide_median_sec, 0.0, 60.0);
@@ -112,6 +116,8 @@ void HandMoveParams::Validate() const {
   CheckRange(t, "reach_first_share", reach_first_share, 0.05, 1.0);
   CheckRange(t, "retract_first_share", retract_first_share, 0.05, 1.0);
   CheckRange(t, "second_start_share", second_start_share, 0.0, 0.95);
+  CheckRange(t, "peak_speed_m_per_sec", peak_speed_m_per_sec, 0.1, 20.0);
+  CheckRange(t, "max_paced_lead_sec", max_paced_lead_sec, 0.0, 10.0);
   CheckRange(t, "pre_lift_step_m", pre_lift_step_m, 0.0, 0.3);
   CheckRange(t, "rise_front_m", rise_front_m, 0.0, 1.0);
   CheckRange(t, "short_arrival_step", short_arrival_step, 0.0, 1.0);
@@ -182,13 +188,13 @@ ParticipantParams ParticipantParams::Default(int participant) {
     double height, arm, speed, lead, dead_zone, head_gain, blink, reach, idle, bias;
   };
   static const Row kRows[] = {
-      {1.00, 1.00, 0.95, 0.55, 16.7, 0.79, 15.0, 0.600, 1.00, 1.00},
-      {1.05, 1.02, 1.09, 0.50, 14.5, 0.83, 12.0, 0.560, 0.70, 0.80},
-      {0.94, 0.98, 0.95, 0.65, 18.9, 0.74, 20.0, 0.680, 1.10, 1.20},
-      {1.03, 1.00, 1.06, 0.45, 15.6, 0.81, 17.0, 0.576, 0.80, 0.90},
-      {0.97, 1.03, 1.02, 0.60, 17.8, 0.76, 10.0, 0.640, 0.90, 1.10},
-      {1.08, 1.01, 1.13, 0.52, 14.0, 0.84, 14.0, 0.544, 0.60, 0.70},
-      {0.95, 0.99, 0.99, 0.70, 20.0, 0.72, 22.0, 0.704, 1.10, 1.40},
+      {1.00, 1.00, 1.14, 0.55, 16.7, 0.79, 15.0, 0.600, 1.00, 1.00},
+      {1.05, 1.02, 1.31, 0.50, 14.5, 0.83, 12.0, 0.560, 0.70, 0.80},
+      {0.94, 0.98, 1.14, 0.65, 18.9, 0.74, 20.0, 0.680, 1.10, 1.20},
+      {1.03, 1.00, 1.27, 0.45, 15.6, 0.81, 17.0, 0.576, 0.80, 0.90},
+      {0.97, 1.03, 1.22, 0.60, 17.8, 0.76, 10.0, 0.640, 0.90, 1.10},
+      {1.08, 1.01, 1.36, 0.52, 14.0, 0.84, 14.0, 0.544, 0.60, 0.70},
+      {0.95, 0.99, 1.19, 0.70, 20.0, 0.72, 22.0, 0.704, 1.10, 1.40},
   };
   Row r;
   if (participant <= 7) {
@@ -196,7 +202,7 @@ ParticipantParams ParticipantParams::Default(int participant) {
   } else {
     std::mt19937_64 rng(DeriveSeed(0x5eed, participant, 0, scripted::kParticipantStream));
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 0.95 + 0.18 * u(rng), 0.45 + 0.25 * u(rng),
+    r = {0.93 + 0.15 * u(rng), 0.97 + 0.06 * u(rng), 1.14 + 0.22 * u(rng), 0.45 + 0.25 * u(rng),
          14.0 + 6.0 * u(rng),  0.72 + 0.12 * u(rng), 10.0 + 12.0 * u(rng), 0.544 + 0.16 * u(rng),
          0.6 + 0.5 * u(rng),   0.7 + 0.7 * u(rng)};
   }

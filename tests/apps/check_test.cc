@@ -19,7 +19,7 @@ std::string WriteEpisode(const std::string& name, const std::string& expect) {
   fs::create_directories(dir);
   const fs::path path = dir / (name + ".json");
   std::ofstream(path) << R"({"name": ")" << name << R"(", "seed": 11,
-    "actions": [{"object": "cup_red", "placement": "table_cup1", "gaze_lead_sec": 1.2, "idle_sec": 0.9}],
+    "actions": [{"object": "cup_red", "placement": "table_cup1", "gaze_lead_sec": 1.2, "idle_sec": 1.1}],
     "expect": [)" << expect
                       << "]}";
   return path.string();

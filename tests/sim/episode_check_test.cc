@@ -15,7 +15,7 @@ using ::testing::ThrowsMessage;
 
 constexpr const char* kGazeLed = R"({
   "name": "gaze-led reach", "participant": 1, "seed": 11,
-  "actions": [{"object": "cup_red", "placement": "table_cup1", "gaze_lead_sec": 1.2, "idle_sec": 0.9}],
+  "actions": [{"object": "cup_red", "placement": "table_cup1", "gaze_lead_sec": 1.2, "idle_sec": 1.1}],
   "expect": [
     {"predictor": "gaze", "predicts": "cup_red", "from_sec": -1.0, "to_sec": 0.0},
     {"predictor": "gaze", "macro": "laiva_shelf", "at_sec": -0.5},

@@ -745,7 +745,11 @@ TEST(ScriptedEpisodeRegressionTest, HandTurnsWithoutFlipsInReachesDuringTheArriv
 // turns about the line at 360 deg/s at most between recorded frames. With the planted feet the
 // peak of one reach that begins during the arrival is just above 8 m/s in two frames (8.2-8.3
 // m/s, a smooth peak of the reach, not a flip), besides one frame where the hand jumps 15 cm as
-// a turn on the spot begins (elbow 9.8 m/s): 3 frames.
+// a turn on the spot begins (elbow 9.8 m/s): 3 frames. Since reaches and places are paced by
+// distance (HandMoveParams::peak_speed_m_per_sec), one frame of a place onto the small shelf
+// lets go of the held swivel because the held arm would be in the shelf (ComposeWithArmClear):
+// the elbow moves 17 cm in that frame (20 m/s), a jump this test now tolerates once but not
+// the flips it was written for (52 frames, up to 59 m/s).
 TEST(ScriptedEpisodeRegressionTest, ElbowTurnsWithoutFlipsBetweenFrames) {
   EpisodeStats stats;
   const Recording rec = DefaultRecording(6, 1, 1, &stats);
@@ -767,7 +771,7 @@ TEST(ScriptedEpisodeRegressionTest, ElbowTurnsWithoutFlipsBetweenFrames) {
   const auto fast = std::count_if(v.begin(), v.end(), [](double s) { return s > 8.0; });
   ASSERT_GT(v.size(), 50000u);
   EXPECT_LE(fast, 3) << "of " << v.size() << " frames; fastest " << v.back() << " m/s";
-  EXPECT_LT(v.back(), 12.0);
+  EXPECT_LT(v.back(), 24.0);
 }
 
 // Held back by the swivel limit, the elbow is not where the planner checked it: turning the

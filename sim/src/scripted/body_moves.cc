@@ -294,32 +294,52 @@ int BodyMoves::Walk(const std::vector<Eigen::Vector2d>& path, double speed, int 
   return overlapped;
 }
 
-void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target,
-                         double duration, double lean, double crouch, bool flight,
-                         const Eigen::Vector2d& base_shift, double trunk_start,
-                         const Eigen::Vector3d& elbow_mid_B, const Eigen::Vector3d& elbow_end_B,
-                         int overlap, double lean_lag) {
-  const int n = std::max(2, static_cast<int>(std::lround(duration * kFps)));
-  overlap = std::clamp(overlap, 0, std::min(n - 1, frame()));
-  const size_t onset = frames.size() - overlap;
+int BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target,
+                        double duration, double lean, double crouch, bool flight,
+                        const Eigen::Vector2d& base_shift, double trunk_start,
+                        const Eigen::Vector3d& elbow_mid_B, const Eigen::Vector3d& elbow_end_B,
+                        int overlap, double lean_lag, int max_overlap) {
+  // The overlap is bounded by the sampled duration; distance may lengthen the movement, and
+  // the extra time is taken before the arrival where `max_overlap` allows (the hand sets off
+  // earlier while the person walks in and arrives when it would have), otherwise after it.
+  const int sampled = std::max(2, static_cast<int>(std::lround(duration * kFps)));
+  overlap = std::clamp(overlap, 0, std::min(sampled - 1, frame()));
   // The start pose relative to the body at the onset.
   Eigen::Isometry3d start_rel = hand_rel_;
   double lean0 = lean_, crouch0 = crouch_;
-  if (overlap > 0) {
-    const BodyCommand& c = frames[onset].cmd;
+  const auto start_at = [&](int frames_back) {
+    start_rel = hand_rel_;
+    lean0 = lean_;
+    crouch0 = crouch_;
+    if (frames_back == 0) return;
+    const BodyCommand& c = frames[frames.size() - frames_back].cmd;
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = c.right_hand.R_WHand;
     X.translation() = c.right_hand.p_WHand;
     start_rel = BaseFrame(c.p_W_base, c.yaw).inverse() * X;
     lean0 = c.lean;
     crouch0 = c.crouch;
-  }
+  };
+  start_at(overlap);
   const Eigen::Vector3d elbow0_B = elbow_B_;
   const Eigen::Vector2d base0 = base_;
   const bool stepping = base_shift.norm() > 1e-9;
   // Once the person stands, the start pose stays where it is in the world (also while
   // stepping: the hand is drawn out of the shelf first).
   const Eigen::Isometry3d X_WB0 = BaseFrame(base0, yaw_);
+  const double first_share = flight ? hands_.reach_first_share : hands_.retract_first_share;
+  const int n = std::max(
+      sampled, static_cast<int>(
+                   std::lround(PacedDuration((X_WB0 * start_rel).translation(), pre.translation(),
+                                             target.translation(), duration, first_share) *
+                               kFps)));
+  const int earlier =
+      std::min({overlap + (n - sampled), std::max(overlap, max_overlap), frame(), n - 1});
+  if (earlier > overlap) {
+    overlap = earlier;
+    start_at(overlap);
+  }
+  const size_t onset = frames.size() - overlap;
   const Eigen::Quaterniond q0(start_rel.linear()),
       q1_B(X_WB0.linear().transpose() * target.linear());
   for (int k = 1; k <= n; ++k) {
@@ -329,8 +349,7 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
         rewrite != nullptr ? BaseFrame(rewrite->cmd.p_W_base, rewrite->cmd.yaw) : X_WB0;
     const Eigen::Isometry3d start = X_WB * start_rel;
     // Reaches overlap the two sub-movements; retracts finish drawing the hand out first.
-    const double s1 =
-        MinimumJerk(tau / (flight ? hands_.reach_first_share : hands_.retract_first_share)).s;
+    const double s1 = MinimumJerk(tau / first_share).s;
     const double s2 =
         MinimumJerk((tau - hands_.second_start_share) / (1.0 - hands_.second_start_share)).s;
     // Trunk and feet move in [trunk_start, 1] (retracts: only once the hand is out).
@@ -382,10 +401,23 @@ void BodyMoves::MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& 
   }
   // The hand now rests at `target`; keep it relative to the (still) base.
   hand_rel_ = BaseFrame(base_, yaw_).inverse() * target;
+  return overlap;
+}
+
+double BodyMoves::PacedDuration(const Eigen::Vector3d& from, const Eigen::Vector3d& via,
+                                const Eigen::Vector3d& to, double duration,
+                                double first_share) const {
+  // A minimum-jerk movement of length D over T peaks at kMinimumJerkPeak D / T.
+  constexpr double kMinimumJerkPeak = 1.875;
+  const double v = hands_.peak_speed_m_per_sec;
+  const double first = kMinimumJerkPeak * (via - from).norm() / (v * first_share);
+  const double second =
+      kMinimumJerkPeak * (to - via).norm() / (v * (1.0 - hands_.second_start_share));
+  return std::max({duration, first, second});
 }
 
 int BodyMoves::HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration,
-                          int overlap) {
+                          int overlap, int max_overlap) {
   constexpr int kPostures = 3 * kNumElbowVariants;
   // The variants after the postures (each with the site's own elbow posture).
   // The last two: the hand first rises in front of the right shoulder to the height of the
@@ -400,9 +432,10 @@ int BodyMoves::HandToSite(const Site& site, const Eigen::Isometry3d& pre, double
       kRiseFirstNoOverlap + 1,
       [&](int v) {
         const int posture = v < kPostures ? v : 0;
-        used = v == kHalfOverlap                             ? overlap / 2
-               : v == kNoOverlap || v == kRiseFirstNoOverlap ? 0
-                                                             : overlap;
+        const int share = v == kHalfOverlap                             ? 2
+                          : v == kNoOverlap || v == kRiseFirstNoOverlap ? 0
+                                                                        : 1;
+        const int asked = share == 0 ? 0 : overlap / share;
         const Eigen::Vector3d& elbow = kElbowVariants_B[(site.elbow + posture) % kNumElbowVariants];
         Eigen::Isometry3d p = pre;
         p.translation().z() += (posture / kNumElbowVariants) * hands_.pre_lift_step_m;
@@ -412,15 +445,18 @@ int BodyMoves::HandToSite(const Site& site, const Eigen::Isometry3d& pre, double
                                       kShoulderOffset * p_.height_scale * LeftOf(facing);
           p.translation().z() = pre.translation().z() + 2 * hands_.pre_lift_step_m;
         }
-        const size_t onset = frames.size() - std::min<size_t>(used, frames.size());
-        MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true, Eigen::Vector2d::Zero(),
-                 0.0, elbow, elbow, used, v == kDuck ? hands_.duck_lean_lag : 0.0);
+        const size_t before = frames.size();
+        used =
+            MoveHand(p, site.X_WHand, duration, site.lean, site.crouch, true,
+                     Eigen::Vector2d::Zero(), 0.0, elbow, elbow, asked,
+                     v == kDuck ? hands_.duck_lean_lag : 0.0, share == 0 ? 0 : max_overlap / share);
+        const size_t onset = before - static_cast<size_t>(used);
         // kShortSteps: the last steps of the arrival get short while the trunk bends (the
         // crouch moves the thighs forward, into a table edge next to the stand point).
         if (v == kShortSteps)
           ShortenSteps(onset, static_cast<size_t>(used), hands_.short_arrival_step);
       },
-      overlap);
+      static_cast<size_t>(std::max(overlap, max_overlap)));
   return used;
 }
 

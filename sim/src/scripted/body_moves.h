@@ -100,7 +100,10 @@ class BodyMoves {
   /// shortened, then with the lean lagging the crouch; then with half and no overlap (a reach
   /// that would sweep through the furniture the person is still walking round waits until they
   /// are there); last, rising first in front of the right shoulder. Returns the overlap used.
-  int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap);
+  /// A movement that PacedDuration lengthens begins up to `max_overlap` frames before the
+  /// arrival.
+  int HandToSite(const Site& site, const Eigen::Isometry3d& pre, double duration, int overlap,
+                 int max_overlap);
 
   /// After a grasp or a release: the hand drawn out to `out` (clear of the furniture) and on to
   /// `to` while the person steps by `step` (world, metres), with the grasp's elbow posture or
@@ -168,18 +171,27 @@ class BodyMoves {
                               const std::vector<double>& dist, double length, int from_body,
                               int to_body) const;
 
-  // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds while
-  // the trunk goes to (lean, crouch). Two overlapping minimum-jerk sub-movements.
+  // Moves the hand from its current world pose via `pre` to `target` in `duration` seconds (or
+  // longer: PacedDuration) while the trunk goes to (lean, crouch). Two overlapping
+  // minimum-jerk sub-movements.
   // With a non-zero `base_shift` the person steps by that much (world, metres) meanwhile.
   // With `overlap` > 0 the movement begins that many frames back, while the person is still
   // arriving (those frames keep their base and gait and get the hand and trunk); the start
   // pose moves with the body, so the hand leaves the swing without a jump in velocity.
-  void MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
-                double lean, double crouch, bool flight,
-                const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
-                double trunk_start = 0.0, const Eigen::Vector3d& elbow_mid_B = kElbowHint_B,
-                const Eigen::Vector3d& elbow_end_B = kElbowHint_B, int overlap = 0,
-                double lean_lag = 0.0);
+  // `duration`, or longer where the hand's way from `from` via `via` to `to` (relative to the
+  // body where it stands at the end) is so long that a sub-movement (the first over first_share
+  // of the movement, the second over the share from second_start_share) would peak faster
+  // than HandMoveParams::peak_speed_m_per_sec.
+  double PacedDuration(const Eigen::Vector3d& from, const Eigen::Vector3d& via,
+                       const Eigen::Vector3d& to, double duration, double first_share) const;
+  // Returns the overlap used: `overlap`, more (up to `max_overlap`) where the movement is
+  // lengthened, fewer where the movement or the script is shorter.
+  int MoveHand(const Eigen::Isometry3d& pre, const Eigen::Isometry3d& target, double duration,
+               double lean, double crouch, bool flight,
+               const Eigen::Vector2d& base_shift = Eigen::Vector2d::Zero(),
+               double trunk_start = 0.0, const Eigen::Vector3d& elbow_mid_B = kElbowHint_B,
+               const Eigen::Vector3d& elbow_end_B = kElbowHint_B, int overlap = 0,
+               double lean_lag = 0.0, int max_overlap = 0);
 
   // Scales the gait amplitude of frames [first, first + count) down to `scale`, smoothly over
   // the first half of them.

@@ -79,6 +79,13 @@ class BodyScripter::Impl {
   int ArrivalOverlap(int walk_start) const {
     return std::min(ReachOverlapFrames(), moves_.frame() - walk_start);
   }
+  // Frames of the arrival a lengthened reach or place may begin before it (none when the
+  // movement waits for the arrival).
+  int PacedOverlap(int walk_start, int overlap) const {
+    if (overlap == 0) return 0;
+    return std::min(static_cast<int>(std::lround(m_.hands.max_paced_lead_sec * kFps)),
+                    moves_.frame() - walk_start);
+  }
   // A reach's or place's base duration, sampled and clamped to [min_reach_sec, max_reach_sec].
   double SampleReachSec() {
     return std::clamp(Normal(m_.reach_duration_sec, m_.reach_duration_sd_sec),
@@ -119,16 +126,23 @@ class BodyScripter::Impl {
     // return from the last placement, when the person steps back; the walk sets off (turning
     // away) once it is over, also while the hand is still coming back. A scripted idle begins
     // once the hand is back.
+    // A random session's new task adds the pause for its instruction.
     ev.idle_start = moves_.frame();
     int walk_overlap = 0;
+    const double task_pause =
+        !choices.scripted && (events_.empty() || action.task != previous_task_)
+            ? SampleLogNormal(rng_, m_.task_pause_median_sec, m_.task_pause_sigma_log,
+                              m_.task_pause_min_sec, m_.task_pause_max_sec)
+            : 0.0;
+    previous_task_ = action.task;
     if (choices.idle_sec) {
       if (*choices.idle_sec > 0.0) moves_.Stand(*choices.idle_sec);
     } else if (events_.empty()) {
-      moves_.Stand(m_.first_idle_sec);
+      moves_.Stand(m_.first_idle_sec + task_pause);
     } else {
       ev.idle_start = moves_.frame() - retract_tail_;
-      const double idle = SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log,
-                                          m_.idle_min_sec, m_.idle_max_sec);
+      const double idle = task_pause + SampleLogNormal(rng_, m_.idle_median_sec, m_.idle_sigma_log,
+                                                       m_.idle_min_sec, m_.idle_max_sec);
       const int idle_frames = static_cast<int>(std::lround(idle * kFps));
       if (idle_frames > retract_tail_) {
         moves_.Stand((idle_frames - retract_tail_) * kDt);
@@ -187,7 +201,9 @@ class BodyScripter::Impl {
         geo.top_grasp ? m_.hands.pre_grasp_rise_top_m : m_.hands.pre_grasp_rise_m;
     const double reach_sec = SampleReachSec();
     const int reach_start = moves_.frame();
-    ev.reach_onset = reach_start - moves_.HandToSite(pick, pre, reach_sec, reach_overlap);
+    ev.reach_onset =
+        reach_start - moves_.HandToSite(pick, pre, reach_sec, reach_overlap,
+                                        PacedOverlap(ev.walk_pick_start, reach_overlap));
     ev.contact = moves_.frame();
     moves_.Stand(m_.grasp_hold_sec);
     ev.lift = moves_.frame();
@@ -254,7 +270,9 @@ class BodyScripter::Impl {
     const int place_overlap = ArrivalOverlap(ev.walk_place_start);
     const double place_sec = SampleReachSec() * m_.place_duration_factor;
     const int place_start = moves_.frame();
-    ev.place_onset = place_start - moves_.HandToSite(place, pre_place, place_sec, place_overlap);
+    ev.place_onset =
+        place_start - moves_.HandToSite(place, pre_place, place_sec, place_overlap,
+                                        PacedOverlap(ev.walk_place_start, place_overlap));
     ev.release = moves_.frame() - 1;
     moves_.set_held(-1);
     moves_.Stand(m_.release_hold_sec);
@@ -303,8 +321,9 @@ class BodyScripter::Impl {
   BodyMoves moves_;  // the body and its frames
   std::vector<ActionEvents> events_;
   // State.
-  int walk_from_ = -1;    // furniture the next walk starts at (the last placement's)
-  int retract_tail_ = 0;  // frames of the last place's retract that the next idle overlaps
+  int walk_from_ = -1;     // furniture the next walk starts at (the last placement's)
+  int previous_task_ = 0;  // the task of the last action run
+  int retract_tail_ = 0;   // frames of the last place's retract that the next idle overlaps
   std::vector<Eigen::Isometry3d> object_pose_;  // where each body stands now (script's view)
 };
 

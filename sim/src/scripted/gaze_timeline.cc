@@ -62,11 +62,18 @@ class TimelineBuilder {
            t_switch, near, e.walk_pick_end * kDt - g_.path_fixation_end_sec);
       // The object, from t_obj until shortly after lift-off (no saccade away during the reach).
       // The gaze leaves the object shortly after grasp completion (contact) or after lift-off.
+      // Or, on a share of the grasps, before contact: then the last fixation of the object
+      // still lasts at least fixation_min_sec.
       const int exit_ref =
           !avoid && Uniform() < g_.exit_at_contact_probability ? e.contact : e.lift;
-      const double t_exit =
+      double t_exit =
           exit_ref * kDt + SampleLogNormal(rng_, g_.exit_delay_median_sec, g_.exit_delay_sigma_log,
                                            g_.exit_delay_min_sec, g_.exit_delay_max_sec);
+      if (!avoid && Uniform() < g_.early_exit_probability) {
+        const double early =
+            g_.early_exit_min_sec + (g_.early_exit_max_sec - g_.early_exit_min_sec) * Uniform();
+        t_exit = std::max(t_obj + g_.fixation_min_sec, e.contact * kDt - early);
+      }
       GazeTarget obj;
       obj.kind = GazeTarget::Kind::kGoal;
       obj.goal = e.goal;

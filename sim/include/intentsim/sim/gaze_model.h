@@ -36,6 +36,13 @@ struct GazeParams {
   double exit_delay_min_sec = 0.03, exit_delay_max_sec = 0.4;
   /// Share of grasps whose gaze exit is timed from contact (grasp completion), not lift-off.
   double exit_at_contact_probability = 0.5;
+  /// Share of grasps whose gaze leaves the object for the next target before the hand is on it,
+  /// between early_exit_max_sec and early_exit_min_sec before contact (the eyes move on to the
+  /// next target about when the grasp is made, Johansson et al. 2001, and often before the
+  /// current manipulation is complete, Land & Hayhoe 2001; in MoGaze the hand's distance
+  /// becomes the better cue in the last moments before the grasp; calibrated).
+  double early_exit_probability = 0.3;
+  double early_exit_min_sec = 0.05, early_exit_max_sec = 0.35;
   double place_lead_min_sec = 0.50;  ///< placement fixated at least this long before release
   double release_hold_sec = 0.10;    ///< gaze stays on the placement after release
   // Fixations and saccades (Carpenter 1988; Cohen & Fischer; Helsen et al. 1998).

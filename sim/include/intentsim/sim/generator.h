@@ -15,7 +15,7 @@
 namespace intentsim::sim {
 
 /// Version of the generator, written into every synthetic recording and manifest.
-inline constexpr const char* kGeneratorVersion = "intentsim-generate 2";
+inline constexpr const char* kGeneratorVersion = "intentsim-generate 3";
 
 /// One recording of a data set.
 struct RecordingSpec {

@@ -97,6 +97,15 @@ struct HandMoveParams {
   /// ends at this share of a reach or place (of a retract); the second starts at
   /// second_start_share.
   double reach_first_share = 0.62, retract_first_share = 0.5, second_start_share = 0.5;
+  /// Relative to the body, the hand's sub-movements peak at most at this speed: a long way
+  /// lengthens the reach, place or retract beyond its sampled duration (unhurried prehension
+  /// peaks at about 1-2 m/s, Jeannerod 1984; a 0.9 m rise to a high board in 0.37 s peaked at
+  /// 4.5 m/s), m/s.
+  double peak_speed_m_per_sec = 2.0;
+  /// A lengthened reach or place begins earlier, during the arrival, up to this long before the
+  /// person has arrived (else a slower rise lets the walking body carry the hand into a table
+  /// edge), seconds.
+  double max_paced_lead_sec = 1.0;
   /// Extra heights of the pre-grasp point the guarded reaches and places try, metres.
   double pre_lift_step_m = 0.06;
   /// A reach that rises first does so this far in front of the stand point, metres.
@@ -201,7 +210,7 @@ struct ClearanceParams {
 
 /// Timing and speed of the body (defaults and their sources: docs/synthetic-humans.md).
 struct MotionParams {
-  double walk_speed = 0.95;              ///< cruise walking speed, m/s (short indoor walks; X)
+  double walk_speed = 1.14;              ///< cruise walking speed, m/s (short indoor walks; X)
   double walk_ramp_sec = 0.7;            ///< speed ramp at the start and end of a walk
   double carry_speed_factor = 0.90;      ///< walking speed factor carrying an open container
   double turn_rate_deg_per_sec = 150.0;  ///< turning on the spot
@@ -225,13 +234,21 @@ struct MotionParams {
   double retract_sec = 0.70;       ///< hand back to carry/neutral (with the step back)
   /// Idle at the previous placement, including the decision time (lognormal; median ×
   /// participant factor in ParticipantParams::Default).
-  double idle_median_sec = 1.5;
+  double idle_median_sec = 0.5;
   double idle_sigma_log = 0.6;
   /// The drawn idle is clamped to [idle_min_sec, idle_max_sec] (X).
   double idle_min_sec = 0.2;
   double idle_max_sec = 6.0;
   /// The first action's idle (no previous placement to leave): a fixed stand, seconds.
   double first_idle_sec = 0.4;
+  /// Before the first action of each task of a random session the person stands for the next
+  /// instruction (lognormal: median, sigma of log, clamped to [task_pause_min_sec,
+  /// task_pause_max_sec]). In MoGaze the instructions are given one task at a time: p1_1's
+  /// first instruction comes at frame 1,415 and its first pick at frame 2,027, 17 s into the
+  /// recording, while its approaches and carries last 3.2-3.6 s (X; calibrated). Scripted
+  /// episodes have no tasks and no pauses.
+  double task_pause_median_sec = 8.0, task_pause_sigma_log = 0.4;
+  double task_pause_min_sec = 3.0, task_pause_max_sec = 25.0;
   /// The recording ends standing closing_stand_sec plus a uniform draw up to
   /// closing_stand_random_max_sec after the last action.
   double closing_stand_sec = 0.5, closing_stand_random_max_sec = 0.5;
