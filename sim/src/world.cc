@@ -20,6 +20,14 @@ constexpr int kStaticGroup = 1;
 constexpr int kGoalGroup = 2;
 constexpr int kHumanGroup = 4;
 
+// The goals of a scene with up to this many are added to the broadphase at the world origin and
+// moved to their poses by ResetState, as the World always did: the pairs they form there with
+// each other (n^2 / 2) are dropped over the first steps, and the order of Bullet's pair cache
+// that leaves is part of every recording's bytes (the MoGaze room, two_tables). A larger scene's
+// goals are added at their poses: at the origin 10,000 goals would form 5e7 pairs (4 GB, a
+// minute).
+constexpr int kGoalsAddedAtOrigin = 64;
+
 // Collision margin: Bullet keeps it inside box and cylinder extents, so faces stay exact; it must
 // stay below the half thickness of thin shapes (plates, boards).
 btScalar MarginFor(const Eigen::Vector3d& half_extents) {
@@ -269,14 +277,16 @@ struct World::Impl {
     ResetState();
   }
 
+  // Removing objects one by one scans the whole pair cache per object (and the dynamics world's
+  // list of rigid bodies per rigid body): quadratic in the bodies, minutes for 10,000 goals.
+  // Instead the pairs go first, each from the back of the cache in O(1); then the world (the
+  // first member destroyed), whose destructor destroys its objects' broadphase proxies against
+  // an empty cache.
   ~Impl() {
-    for (Link& link : links) world->removeRigidBody(link.object.get());
-    for (Body& body : bodies) {
-      if (body.rigid) {
-        world->removeRigidBody(body.rigid);
-      } else {
-        world->removeCollisionObject(body.object.get());
-      }
+    btOverlappingPairCache* pairs = broadphase->getOverlappingPairCache();
+    for (int n = pairs->getNumOverlappingPairs(); n > 0; n = pairs->getNumOverlappingPairs()) {
+      btBroadphasePair& last = pairs->getOverlappingPairArray()[n - 1];
+      pairs->removeOverlappingPair(last.m_pProxy0, last.m_pProxy1, dispatcher.get());
     }
   }
 
@@ -331,6 +341,7 @@ struct World::Impl {
         body.mass = static_cast<btScalar>(sb.mass);
         compound->calculateLocalInertia(body.mass, body.inertia);
         btRigidBody::btRigidBodyConstructionInfo info(body.mass, nullptr, compound, body.inertia);
+        if (scene.num_goals() > kGoalsAddedAtOrigin) info.m_startWorldTransform = ToBt(sb.X_WB);
         info.m_friction = static_cast<btScalar>(options.friction);
         info.m_rollingFriction = 0.0f;
         info.m_restitution = 0.0f;
@@ -585,10 +596,12 @@ struct World::Impl {
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<Body> bodies;
   std::vector<Link> links;
+  // After the objects it holds, so that it is destroyed before them, also when the constructor
+  // throws half-way (out of memory).
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
   std::vector<std::vector<Primitive>> body_prims;  // per scene body, for exact ray casts
   // World AABBs (with Bullet's margins) of the static bodies' shapes: a human link whose AABB
   // meets none of them cannot touch the furniture, and its contact test is skipped.

@@ -15,3 +15,5 @@ endforeach()
 if(TARGET render_bench)
   target_link_libraries(render_bench PRIVATE intentsim::render)
 endif()
+# Scenes made by the benchmarks (tests/common/many_goals_scene.h).
+target_include_directories(world_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -4,12 +4,16 @@
 //   build/tests/bench/world_bench --benchmark_counters_tabular=true
 //
 // Counters: frames_per_sec, and x_realtime = frames_per_sec / 120 (MoGaze runs at 120 Hz).
+// BM_BuildAndTearDownWorld/<goals>: a World of a scene with that many goals made and destroyed
+// (the scale of scenes, docs/reliability.md); Google Benchmark fits its growth (BigO, RMS).
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "common/many_goals_scene.h"
 #include "intentsim/sim/human_model.h"
 #include "intentsim/sim/scene_model.h"
 #include "intentsim/sim/world.h"
@@ -115,6 +119,29 @@ void BM_SettleOneSecond(benchmark::State& state) {
       240.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SettleOneSecond);
+
+// Construction and teardown of the world of a scene with state.range(0) goals on one table
+// (tests/common/many_goals_scene.h). The scene is parsed once, outside the timing.
+void BM_BuildAndTearDownWorld(benchmark::State& state) {
+  const int goals = static_cast<int>(state.range(0));
+  const SceneModel scene = SceneModel::Parse(test::ManyGoalsSceneJson(goals), "many_goals");
+  for (auto _ : state) {
+    World world(scene);
+    benchmark::DoNotOptimize(world.BodyPose(scene.goal_bodies().back()));
+  }
+  state.SetComplexityN(goals);
+  state.counters["sec_per_goal"] =
+      benchmark::Counter(static_cast<double>(goals) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BuildAndTearDownWorld)
+    ->Arg(625)
+    ->Arg(1250)
+    ->Arg(2500)
+    ->Arg(5000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace
 }  // namespace intentsim::sim

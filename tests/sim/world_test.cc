@@ -5,9 +5,12 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "common/many_goals_scene.h"
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_source.h"
@@ -492,6 +495,38 @@ TestRecording MakeRecording(int frames) {
 
 // The stream's tracked joints are the recorded joints' frames; the hands are the wrists, not the
 // hand centres beyond them (docs/predictor.md, "The hands").
+// The scale of scenes (docs/reliability.md): a world of 10,000 goals is built, works and is torn
+// down in about a second (it took minutes and 4 GB when construction and teardown were
+// quadratic in the bodies; tests/bench/world_bench.cc measures the growth).
+TEST(WorldTest, TenThousandGoalsBuildWorkAndTearDown) {
+  const SceneModel scene = SceneModel::Parse(test::ManyGoalsSceneJson(10000), "many_goals");
+  ASSERT_EQ(scene.num_goals(), 10000);
+  auto world = std::make_unique<World>(scene);
+  const std::vector<int>& goals = scene.goal_bodies();
+  for (int b : {goals.front(), goals[5000], goals.back()}) {
+    EXPECT_TRUE(world->BodyPose(b).isApprox(scene.body(b).X_WB, 1e-6)) << scene.body(b).name;
+  }
+  // A ray straight down onto the last cup hits it.
+  const Eigen::Vector3d top = scene.body(goals.back()).X_WB.translation();
+  const std::optional<RayHit> hit =
+      world->CastRay(top + Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, -1), 2.0);
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->name, "cup9999");
+  // Held and let go where it stood (out of the broadphase and back: every pair of the goal
+  // revisited), then a few steps: the cups stay on the table.
+  world->SetBodyPose(goals[5000], scene.body(goals[5000]).X_WB);
+  EXPECT_TRUE(world->IsHeld(goals[5000]));
+  world->Release(goals[5000]);
+  for (int i = 0; i < 3; ++i) world->Step();
+  for (int b : {goals.front(), goals[5000], goals.back()}) {
+    EXPECT_NEAR(world->BodyPose(b).translation().z(), scene.body(b).X_WB.translation().z(), 2 * kMm)
+        << scene.body(b).name;
+  }
+  world->Reset();
+  EXPECT_EQ(world->step_count(), 0);
+  world.reset();
+}
+
 TEST(RecordingSourceTest, TrackedJointsAreTheRecordedJointFramesHandsAtTheWrists) {
   const TestRecording rec = MakeRecording(5);
   using predictor::TrackedJoint;
