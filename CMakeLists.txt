@@ -8,6 +8,7 @@ option(INTENTSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(INTENTSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" ON)
 option(INTENTSIM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 option(INTENTSIM_BUILD_RENDER "Build the OSMesa renderer (intentsim::render)" ON)
+option(INTENTSIM_BUILD_PYTHON "Build the Python module intentsim (pybind11; needs the renderer)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -34,6 +35,13 @@ endif()
 
 if(INTENTSIM_BUILD_TESTS)
   enable_testing()
+endif()
+
+# The Python module: not in sanitizer or fuzz trees (a sanitized extension does not load into an
+# unsanitized interpreter), and only with the renderer it binds.
+if(INTENTSIM_BUILD_PYTHON AND INTENTSIM_BUILD_RENDER AND
+   NOT (INTENTSIM_SANITIZE OR INTENTSIM_TSAN OR INTENTSIM_FUZZ))
+  add_subdirectory(python)
 endif()
 
 if(INTENTSIM_FUZZ)
