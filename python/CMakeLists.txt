@@ -23,7 +23,8 @@ set_target_properties(intentsim_predictor intentsim_sim intentsim_render
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(package_dir "${CMAKE_CURRENT_BINARY_DIR}/intentsim")
-pybind11_add_module(intentsim_python MODULE
+# NO_EXTRAS: no link-time optimisation (a serial LTO link of the static libraries for nothing).
+pybind11_add_module(intentsim_python MODULE NO_EXTRAS
   src/module.cc src/bind_recording.cc src/bind_predictor.cc src/bind_sim.cc src/bind_render.cc
   # The evaluate JSON of the command, so that evaluate() returns the same structure.
   ${PROJECT_SOURCE_DIR}/apps/evaluation_json.cc)

@@ -145,6 +145,13 @@ def torch_scores(recording, lstm, fc, columns, mean):
     return out
 
 
+def command(binary, *args):
+    """Runs an intentsim subcommand quietly; its error message ends the script."""
+    result = subprocess.run([str(binary), *map(str, args)], capture_output=True, text=True)
+    if result.returncode != 0:
+        sys.exit(result.stderr.strip() or f"train_torch.py: {binary} {args[0]} failed")
+
+
 def main():
     here = pathlib.Path(__file__).resolve().parents[2]
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -179,18 +186,16 @@ def main():
             mine = torch_scores(r, lstm, fc, columns, mean)
             ours[r.name] = [s.tolist() for s in mine]
             out = pathlib.Path(tmp) / f"{r.name}.json"
-            subprocess.run([str(args.intentsim), "predict", "--model", str(args.out), "--data",
-                            str(args.data), "--recording", r.name, "--json", str(out)], check=True,
-                           stdout=subprocess.DEVNULL)
+            command(args.intentsim, "predict", "--model", args.out, "--data", args.data,
+                    "--recording", r.name, "--json", out)
             theirs = [np.array([t["scores"] for t in s["ticks"]])
                       for s in json.loads(out.read_text())["segments"]]
             if [s.shape for s in theirs] != [s.shape for s in mine]:
                 sys.exit(f"train_torch.py: {r.name}: the C++ ticks differ from PyTorch's")
             worst = max([worst, *(float(np.abs(a - b).max()) for a, b in zip(mine, theirs))])
         evaluation = pathlib.Path(tmp) / "evaluate.json"
-        subprocess.run([str(args.intentsim), "evaluate", "--data", str(args.data),
-                        "--participants", args.test, "--models", str(args.out), "--json",
-                        str(evaluation)], check=True, stdout=subprocess.DEVNULL)
+        command(args.intentsim, "evaluate", "--data", args.data, "--participants", args.test,
+                "--models", args.out, "--json", evaluation)
         objects = json.loads(evaluation.read_text())["objects"]
     if args.scores_json:
         args.scores_json.write_text(json.dumps(ours))

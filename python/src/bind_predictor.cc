@@ -270,7 +270,7 @@ void BindPredictor(py::module_& m) {
             py::gil_scoped_release release;
             predictor::SaveModel(x, p);
           },
-          py::arg("path"), "Writes the model file (HDF5, overwritten).")
+          py::arg("path"), "save(path): writes the model file (HDF5, overwritten).")
       .def("__repr__", [](const predictor::LstmModel& x) {
         return "Model(variant='" + predictor::VariantName(x.variant) +
                "', inputs=" + std::to_string(x.input_size()) +

@@ -337,7 +337,7 @@ void BindRecording(py::module_& m) {
             }
             return out;
           },
-          "The pick segments (approaches) as dicts {start, grasp, goal, goal_name, location,\n"
+          "picks() -> list of dict\n\nThe pick segments (approaches) as dicts {start, grasp, goal, goal_name, location,\n"
           "location_name}: frames [start, grasp) before grasping goal.")
       .def_property_readonly(
           "attributes", [](const py::object& s) { return Rec(s).attributes; },

@@ -32,6 +32,10 @@ std::vector<int> ParticipantsFrom(const py::object& participants) {
 PYBIND11_MODULE(_core, m) {
   namespace py = pybind11;
   using namespace intentsim;
+  // The docstrings begin with their own signatures, in Python's terms (a recording argument is a
+  // Recording or a path, not pybind11's "object").
+  py::options options;
+  options.disable_function_signatures();
   m.doc() =
       "intentsim: MoGaze recordings, synthetic episodes, the predictor's features and models, "
       "evaluation and headless rendering, from the C++ core (docs/python.md).";

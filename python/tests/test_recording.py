@@ -3,6 +3,8 @@ reader's values as the command and h5py show them."""
 
 import filecmp
 import json
+import threading
+import time
 
 import h5py
 import numpy as np
@@ -152,3 +154,20 @@ def test_docstrings_are_visible():
     assert "MoGaze recording at `prefix`" in intentsim.read_recording.__doc__
     assert "ticks x goals x 16" in intentsim.features.__doc__
     assert "numpy" in intentsim.render.__doc__
+
+
+def test_long_calls_release_the_gil():
+    # While simulate_episode runs on another thread, this thread keeps running Python.
+    inside, span = [], {}
+
+    def simulate():
+        span["start"] = time.perf_counter()
+        intentsim.simulate_episode(participant=2, actions=3, seed=SEED)
+        span["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=simulate)
+    worker.start()
+    while worker.is_alive():
+        inside.append(time.perf_counter())
+    worker.join()
+    assert sum(span["start"] < t < span["end"] for t in inside) > 100
