@@ -198,6 +198,7 @@ int RunDemo(const DemoOptions& o) {
   g.threads = o.threads;
   g.actions_per_recording = o.actions;
   g.stop = InterruptRequested;
+  g.replace = o.force;  // recordings of another seed or size are replaced, not reused
   std::cerr << "intentsim demo: [1/4] generating a synthetic MoGaze into " << data.string() << "\n";
   const sim::GenerateSummary gs = sim::Generate(
       g, [](int done, int total, const std::string& name, const sim::EpisodeStats& stats) {

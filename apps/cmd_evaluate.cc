@@ -33,7 +33,7 @@ struct EvaluateOptions {
 
 int RunEvaluate(const EvaluateOptions& o) {
   // Before the work: existing outputs or unwritable folders would otherwise fail at the end.
-  CheckOutputFile("--json", o.json_out, o.force);
+  CheckOutputFile("--json", o.json_out, o.force, CommandInputs(o.data, o.models));
   if (!o.plots_dir.empty()) CheckOutputFolder("--plots", o.plots_dir, o.force);
   AcceptInterrupts();
   std::vector<predictor::NamedModel> models;

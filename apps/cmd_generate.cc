@@ -90,6 +90,9 @@ const CommandRegistration kGenerate(
                       "pick-and-place actions per recording (0 = MoGaze-sized, 148)")
           ->capture_default_str()
           ->check(AtLeast(0));
+      sub->add_flag("--force", a->options.replace,
+                    "replace recordings and the manifest of other parameters in --out (without "
+                    "it they are refused)");
       sub->add_flag("--one-session", a->one_session,
                     "one session per participant instead of MoGaze's 11 recordings");
       return [a] { return RunGenerate(*a); };

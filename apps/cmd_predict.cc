@@ -25,7 +25,7 @@ struct PredictOptions {
 };
 
 int RunPredict(const PredictOptions& o) {
-  CheckOutputFile("--json", o.json_out, o.force);
+  CheckOutputFile("--json", o.json_out, o.force, CommandInputs(o.data, {o.model}));
   auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
   const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
   auto source = sim::OpenRecording(prefix);

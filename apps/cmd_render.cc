@@ -93,7 +93,7 @@ int RunRender(const RenderCommandOptions& o) {
   if (to_folder) {
     CheckOutputFolder("--out", o.out, o.force);
   } else {
-    CheckOutputFile("--out", o.out, o.force);
+    CheckOutputFile("--out", o.out, o.force, CommandInputs(o.data, {o.model, o.scene}));
   }
   AcceptInterrupts();
   const sim::SceneModel scene =

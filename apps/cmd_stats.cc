@@ -186,7 +186,8 @@ std::vector<std::string> SplitList(const std::string& text) {
 }
 
 int RunStats(const StatsOptions& o) {
-  if (!o.json_out.empty()) CheckOutputFile("--json", o.json_out, o.force);
+  if (!o.json_out.empty())
+    CheckOutputFile("--json", o.json_out, o.force, CommandInputs(o.data, {o.scene}));
   AcceptInterrupts();
   sim::StatsParams params;
   params.skip_recordings = o.skip == "none" ? std::vector<std::string>{} : SplitList(o.skip);

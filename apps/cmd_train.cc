@@ -52,7 +52,7 @@ int RunTrain(const TrainCommandOptions& o) {
   options.lstm.seed = o.seed;
   options.Validate();
   // Before the work: an existing model or an unwritable folder would otherwise fail at the end.
-  CheckOutputFile("--out", o.out, o.force);
+  CheckOutputFile("--out", o.out, o.force, CommandInputs(o.data));
   AcceptInterrupts();
 
   const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "intentsim/predictor/file_rules.h"
+
 namespace intentsim::apps {
 namespace {
 
@@ -112,14 +114,17 @@ void ThrowIfInterrupted() {
 
 bool InterruptRequested() { return g_interrupted.load(); }
 
-void CheckOutputFile(const std::string& option, const std::string& path, bool force) {
+void CheckOutputFile(const std::string& option, const std::string& path, bool force,
+                     const std::vector<std::string>& inputs) {
   if (path.empty()) throw std::invalid_argument(option + ": empty file name");
   const fs::path p(path);
   std::error_code ec;
-  if (fs::is_directory(p, ec)) {
+  if (fs::is_directory(fs::symlink_status(p, ec))) {
     throw std::invalid_argument(option + " " + path +
                                 ": is a folder, expected a file name; hint: name a file in it");
   }
+  predictor::RefuseIrregularOutput(option, path);
+  predictor::RefuseOutputThatIsAnInput(option, path, inputs);
   if (fs::exists(p, ec) && !force) {
     throw std::invalid_argument(option + " " + path +
                                 ": the file already exists; hint: add --force to overwrite it");
@@ -129,6 +134,15 @@ void CheckOutputFile(const std::string& option, const std::string& path, bool fo
     throw std::runtime_error(option + " " + path + ": " + problem +
                              "; hint: choose a folder you can write to");
   }
+  // Temporaries of this output that a killed run of a command left.
+  predictor::RemoveStaleTemporaries(FolderOf(p).string(), p.filename().string());
+}
+
+std::vector<std::string> CommandInputs(const std::string& data,
+                                       const std::vector<std::string>& others) {
+  std::vector<std::string> inputs = predictor::RecordingFolderInputs(data);
+  inputs.insert(inputs.end(), others.begin(), others.end());
+  return inputs;
 }
 
 void CheckOutputFolder(const std::string& option, const std::string& dir, bool force) {
@@ -150,11 +164,12 @@ void CheckOutputFolder(const std::string& option, const std::string& dir, bool f
     throw std::runtime_error(option + " " + dir + ": " + problem +
                              "; hint: choose a folder you can write to");
   }
+  predictor::RemoveStaleTemporaries(FolderOf(p).string(), p.filename().string());
 }
 
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmp)>& write) {
-  const std::string tmp = path + ".tmp-" + Pid();
+  const std::string tmp = predictor::TemporaryName(path, ::getpid());
   CreateMissingFolders(FolderOf(path), path);
   try {
     write(tmp);
@@ -164,6 +179,12 @@ void WriteFileAtomically(const std::string& path,
   } catch (const std::exception& e) {
     RemoveQuietly(tmp);
     throw std::runtime_error("cannot write " + path + ": " + e.what() + " (nothing written)");
+  }
+  try {
+    predictor::RefuseIrregularOutput("output", path);  // it may have appeared meanwhile
+  } catch (const std::exception&) {
+    RemoveQuietly(tmp);
+    throw;
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
@@ -193,7 +214,8 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 std::vector<std::string> WriteFolderAtomically(
     const std::string& dir, const std::function<void(const std::string& tmp_dir)>& write) {
   const fs::path target = WithoutTrailingSlash(dir);
-  const fs::path tmp = FolderOf(target) / (target.filename().string() + ".tmp-" + Pid());
+  const fs::path tmp =
+      predictor::TemporaryName((FolderOf(target) / target.filename()).string(), ::getpid());
   RemoveQuietly(tmp);
   CreateMissingFolders(FolderOf(target), dir);
   std::error_code ec;
@@ -207,6 +229,15 @@ std::vector<std::string> WriteFolderAtomically(
   } catch (const Interrupted&) {
     RemoveQuietly(tmp);
     throw;
+  } catch (const std::exception& e) {
+    RemoveQuietly(tmp);
+    throw std::runtime_error("cannot write into " + dir + ": " + e.what() + " (nothing written)");
+  }
+  // Files of the same name are replaced only when they are regular files (no link, no device).
+  try {
+    for (const fs::directory_entry& e : fs::directory_iterator(tmp, ec)) {
+      predictor::RefuseIrregularOutput("output", (target / e.path().filename()).string());
+    }
   } catch (const std::exception& e) {
     RemoveQuietly(tmp);
     throw std::runtime_error("cannot write into " + dir + ": " + e.what() + " (nothing written)");

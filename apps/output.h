@@ -33,13 +33,21 @@ void ThrowIfInterrupted();
 bool InterruptRequested();
 
 /// Checks, before any work, that `path` (given as `option`, e.g. "--json") may be written:
-/// it must not exist unless `force`, must not be a folder, and its folder must accept new files
+/// it must not exist unless `force`, must be a regular file when it exists (never a folder, a
+/// link, a device, a FIFO or a socket, even with `force`), must not be one of the command's
+/// `inputs` (compared by device and inode), and its folder must accept new files
 /// (checked by creating and removing a probe file). A folder that does not exist yet is checked
 /// at its nearest existing ancestor: it is created with its missing parents, as `mkdir -p`
 /// would, when the file is written. Throws std::invalid_argument when the file exists,
 /// std::runtime_error naming the folder and the reason otherwise (an ancestor that is a file, no
-/// permission, a read-only file system).
-void CheckOutputFile(const std::string& option, const std::string& path, bool force);
+/// permission, a read-only file system). Then removes the temporaries of `path` that killed runs
+/// left (predictor::RemoveStaleTemporaries).
+void CheckOutputFile(const std::string& option, const std::string& path, bool force,
+                     const std::vector<std::string>& inputs = {});
+/// The inputs of a command reading the recordings of folder `data` (every recording file, its
+/// scene.xml and manifest.json) and the files `others` (models, scenes), for CheckOutputFile.
+std::vector<std::string> CommandInputs(const std::string& data,
+                                       const std::vector<std::string>& others = {});
 /// The same for an output folder: it may be missing (it is created with its missing parents when
 /// the output is written), or, unless `force`, an empty folder; a non-empty folder needs `force`
 /// (files of the same name are replaced).

@@ -1,5 +1,6 @@
 // HDF5 reading and writing of LstmModel. HDF5 stays in this file (PRIVATE dependency).
 #include <H5Cpp.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "intentsim/predictor/file_rules.h"
 #include "intentsim/predictor/model.h"
 
 namespace intentsim::predictor {
@@ -230,7 +232,7 @@ void SaveModel(const LstmModel& model, const std::string& path) {
   } catch (const H5::Exception& e) {
     throw std::runtime_error("cannot write model " + path + ": " + e.getDetailMsg());
   }
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = TemporaryName(path, ::getpid());
   std::FILE* out = std::fopen(tmp.c_str(), "wb");
   if (!out) {
     throw std::runtime_error("cannot write model " + path + ": " + std::strerror(errno) +
@@ -267,6 +269,7 @@ LstmModel LoadModel(const std::string& path) {
   if (std::filesystem::is_directory(status)) {
     throw std::runtime_error("model " + path + ": is a folder, expected a model file");
   }
+  CheckInputFile("model", path, kMaxModelBytes);  // no FIFO, device or absurd size
   try {
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(path)) {

@@ -1,6 +1,5 @@
 #include "atomic_file.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,9 +7,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <regex>
 #include <stdexcept>
 #include <system_error>
+
+#include "intentsim/predictor/file_rules.h"
 
 namespace intentsim::sim {
 namespace {
@@ -25,13 +25,6 @@ std::string ReplaceAll(std::string text, const std::string& from, const std::str
   return text;
 }
 
-// Whether process `pid` exists (ours counts: another thread may be writing that temporary).
-bool ProcessRuns(long long pid) {
-  if (pid == ::getpid()) return true;
-  if (pid <= 0 || pid != static_cast<pid_t>(pid)) return false;
-  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
-}
-
 }  // namespace
 
 void WriteFileAtomically(const std::string& path,
@@ -39,14 +32,22 @@ void WriteFileAtomically(const std::string& path,
   // Unique per call: threads of one process may write the same file (every recording of a
   // folder writes its scene.xml).
   static std::atomic<unsigned long long> next{0};
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" +
-                          std::to_string(next.fetch_add(1, std::memory_order_relaxed));
+  const std::string tmp =
+      predictor::TemporaryName(path, ::getpid(), next.fetch_add(1, std::memory_order_relaxed));
+  // A link, device or FIFO under the final name is never replaced (docs/reliability.md, Rules).
+  predictor::RefuseIrregularOutput("output", path);
   std::error_code ec;
   try {
     write(tmp);
   } catch (const std::exception& e) {
     fs::remove(tmp, ec);
     throw std::runtime_error(ReplaceAll(e.what(), tmp, path));
+  }
+  try {
+    predictor::RefuseIrregularOutput("output", path);  // it may have appeared meanwhile
+  } catch (const std::exception&) {
+    fs::remove(tmp, ec);
+    throw;
   }
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -72,17 +73,7 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
 }
 
 int RemoveOrphanedTemporaries(const std::string& dir) {
-  static const std::regex kTemporary(R"(.+\.tmp-(\d{1,18})(-\d{1,20})?)");
-  std::error_code ec;
-  int removed = 0;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    std::smatch m;
-    const std::string name = e.path().filename().string();
-    if (!std::regex_match(name, m, kTemporary) || ProcessRuns(std::stoll(m[1].str()))) continue;
-    std::error_code remove_ec;
-    if (fs::is_regular_file(e.path(), remove_ec) && fs::remove(e.path(), remove_ec)) ++removed;
-  }
-  return removed;
+  return predictor::RemoveStaleTemporaries(dir);
 }
 
 }  // namespace intentsim::sim

@@ -16,6 +16,7 @@
 #include "intentsim/predictor/ensemble.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/predictor/features.h"
+#include "intentsim/predictor/file_rules.h"
 #include "intentsim/predictor/model.h"
 #include "intentsim/sim/playback.h"
 #include "intentsim/sim/recording.h"
@@ -317,11 +318,8 @@ Episode Episode::Parse(std::string_view json_text, const std::string& where,
 }
 
 Episode Episode::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("episode " + path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return Parse(ss.str(), path, fs::path(path).parent_path().string());
+  return Parse(predictor::ReadTextFile("episode", path), path,
+               fs::path(path).parent_path().string());
 }
 
 bool EpisodeResult::passed() const {

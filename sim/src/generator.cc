@@ -5,6 +5,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include "atomic_file.h"
+#include "intentsim/predictor/file_rules.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_io.h"
 
@@ -36,14 +38,6 @@ int MoGazeSessions(int participant) {
 }
 
 constexpr int kMoGazeActionsPerRecording = 148;  // 1627 actions / 11 recordings
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read scene file '" + path + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 json ParticipantJson(const ParticipantParams& p) {
   const MotionParams& m = p.motion;
@@ -96,13 +90,57 @@ json ParticipantJson(const ParticipantParams& p) {
             {"drift_deg_per_10min", g.drift_deg_per_10min}}}};
 }
 
+// The parameters that make two runs' recordings the same, as the manifest and each recording's
+// human_data store them (attribute name, value).
+using Identity = std::vector<std::pair<std::string, std::string>>;
+
+Identity RunIdentity(const GenerateOptions& o, const std::string& scene_hash) {
+  const int actions =
+      o.actions_per_recording > 0 ? o.actions_per_recording : kMoGazeActionsPerRecording;
+  return {{"generator", kGeneratorVersion},
+          {"seed", std::to_string(o.seed)},
+          {"actions_per_recording", std::to_string(actions)},
+          {"scene_hash_fnv1a64", scene_hash}};
+}
+
+// The first difference of `found` (the attributes of a recording or the manifest's fields) from
+// `wanted`, as "seed 1 (this run: 2)", or "" when they agree.
+std::string IdentityDifference(const std::map<std::string, std::string>& found,
+                               const Identity& wanted) {
+  for (const auto& [name, value] : wanted) {
+    const auto it = found.find(name);
+    if (it == found.end()) return name + " missing (this run: " + value + ")";
+    if (it->second != value) return name + " " + it->second + " (this run: " + value + ")";
+  }
+  return "";
+}
+
+// The identity fields of manifest.json in `dir` (empty when there is none).
+std::map<std::string, std::string> ManifestIdentity(const fs::path& manifest_file) {
+  std::map<std::string, std::string> out;
+  if (!fs::exists(manifest_file)) return out;
+  json m;
+  try {
+    std::ifstream in(manifest_file);
+    m = json::parse(in);
+    out["generator"] = m.at("generator").get<std::string>();
+    out["seed"] = std::to_string(m.at("seed").get<std::uint64_t>());
+    out["actions_per_recording"] = std::to_string(m.at("actions_per_recording").get<int>());
+    out["scene_hash_fnv1a64"] = m.at("scene").at("hash_fnv1a64").get<std::string>();
+  } catch (const json::exception& e) {
+    out["generator"] = "unreadable manifest";
+  }
+  return out;
+}
+
 // What Generate and its workers share.
 struct Run {
-  Run(const GenerateOptions& o, const GenerateProgress& p, const SceneModel& s)
-      : options(o), progress(p), scene(s) {}
+  Run(const GenerateOptions& o, const GenerateProgress& p, const SceneModel& s, Identity id)
+      : options(o), progress(p), scene(s), identity(std::move(id)) {}
   const GenerateOptions options;
   const GenerateProgress progress;
   const SceneModel scene;
+  const Identity identity;  // stored in every recording
   std::vector<RecordingSpec> todo;
   std::mutex mutex;  // guards everything below
   std::condition_variable changed;
@@ -175,13 +213,14 @@ void Work(Run& r) {
         return r.Over();
       };
       EpisodeStats stats;
-      std::unique_ptr<const Recording> rec;
+      std::unique_ptr<Recording> rec;
       try {
-        rec = std::make_unique<const Recording>(SimulateEpisode(
+        rec = std::make_unique<Recording>(SimulateEpisode(
             r.scene, ParticipantParams::Default(spec.participant), episode, &stats));
       } catch (const EpisodeCancelled&) {
         break;
       }
+      for (const auto& [name, value] : r.identity) rec->attributes[name] = value;
       if (writer.joinable()) writer.join();
       {
         std::lock_guard<std::mutex> lock(r.mutex);
@@ -198,6 +237,43 @@ void Work(Run& r) {
   if (error && !r.error) r.error = error;
   --r.running;
   r.changed.notify_all();
+}
+
+// Refuses (or, with `replace`, removes) the recordings and manifest in the output folder that
+// another run of other parameters wrote: kept, they would pass for this run's.
+void RefuseOrReplaceForeignData(const GenerateOptions& o, const Identity& identity) {
+  const fs::path manifest = fs::path(o.out_dir) / "manifest.json";
+  std::vector<std::pair<std::string, std::string>> foreign;  // (file, difference)
+  if (const auto found = ManifestIdentity(manifest); !found.empty()) {
+    const std::string diff = IdentityDifference(found, identity);
+    if (!diff.empty()) foreign.emplace_back(manifest.string(), diff);
+  }
+  for (const std::string& prefix : FindRecordings(o.out_dir)) {
+    std::map<std::string, std::string> found;
+    try {
+      found = ReadRecordingAttributes(prefix);
+    } catch (const std::runtime_error&) {
+      found = {{"generator", "unreadable"}};
+    }
+    const std::string diff = IdentityDifference(found, identity);
+    if (!diff.empty()) foreign.emplace_back(prefix + "_human_data.hdf5", diff);
+  }
+  if (foreign.empty()) return;
+  if (!o.replace) {
+    throw std::invalid_argument(
+        "--out " + o.out_dir + ": holds data of other parameters: " + foreign.front().first +
+        " has " + foreign.front().second +
+        (foreign.size() > 1 ? ", and " + std::to_string(foreign.size() - 1) + " more file(s) differ"
+                            : std::string()) +
+        "; hint: choose another folder, or add --force to replace them");
+  }
+  for (const auto& [file, diff] : foreign) {
+    if (file == manifest.string()) continue;  // rewritten below
+    const std::string prefix = file.substr(0, file.size() - std::string("_human_data.hdf5").size());
+    for (const char* stream : {"human_data", "gaze_data", "object_data", "segmentations"}) {
+      fs::remove(prefix + "_" + stream + ".hdf5");
+    }
+  }
 }
 
 }  // namespace
@@ -275,15 +351,17 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string scene_text = options.scene_file.empty()
                                      ? std::string(SceneModel::EmbeddedText("mogaze"))
-                                     : ReadText(options.scene_file);
+                                     : predictor::ReadTextFile("--scene", options.scene_file);
   Run run(options, progress,
           options.scene_file.empty() ? SceneModel::Default()
-                                     : SceneModel::Parse(scene_text, options.scene_file));
+                                     : SceneModel::Parse(scene_text, options.scene_file),
+          RunIdentity(options, SceneHash(scene_text)));
   const SceneModel& scene = run.scene;
   const std::vector<RecordingSpec> all = PlanRecordings(options);
   const std::vector<RecordingSpec> mine = ShardRecordings(options);
   fs::create_directories(options.out_dir);
   RemoveOrphanedTemporaries(options.out_dir);
+  RefuseOrReplaceForeignData(options, run.identity);
 
   // The manifest describes the whole data set, so every shard writes the same file.
   json manifest;
@@ -319,8 +397,7 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
 
   run.summary.recordings = static_cast<int>(mine.size());
   for (const RecordingSpec& r : mine) {
-    const fs::path human = fs::path(options.out_dir) / (r.name() + "_human_data.hdf5");
-    if (fs::exists(human)) {
+    if (MissingRecordingFiles((fs::path(options.out_dir) / r.name()).string()).empty()) {
       ++run.summary.skipped;
     } else {
       run.todo.push_back(r);

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "intentsim/predictor/file_rules.h"
 #include "intentsim/sim/huge_pages.h"
 
 namespace intentsim::sim::h5 {
@@ -71,6 +72,8 @@ std::vector<std::string> ReadStrings(const H5::Attribute& attr, const std::strin
 H5::H5File OpenRead(const std::string& path) {
   QuietThisThread();
   if (!std::filesystem::exists(path)) Fail(path, "file not found");
+  // No FIFO (HDF5's open would block on it), device or folder; no absurd size.
+  predictor::CheckInputFile("recording file", path, predictor::kMaxRecordingFileBytes);
   try {
     return H5::H5File(path, H5F_ACC_RDONLY);
   } catch (const H5::Exception&) {

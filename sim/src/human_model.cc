@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "intentsim/predictor/file_rules.h"
+
 namespace intentsim::embedded {
 std::string_view MoGazeHumanModelJson();
 }
@@ -139,11 +141,7 @@ HumanModel HumanModel::Parse(std::string_view json_text, const std::string& wher
 }
 
 HumanModel HumanModel::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("human model " + path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return Parse(ss.str(), path);
+  return Parse(predictor::ReadTextFile("human model", path), path);
 }
 
 const HumanModel& HumanModel::MoGaze() {

@@ -1,8 +1,12 @@
 #include "intentsim/sim/recording.h"
 
+#include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <regex>
 #include <stdexcept>
+
+#include "intentsim/sim/body_names.h"
 
 namespace intentsim::sim {
 namespace fs = std::filesystem;
@@ -21,6 +25,43 @@ const char* BodyKindName(BodyKind kind) {
       return "other";
   }
   return "other";
+}
+
+std::string BodyNameProblem(const std::string& name, bool scene_body) {
+  constexpr size_t kMaxBytes = 32;
+  if (name.empty()) return "must not be empty";
+  if (name.size() > kMaxBytes) {
+    return "is " + std::to_string(name.size()) + " bytes, at most " + std::to_string(kMaxBytes) +
+           " (a segment label holds 32)";
+  }
+  for (unsigned char c : name) {
+    if (!std::isalnum(c) && c != '_' && c != '-' && c != '.') {
+      return "holds the character " + EchoValue(std::string(1, static_cast<char>(c))) +
+             "; use letters, digits, '_', '-' and '.'";
+    }
+  }
+  if (name == "null") return "is reserved: 'null' labels the frames without a pick";
+  if (scene_body && name == "goggles") {
+    return "is reserved: 'goggles' is the eye tracker's body, which every recording adds";
+  }
+  return "";
+}
+
+std::string EchoValue(const std::string& text) {
+  constexpr size_t kMaxEcho = 60;
+  std::string out;
+  for (size_t i = 0; i < text.size() && i < kMaxEcho; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+      out += hex;
+    }
+  }
+  if (text.size() > kMaxEcho) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
 }
 
 BodyKind InferBodyKind(const std::string& name) {

@@ -5,16 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
 
 #include "atomic_file.h"
 #include "hdf5_io.h"
+#include "intentsim/predictor/file_rules.h"
+#include "intentsim/sim/body_names.h"
 #include "intentsim/sim/huge_pages.h"
 
 namespace intentsim::sim {
@@ -24,6 +28,8 @@ using predictor::Segment;
 namespace {
 
 constexpr int kLabelBytes = 32;  // humoro's segment label dtype: S32
+// The human_data attribute listing the recording's other files (written by WriteRecording).
+constexpr const char* kRecordingFilesAttribute = "recording_files";
 
 struct SegmentRecord {
   long long start;
@@ -62,6 +68,43 @@ int FillNonFiniteRows(Matrix* m, const std::string& where) {
 
 // --- scene.xml -------------------------------------------------------------------------------
 
+// A body id as the files spell it: decimal digits without sign or leading zeros, at most
+// INT_MAX; nullopt otherwise (`010`, `+10`, `4294967306`).
+std::optional<int> ParseBodyId(const std::string& text) {
+  static const std::regex kId(R"(0|[1-9][0-9]{0,9})");
+  if (!std::regex_match(text, kId)) return std::nullopt;
+  const long long id = std::stoll(text);
+  if (id > std::numeric_limits<int>::max()) return std::nullopt;
+  return static_cast<int>(id);
+}
+
+// `text` with the five XML special characters as entities.
+std::string XmlEscaped(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
 struct SceneXmlBody {
   int id = 0;
   std::string name;
@@ -77,7 +120,8 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
                              ": file not found; scene.xml beside the recording maps the body ids "
                              "of object_data to names (copy it from the dataset)");
   }
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+  const std::string text = predictor::ReadTextFile("scene.xml", path);
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
     throw std::runtime_error(path + ": not valid XML (" + std::string(doc.ErrorStr()) + ")");
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
@@ -86,11 +130,22 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
   for (const auto* e = root->FirstChildElement("body"); e; e = e->NextSiblingElement("body")) {
     SceneXmlBody b;
     const char* name = e->Attribute("name");
-    if (e->QueryIntAttribute("id", &b.id) != tinyxml2::XML_SUCCESS || !name || !*name) {
-      throw std::runtime_error(path + ", line " + std::to_string(e->GetLineNum()) +
-                               ": <body> needs an integer id and a name");
+    const char* id = e->Attribute("id");
+    const std::string where = path + ", line " + std::to_string(e->GetLineNum());
+    if (!id || !name || !*name) {
+      throw std::runtime_error(where + ": <body> needs an integer id and a name");
     }
+    const std::optional<int> parsed = ParseBodyId(id);
+    if (!parsed) {
+      throw std::runtime_error(where + ", attribute id: '" + EchoValue(id) +
+                               "' is not a body id; hint: a whole number from 0 to 2147483647 "
+                               "without sign or leading zeros");
+    }
+    b.id = *parsed;
     b.name = name;
+    if (const std::string problem = BodyNameProblem(b.name, false); !problem.empty()) {
+      throw std::runtime_error(where + ", attribute name: '" + EchoValue(b.name) + "' " + problem);
+    }
     if (const char* kind = e->Attribute("kind")) b.kind = kind;
     if (const auto* mesh = e->FirstChildElement("meshfile")) {
       if (const char* src = mesh->Attribute("src")) b.mesh = src;
@@ -106,6 +161,11 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
         throw std::runtime_error(path + ": body id " + std::to_string(b.id) + " used by '" +
                                  other.name + "' and '" + b.name + "'");
       }
+      if (other.name == b.name) {
+        throw std::runtime_error(path + ": body name '" + b.name + "' given to ids " +
+                                 std::to_string(other.id) + " and " + std::to_string(b.id) +
+                                 "; hint: every body needs a name of its own");
+      }
     }
     bodies.push_back(std::move(b));
   }
@@ -113,14 +173,19 @@ std::vector<SceneXmlBody> ReadSceneXml(const std::string& path) {
 }
 
 void WriteSceneXml(const std::string& path, const std::vector<RecordedBody>& bodies) {
+  for (const auto& b : bodies) {
+    if (const std::string problem = BodyNameProblem(b.name, false); !problem.empty()) {
+      throw std::invalid_argument(path + ": body name '" + EchoValue(b.name) + "' " + problem);
+    }
+  }
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp);
     out << "<?xml version=\"1.0\"?>\n<scene>\n";
     char buf[128];
     for (const auto& b : bodies) {
-      out << "  <body id=\"" << b.id << "\" name=\"" << b.name << "\" kind=\""
+      out << "  <body id=\"" << b.id << "\" name=\"" << XmlEscaped(b.name) << "\" kind=\""
           << BodyKindName(b.kind) << "\">\n";
-      if (!b.mesh.empty()) out << "    <meshfile src=\"" << b.mesh << "\"/>\n";
+      if (!b.mesh.empty()) out << "    <meshfile src=\"" << XmlEscaped(b.mesh) << "\"/>\n";
       std::snprintf(buf, sizeof(buf), "%.4f %.4f %.4f %.4f", b.rgba[3], b.rgba[0], b.rgba[1],
                     b.rgba[2]);
       out << "    <color>" << buf << "</color>\n  </body>\n";
@@ -132,6 +197,22 @@ void WriteSceneXml(const std::string& path, const std::vector<RecordedBody>& bod
 }
 
 // --- human_data ------------------------------------------------------------------------------
+
+// The scalar string attributes of `ds`, by name.
+std::map<std::string, std::string> ScalarStringAttributes(const H5::DataSet& ds,
+                                                          const std::string& where) {
+  std::map<std::string, std::string> out;
+  const int n_attrs = ds.getNumAttrs();
+  for (int a = 0; a < n_attrs; ++a) {
+    H5::Attribute attr = ds.openAttribute(static_cast<unsigned>(a));
+    const std::string name = attr.getName();
+    if (attr.getTypeClass() == H5T_STRING && attr.getSpace().getSimpleExtentNpoints() == 1 &&
+        attr.getSpace().getSimpleExtentNdims() == 0) {
+      out[name] = h5::ReadStringAttr(ds, where, name);
+    }
+  }
+  return out;
+}
 
 void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec) {
   H5::H5File f = h5::OpenRead(file);
@@ -180,15 +261,7 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
       throw std::runtime_error(where + ", attribute values_fixed: NaN or infinite bone offset");
     }
     // Extra attributes the project writes (seed, generator); any other scalar string is kept.
-    const int n_attrs = ds.getNumAttrs();
-    for (int a = 0; a < n_attrs; ++a) {
-      H5::Attribute attr = ds.openAttribute(static_cast<unsigned>(a));
-      const std::string name = attr.getName();
-      if (attr.getTypeClass() == H5T_STRING && attr.getSpace().getSimpleExtentNpoints() == 1 &&
-          attr.getSpace().getSimpleExtentNdims() == 0) {
-        rec->attributes[name] = h5::ReadStringAttr(ds, where, name);
-      }
-    }
+    for (auto& [name, value] : ScalarStringAttributes(ds, where)) rec->attributes[name] = value;
   } catch (const H5::Exception& e) {
     throw std::runtime_error(file + ": HDF5 error reading human data (" + e.getDetailMsg() + ")");
   }
@@ -203,7 +276,12 @@ void WriteHuman(const std::string& file, const Recording& rec, const HumanModel&
   h5::WriteInt64Attr(ds, "startframe", 0);
   h5::WriteStringsAttr(ds, "keys_fixed", model.fixed_key_names());
   h5::WriteDoublesAttr(ds, "values_fixed", model.FixedFromOffsets(rec.offsets));
-  for (const auto& [k, v] : rec.attributes) h5::WriteStringAttr(ds, k, v);
+  for (const auto& [k, v] : rec.attributes) {
+    if (k != kRecordingFilesAttribute) h5::WriteStringAttr(ds, k, v);
+  }
+  h5::WriteStringAttr(
+      ds, kRecordingFilesAttribute,
+      rec.gaze ? "gaze_data object_data segmentations" : "object_data segmentations");
   f.WriteToDisk();
 }
 
@@ -264,20 +342,24 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
     for (hsize_t i = 0; i < n; ++i) {
       const std::string key = g.getObjnameByIdx(i);
       const std::string where = file + ", dataset bodies/" + key;
-      // The id is the second whitespace token of the key (humoro: int(name.split()[1])).
-      std::istringstream tokens(key);
-      std::string first, second;
-      tokens >> first >> second;
-      int id = 0;
-      try {
-        size_t used = 0;
-        id = std::stoi(second, &used);
-        if (used != second.size()) throw std::invalid_argument(second);
-      } catch (const std::exception&) {
-        throw std::runtime_error(where +
-                                 ": the key must hold an integer body id as its second "
-                                 "word (e.g. 'body 3'), found '" +
-                                 key + "'");
+      // The key is "body <id>" (humoro: int(name.split()[1])), read strictly: `body 010`,
+      // `body +10`, `body 10 extra` and `thing 10` would all pass for body 10.
+      const size_t space = key.find(' ');
+      const std::string word = key.substr(0, space);
+      const std::optional<int> parsed =
+          space != std::string::npos && (word == "body" || word == "obj")
+              ? ParseBodyId(key.substr(space + 1))
+              : std::nullopt;
+      if (!parsed) {
+        throw std::runtime_error(file + ", dataset bodies/" + EchoValue(key) +
+                                 ": the key must be 'body <id>' (or 'obj <id>') with a whole "
+                                 "number from 0 to 2147483647 without sign or leading zeros "
+                                 "(e.g. 'body 3')");
+      }
+      const int id = *parsed;
+      if (std::find_if(rec->bodies.begin(), rec->bodies.end(),
+                       [&](const RecordedBody& b) { return b.id == id; }) != rec->bodies.end()) {
+        throw std::runtime_error(where + ": body id " + std::to_string(id) + " appears twice");
       }
       auto it = std::find_if(scene.begin(), scene.end(),
                              [&](const SceneXmlBody& b) { return b.id == id; });
@@ -319,6 +401,22 @@ void WriteObjects(const std::string& file, const Recording& rec) {
 
 // --- segmentations ---------------------------------------------------------------------------
 
+// A segment of row `row` with bounds `start`, `end` as stored (int64), range-checked before they
+// are narrowed to frame indices (an added 2^32 would otherwise read back as the original).
+Segment SegmentOfRow(const std::string& where, long long row, long long start, long long end,
+                     std::string label) {
+  constexpr long long kMax = std::numeric_limits<int>::max();
+  for (const auto& [name, value] :
+       {std::pair<const char*, long long>{"start", start}, {"end", end}}) {
+    if (value < 0 || value > kMax) {
+      throw std::runtime_error(where + ", row " + std::to_string(row) + ", field " + name + ": " +
+                               std::to_string(value) + " is not a frame index (0 to " +
+                               std::to_string(kMax) + ")");
+    }
+  }
+  return {static_cast<int>(start), static_cast<int>(end), std::move(label)};
+}
+
 std::vector<Segment> ReadSegments(const std::string& file) {
   H5::H5File f = h5::OpenRead(file);
   const std::string where = file + ", dataset segments";
@@ -352,11 +450,18 @@ std::vector<Segment> ReadSegments(const std::string& file) {
       mem.insertMember("label", HOFFSET(VarRecord, label), vstr);
       std::vector<VarRecord> recs(n);
       ds.read(recs.data(), mem);
-      for (const auto& r : recs) {
-        segments.push_back(
-            {static_cast<int>(r.start), static_cast<int>(r.end), r.label ? r.label : ""});
+      std::exception_ptr bad_row;  // thrown after the labels are released
+      try {
+        for (size_t i = 0; i < recs.size(); ++i) {
+          const VarRecord& r = recs[i];
+          segments.push_back(SegmentOfRow(where, static_cast<long long>(i), r.start, r.end,
+                                          r.label ? r.label : ""));
+        }
+      } catch (...) {
+        bad_row = std::current_exception();
       }
       H5Dvlen_reclaim(mem.getId(), ds.getSpace().getId(), H5P_DEFAULT, recs.data());
+      if (bad_row) std::rethrow_exception(bad_row);
     } else {
       const size_t len = label_type.getSize();
       const size_t stride = 2 * sizeof(long long) + len;
@@ -372,8 +477,7 @@ std::vector<Segment> ReadSegments(const std::string& file) {
         std::memcpy(&s, p, sizeof s);
         std::memcpy(&e, p + sizeof s, sizeof e);
         const char* label = p + 2 * sizeof(long long);
-        segments.push_back(
-            {static_cast<int>(s), static_cast<int>(e), std::string(label, strnlen(label, len))});
+        segments.push_back(SegmentOfRow(where, i, s, e, std::string(label, strnlen(label, len))));
       }
     }
     return segments;
@@ -496,6 +600,15 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
   const std::string object_file = FileOf(prefix, "object_data");
   const std::string segment_file = FileOf(prefix, "segmentations");
   ReadHuman(human_file, model, &rec);
+  // A gaze file the writer wrote and someone deleted is not "a participant without gaze".
+  const auto listed = rec.attributes.find(kRecordingFilesAttribute);
+  if (listed != rec.attributes.end() && listed->second.find("gaze_data") != std::string::npos &&
+      !fs::exists(gaze_file)) {
+    throw std::runtime_error(gaze_file + ": file not found, but " + human_file + " (attribute " +
+                             kRecordingFilesAttribute +
+                             ") says the recording was written with it; hint: the recording is "
+                             "incomplete: rerun the command that wrote it");
+  }
   ReadGaze(gaze_file, &rec);
   ReadObjects(object_file, SceneXmlPath(prefix), &rec);
   rec.segments = ReadSegments(segment_file);
@@ -556,6 +669,37 @@ void WriteRecording(const std::string& prefix, const Recording& rec, const Human
   WriteSceneXml(SceneXmlPath(prefix), rec.bodies);
   atomically(FileOf(prefix, "human_data"),
              [&](const std::string& f) { WriteHuman(f, rec, model); });
+}
+
+std::vector<std::string> MissingRecordingFiles(const std::string& prefix) {
+  const std::string human = FileOf(prefix, "human_data");
+  if (!fs::exists(human)) return {human};
+  std::vector<std::string> missing;
+  const auto attributes = ReadRecordingAttributes(prefix);
+  const auto listed = attributes.find(kRecordingFilesAttribute);
+  if (listed != attributes.end()) {
+    std::istringstream streams(listed->second);
+    for (std::string stream; streams >> stream;) {
+      const std::string file = FileOf(prefix, stream.c_str());
+      if (!fs::exists(file)) missing.push_back(file);
+    }
+  }
+  if (!fs::exists(SceneXmlPath(prefix))) missing.push_back(SceneXmlPath(prefix));
+  return missing;
+}
+
+std::map<std::string, std::string> ReadRecordingAttributes(const std::string& prefix) {
+  const std::string file = FileOf(prefix, "human_data");
+  H5::H5File f = h5::OpenRead(file);
+  std::map<std::string, std::string> out;
+  try {
+    if (!f.nameExists("data")) throw std::runtime_error(file + ", dataset data: dataset missing");
+    out = ScalarStringAttributes(f.openDataSet("data"), file + ", dataset data");
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(file + ", dataset data: HDF5 error reading its attributes (" +
+                             e.getDetailMsg() + ")");
+  }
+  return out;
 }
 
 std::vector<std::string> FindRecordings(const std::string& dir) {

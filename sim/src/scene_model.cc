@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "angles.h"
+#include "intentsim/predictor/file_rules.h"
+#include "intentsim/sim/body_names.h"
 
 namespace intentsim::embedded {
 std::string_view MoGazeSceneJson();
@@ -287,7 +289,9 @@ class SceneParser {
     std::string field = "bodies[" + std::to_string(index) + "]";
     if (!j.is_object()) Fail(field, "expected a body object");
     const std::string name = ReadString(j, "name", field, true);
-    if (name.empty()) Fail(field + ".name", "must not be empty");
+    if (const std::string problem = BodyNameProblem(name, true); !problem.empty()) {
+      Fail(field + ".name", "'" + EchoValue(name) + "' " + problem);
+    }
     field += " '" + name + "'";
     if (scene_.FindBody(name)) Fail(field + ".name", "duplicate body name '" + name + "'");
     const std::string kind = ReadString(j, "kind", field, true);
@@ -516,14 +520,7 @@ SceneModel SceneModel::Parse(std::string_view json_text, const std::string& wher
 }
 
 SceneModel SceneModel::Load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error("scene " + path + ": cannot open file for reading");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error("scene " + path + ": read error");
-  return Parse(text.str(), path);
+  return Parse(predictor::ReadTextFile("scene", path), path);
 }
 
 const SceneModel& SceneModel::Default() { return Embedded("mogaze"); }

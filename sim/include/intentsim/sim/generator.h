@@ -41,6 +41,11 @@ struct GenerateOptions {
   /// When true, sessions as in MoGaze (p1: 2, p6: 2, p7: 3, the others 1); otherwise one session
   /// per participant.
   bool mogaze_sessions = true;
+  /// What a folder holding recordings or a manifest of other parameters (seed, actions per
+  /// recording, scene, generator version) gets: false, Generate refuses it (std::invalid_argument
+  /// naming the first difference); true (`--force`), those recordings and the manifest are
+  /// replaced. Recordings of the same parameters are kept either way.
+  bool replace = false;
   /// Asked every 20 ms by the calling thread, and by the workers between recordings, between
   /// actions and every 1,200 frames of a recording being simulated (it must be cheap and
   /// thread-safe): once it returns true, no recording is started or written any more, and the
@@ -78,8 +83,11 @@ using GenerateProgress =
 
 /// Simulates and writes the recordings of this shard into out_dir (MoGaze layout, scene.xml,
 /// manifest.json). Every file is written through a temporary `<file>.tmp-<pid>` renamed into
-/// place; temporaries that killed runs left in out_dir are removed first. A recording whose
-/// human_data file exists is complete (it is written last) and skipped, so a rerun after a
+/// place; temporaries that killed runs left in out_dir are removed first. Each recording's
+/// human_data carries the run's identity (attributes `generator`, `seed`,
+/// `actions_per_recording`, `scene_hash_fnv1a64`), as the manifest does; a folder of other
+/// parameters is refused unless GenerateOptions::replace. A recording all of whose files exist
+/// (MissingRecordingFiles) and whose identity matches is complete and skipped, so a rerun after a
 /// failure, an interrupt or a kill completes the set with the same bytes as an uninterrupted
 /// run. Throws std::invalid_argument on bad options, std::runtime_error on I/O failures (naming
 /// the output file).

@@ -2,6 +2,7 @@
 // Reading and writing MoGaze recordings: the four HDF5 files of a recording plus scene.xml, read
 // into a Recording and written back in exactly the MoGaze layout (see docs/mogaze-format.md).
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,19 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options = 
 
 /// Writes `recording` at `prefix` in the MoGaze layout (and `<dir>/scene.xml` with its bodies).
 /// Files are written to temporary names and renamed, so a crash leaves no half-written file.
+/// The human_data, written last, lists the other files in its attribute `recording_files`, so
+/// that a reader notices one deleted later (MissingRecordingFiles, ReadRecording).
 void WriteRecording(const std::string& prefix, const Recording& recording,
                     const HumanModel& model = HumanModel::MoGaze());
+
+/// The files of the recording at `prefix` that are missing: its human_data when that is missing
+/// (it is written last), else those its human_data lists as written with it (attribute
+/// `recording_files`, set by WriteRecording) and scene.xml. A recording is complete when none is.
+std::vector<std::string> MissingRecordingFiles(const std::string& prefix);
+
+/// The scalar string attributes of the recording's human_data (seed, generator, …), without
+/// reading its frames. Throws std::runtime_error naming the file when it cannot be read.
+std::map<std::string, std::string> ReadRecordingAttributes(const std::string& prefix);
 
 /// Recording prefixes ("<dir>/pP_S") found in `dir` (those with a human_data file), sorted.
 std::vector<std::string> FindRecordings(const std::string& dir);
