@@ -265,7 +265,9 @@ const CommandRegistration kDemo(
     [](CLI::App* sub) {
       auto o = std::make_shared<DemoOptions>();
       sub->add_option("--out", o->out, "output directory")->capture_default_str();
-      sub->add_option("--seed", o->seed, "data set and training seed")->capture_default_str();
+      sub->add_option("--seed", o->seed, "data set and training seed")
+          ->capture_default_str()
+          ->check(Seed64());
       sub->add_option("--threads", o->threads, "threads for generation and training")
           ->capture_default_str()
           ->check(AtLeast(1));

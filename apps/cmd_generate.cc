@@ -79,7 +79,9 @@ const CommandRegistration kGenerate(
                       "scene JSON file (default: the embedded MoGaze room)");
       sub->add_option("--participants", a->participants, "participants, e.g. 1,3 or 1-7")
           ->capture_default_str();
-      sub->add_option("--seed", a->options.seed, "data set seed")->capture_default_str();
+      sub->add_option("--seed", a->options.seed, "data set seed")
+          ->capture_default_str()
+          ->check(Seed64());
       a->options.threads = std::max(1u, std::thread::hardware_concurrency());
       sub->add_option("--threads", a->options.threads, "episodes simulated in parallel")
           ->capture_default_str()

@@ -124,7 +124,8 @@ const CommandRegistration kTrain(
       sub->add_option("--learning-rate", o->learning_rate, "Adam learning rate")
           ->capture_default_str();
       sub->add_option("--seed", o->seed, "seed of initialisation and shuffling")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(Seed64());
       return [o] { return RunTrain(*o); };
     });
 

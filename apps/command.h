@@ -51,6 +51,23 @@ inline CLI::Validator AtLeast(long min) {
       ">= " + std::to_string(min));
 }
 
+/// Check of a seed option: decimal digits that fit in 64 bits. CLI11 alone turned `-1` and
+/// `18446744073709551616` into 2^64-1.
+inline CLI::Validator Seed64() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string need =
+            "must be a whole number from 0 to 18446744073709551615, got '" + text + "'";
+        if (text.empty() || text.size() > 20 ||
+            text.find_first_not_of("0123456789") != std::string::npos) {
+          return need;
+        }
+        if (text.size() == 20 && text > "18446744073709551615") return need;
+        return {};
+      },
+      "0..2^64-1");
+}
+
 /// Exit code for a user error (bad arguments or input).
 inline constexpr int kExitUserError = 1;
 /// Exit code for a usage error reported by the argument parser.

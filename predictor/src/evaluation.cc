@@ -200,6 +200,7 @@ std::string FormatAucTable(const EvaluationResult& result) {
 }
 
 std::vector<int> ParseParticipants(const std::string& text) {
+  constexpr int kMaxParticipant = 9999;  // docs/reliability.md, "Limits"
   std::vector<int> out;
   std::stringstream ss(text);
   std::string item;
@@ -211,7 +212,12 @@ std::vector<int> ParseParticipants(const std::string& text) {
     if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) {
       bad("'" + s + "' is not a number");
     }
-    int v = std::stoi(s);
+    // Checked before any conversion or loop: 2147483646-2147483647 looped until bad_alloc.
+    const std::string digits = s.substr(std::min(s.find_first_not_of('0'), s.size()));
+    if (digits.size() > 4 || (digits.empty() ? 0 : std::stoi(digits)) > kMaxParticipant) {
+      bad("participant " + s + " is beyond the limit of " + std::to_string(kMaxParticipant));
+    }
+    const int v = digits.empty() ? 0 : std::stoi(digits);
     if (v < 1) bad("participant numbers start at 1");
     return v;
   };

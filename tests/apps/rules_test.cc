@@ -21,6 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::RunIntentsim;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 fs::path RulesRoot() {
   return fs::path(INTENTSIM_TEST_TMPDIR) / "rules_test" / std::to_string(::getpid());
@@ -253,6 +254,25 @@ TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {
                    " inspect " + (copy / "p1_1").string() + " --json");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_THAT(r.err, HasSubstr("scene.xml " + (copy / "scene.xml").string() + ": is a FIFO"));
+}
+
+TEST(ArgumentRulesTest, SeedsAndParticipantsOutOfRangeAreRefusedNotWrapped) {
+  const fs::path out = RulesRoot() / "never_written";
+  for (const std::string seed : {"-1", "18446744073709551616", "1e3", ""}) {
+    const auto r = RunIntentsim("generate --out " + out.string() + " --seed '" + seed + "'");
+    EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr("must be a whole number from 0 to 18446744073709551615")) << seed;
+  }
+  // Looped until std::bad_alloc; `stoi` for one beyond int.
+  for (const std::string range : {"2147483646-2147483647", "2147483648", "1-10000"}) {
+    const auto r = RunIntentsim("--version >/dev/null; timeout 20 " +
+                                std::string(INTENTSIM_BINARY) + " generate --out " + out.string() +
+                                " --participants " + range);
+    EXPECT_EQ(r.exit_code, 1) << range << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr("is beyond the limit of 9999")) << range;
+    EXPECT_THAT(r.err, Not(HasSubstr("stoi")));
+  }
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
