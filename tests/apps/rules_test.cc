@@ -144,8 +144,8 @@ TEST_F(RulesTest, TheNextRunRemovesTheTemporariesAKilledRunOfItsOutputLeft) {
   const fs::path dir = Dir("stale");
   const std::string dead = std::to_string(EndedPid());
   // What a train killed at its renames leaves (the model's own temporary inside the command's).
-  for (const std::string name : {"m.h5.tmp-" + dead + ".tmp", "m.h5.tmp-" + dead,
-                                 "m.h5.tmp-" + dead + ".tmp-" + dead, "other.h5.tmp-" + dead}) {
+  for (const std::string& name : {"m.h5.tmp-" + dead + ".tmp", "m.h5.tmp-" + dead,
+                                  "m.h5.tmp-" + dead + ".tmp-" + dead, "other.h5.tmp-" + dead}) {
     std::ofstream(dir / name) << "partial";
   }
   const auto r = RunIntentsim("train --data " + *data_ + " --participants 1 --epochs 1 --out " +
@@ -258,16 +258,16 @@ TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {
 
 TEST(ArgumentRulesTest, SeedsAndParticipantsOutOfRangeAreRefusedNotWrapped) {
   const fs::path out = RulesRoot() / "never_written";
-  for (const std::string seed : {"-1", "18446744073709551616", "1e3", ""}) {
+  for (const std::string& seed : {"-1", "18446744073709551616", "1e3", ""}) {
     const auto r = RunIntentsim("generate --out " + out.string() + " --seed '" + seed + "'");
     EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr("must be a whole number from 0 to 18446744073709551615")) << seed;
   }
   // Looped until std::bad_alloc; `stoi` for one beyond int.
-  for (const std::string range : {"2147483646-2147483647", "2147483648", "1-10000"}) {
-    const auto r = RunIntentsim("--version >/dev/null; timeout 20 " +
-                                std::string(INTENTSIM_BINARY) + " generate --out " + out.string() +
-                                " --participants " + range);
+  for (const std::string& range : {"2147483646-2147483647", "2147483648", "1-10000"}) {
+    const auto r =
+        RunIntentsim("--version >/dev/null; timeout 20 " + std::string(INTENTSIM_BINARY) +
+                     " generate --out " + out.string() + " --participants " + range);
     EXPECT_EQ(r.exit_code, 1) << range << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr("is beyond the limit of 9999")) << range;
     EXPECT_THAT(r.err, Not(HasSubstr("stoi")));

@@ -51,7 +51,7 @@ TEST(RecordingRulesTest, ObjectKeysAreParsedStrictly) {
   ASSERT_TRUE(std::regex_search(scene, m, std::regex(R"(id="(\d+)" name="cup_red")")));
   const std::string cup = "body " + m[1].str();
   std::string current = cup;
-  for (const std::string bad : {"body 0" + m[1].str(), "body +" + m[1].str(),
+  for (const std::string& bad : {"body 0" + m[1].str(), "body +" + m[1].str(),
                                 cup + " extra", "thing " + m[1].str()}) {
     RenameBodyKey(prefix, current, bad);
     current = bad;
@@ -97,7 +97,8 @@ TEST(RecordingRulesTest, WrittenSceneXmlIsEscapedAndBadNamesAreNotWritten) {
   rec.bodies[1].mesh = "meshes/a\"b&<c>.obj";
   const std::string prefix = test::WriteInto(FreshDir("escaped_xml"), rec);
   EXPECT_EQ(ReadRecording(prefix).bodies[1].mesh, "meshes/a\"b&<c>.obj");
-  for (const std::string bad : {"null", std::string("cup\0red", 7), "cup\"red", ""}) {
+  for (const std::string& bad :
+       std::vector<std::string>{"null", std::string("cup\0red", 7), "cup\"red", ""}) {
     Recording named = test::StandingLookingAtCup(30, "p1_1");
     named.bodies[1].name = bad;
     EXPECT_THAT([&] { test::WriteInto(FreshDir("bad_name_xml"), named); },
@@ -110,7 +111,7 @@ TEST(RecordingRulesTest, SceneGoalNamesMustNotBeReservedOrHoldQuotesOrNul) {
   const std::string mogaze(SceneModel::EmbeddedText("mogaze"));
   const std::string cup = "\"name\": \"cup_red\"";
   ASSERT_NE(mogaze.find(cup), std::string::npos);
-  for (const std::string name : {"null", "goggles", "cup\\\"red", "cup\\u0000red"}) {
+  for (const std::string& name : {"null", "goggles", "cup\\\"red", "cup\\u0000red"}) {
     std::string text = mogaze;
     text.replace(text.find(cup), cup.size(), "\"name\": \"" + name + "\"");
     EXPECT_THAT([&] { SceneModel::Parse(text, "room.json"); },
