@@ -48,11 +48,11 @@ TEST(RecordingRulesTest, ObjectKeysAreParsedStrictly) {
   const std::string prefix = WrittenRecording("strict_keys");
   const std::string scene = ReadText(fs::path(prefix).parent_path() / "scene.xml");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(scene, m, std::regex(R"(id="(\d+)" name="cup_red")")));
+  ASSERT_TRUE(std::regex_search(scene, m, std::regex(R"re(id="(\d+)" name="cup_red")re")));
   const std::string cup = "body " + m[1].str();
   std::string current = cup;
-  for (const std::string& bad : {"body 0" + m[1].str(), "body +" + m[1].str(),
-                                cup + " extra", "thing " + m[1].str()}) {
+  for (const std::string& bad :
+       {"body 0" + m[1].str(), "body +" + m[1].str(), cup + " extra", "thing " + m[1].str()}) {
     RenameBodyKey(prefix, current, bad);
     current = bad;
     EXPECT_THAT([&] { ReadRecording(prefix); },
@@ -68,7 +68,7 @@ TEST(RecordingRulesTest, SceneXmlIdsAndNamesAreCheckedAndDuplicatesRejected) {
   const fs::path xml = fs::path(prefix).parent_path() / "scene.xml";
   const std::string good = ReadText(xml);
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(good, m, std::regex(R"(id="(\d+)" name="cup_red")")));
+  ASSERT_TRUE(std::regex_search(good, m, std::regex(R"re(id="(\d+)" name="cup_red")re")));
   const std::string cup_id = m[1].str();
   // 4294967306 = 2^32 + 10 wrapped to 10 before.
   const std::string wide = std::to_string((1LL << 32) + std::stoll(cup_id));
@@ -94,12 +94,14 @@ TEST(RecordingRulesTest, SceneXmlIdsAndNamesAreCheckedAndDuplicatesRejected) {
 
 TEST(RecordingRulesTest, WrittenSceneXmlIsEscapedAndBadNamesAreNotWritten) {
   Recording rec = test::StandingLookingAtCup(30, "p1_1");
+  rec.segments = {{0, 29, "cup_red"}};
   rec.bodies[1].mesh = "meshes/a\"b&<c>.obj";
   const std::string prefix = test::WriteInto(FreshDir("escaped_xml"), rec);
   EXPECT_EQ(ReadRecording(prefix).bodies[1].mesh, "meshes/a\"b&<c>.obj");
   for (const std::string& bad :
        std::vector<std::string>{"null", std::string("cup\0red", 7), "cup\"red", ""}) {
     Recording named = test::StandingLookingAtCup(30, "p1_1");
+    named.segments = {{0, 29, "null"}};
     named.bodies[1].name = bad;
     EXPECT_THAT([&] { test::WriteInto(FreshDir("bad_name_xml"), named); },
                 ThrowsMessage<std::invalid_argument>(HasSubstr("body name")))
@@ -167,9 +169,9 @@ TEST(RecordingRulesTest, StaleTemporariesOfOneOutputAreRemovedOthersKept) {
   int status = 0;
   waitpid(dead, &status, 0);
   const std::string d = std::to_string(dead), live = std::to_string(::getpid());
-  for (const std::string name :
+  for (const std::string& name :
        {"m.h5.tmp-" + d + ".tmp", "m.h5.tmp-" + d, "m.h5.tmp-" + d + ".tmp-" + d,
-        "m.h5.tmp-" + live, "other.h5.tmp-" + d, "m.h5"}) {
+        "m.h5.tmp-" + live, "other.h5.tmp-" + d, std::string("m.h5")}) {
     std::ofstream(dir / name) << "x";
   }
   EXPECT_EQ(predictor::RemoveStaleTemporaries(dir.string(), "m.h5"), 3);
