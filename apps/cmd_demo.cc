@@ -198,6 +198,7 @@ int RunDemo(const DemoOptions& o) {
   g.threads = o.threads;
   g.actions_per_recording = o.actions;
   g.stop = InterruptRequested;
+  g.replace = o.force;  // recordings of another seed or size are replaced, not reused
   std::cerr << "intentsim demo: [1/4] generating a synthetic MoGaze into " << data.string() << "\n";
   const sim::GenerateSummary gs = sim::Generate(
       g, [](int done, int total, const std::string& name, const sim::EpisodeStats& stats) {
@@ -264,7 +265,9 @@ const CommandRegistration kDemo(
     [](CLI::App* sub) {
       auto o = std::make_shared<DemoOptions>();
       sub->add_option("--out", o->out, "output directory")->capture_default_str();
-      sub->add_option("--seed", o->seed, "data set and training seed")->capture_default_str();
+      sub->add_option("--seed", o->seed, "data set and training seed")
+          ->capture_default_str()
+          ->check(Seed64());
       sub->add_option("--threads", o->threads, "threads for generation and training")
           ->capture_default_str()
           ->check(AtLeast(1));

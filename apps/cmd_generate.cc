@@ -79,7 +79,9 @@ const CommandRegistration kGenerate(
                       "scene JSON file (default: the embedded MoGaze room)");
       sub->add_option("--participants", a->participants, "participants, e.g. 1,3 or 1-7")
           ->capture_default_str();
-      sub->add_option("--seed", a->options.seed, "data set seed")->capture_default_str();
+      sub->add_option("--seed", a->options.seed, "data set seed")
+          ->capture_default_str()
+          ->check(Seed64());
       a->options.threads = std::max(1u, std::thread::hardware_concurrency());
       sub->add_option("--threads", a->options.threads, "episodes simulated in parallel")
           ->capture_default_str()
@@ -90,6 +92,9 @@ const CommandRegistration kGenerate(
                       "pick-and-place actions per recording (0 = MoGaze-sized, 148)")
           ->capture_default_str()
           ->check(AtLeast(0));
+      sub->add_flag("--force", a->options.replace,
+                    "replace recordings and the manifest of other parameters in --out (without "
+                    "it they are refused)");
       sub->add_flag("--one-session", a->one_session,
                     "one session per participant instead of MoGaze's 11 recordings");
       return [a] { return RunGenerate(*a); };

@@ -52,7 +52,7 @@ int RunTrain(const TrainCommandOptions& o) {
   options.lstm.seed = o.seed;
   options.Validate();
   // Before the work: an existing model or an unwritable folder would otherwise fail at the end.
-  CheckOutputFile("--out", o.out, o.force);
+  CheckOutputFile("--out", o.out, o.force, CommandInputs(o.data));
   AcceptInterrupts();
 
   const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
@@ -124,7 +124,8 @@ const CommandRegistration kTrain(
       sub->add_option("--learning-rate", o->learning_rate, "Adam learning rate")
           ->capture_default_str();
       sub->add_option("--seed", o->seed, "seed of initialisation and shuffling")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(Seed64());
       return [o] { return RunTrain(*o); };
     });
 
