@@ -258,13 +258,13 @@ TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {
 
 TEST(ArgumentRulesTest, SeedsAndParticipantsOutOfRangeAreRefusedNotWrapped) {
   const fs::path out = RulesRoot() / "never_written";
-  for (const std::string& seed : {"-1", "18446744073709551616", "1e3", ""}) {
+  for (const char* seed : {"-1", "18446744073709551616", "1e3", ""}) {
     const auto r = RunIntentsim("generate --out " + out.string() + " --seed '" + seed + "'");
     EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr("must be a whole number from 0 to 18446744073709551615")) << seed;
   }
   // Looped until std::bad_alloc; `stoi` for one beyond int.
-  for (const std::string& range : {"2147483646-2147483647", "2147483648", "1-10000"}) {
+  for (const char* range : {"2147483646-2147483647", "2147483648", "1-10000"}) {
     const auto r =
         RunIntentsim("--version >/dev/null; timeout 20 " + std::string(INTENTSIM_BINARY) +
                      " generate --out " + out.string() + " --participants " + range);

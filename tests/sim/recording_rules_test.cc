@@ -113,9 +113,9 @@ TEST(RecordingRulesTest, SceneGoalNamesMustNotBeReservedOrHoldQuotesOrNul) {
   const std::string mogaze(SceneModel::EmbeddedText("mogaze"));
   const std::string cup = "\"name\": \"cup_red\"";
   ASSERT_NE(mogaze.find(cup), std::string::npos);
-  for (const std::string& name : {"null", "goggles", "cup\\\"red", "cup\\u0000red"}) {
+  for (const char* name : {"null", "goggles", "cup\\\"red", "cup\\u0000red"}) {
     std::string text = mogaze;
-    text.replace(text.find(cup), cup.size(), "\"name\": \"" + name + "\"");
+    text.replace(text.find(cup), cup.size(), "\"name\": \"" + std::string(name) + "\"");
     EXPECT_THAT([&] { SceneModel::Parse(text, "room.json"); },
                 ThrowsMessage<std::invalid_argument>(HasSubstr(".name")))
         << name;
