@@ -1,7 +1,8 @@
 // `intentsim demo [--out DIR]`: the whole pipeline on the embedded MoGaze room. Generates a small
 // synthetic MoGaze (7 participants), trains every predictor variant on participants 1, 2, 4, 5,
 // evaluates them with every single-cue baseline on 6, 7, prints the paper-style table, writes the
-// plots and three snapshots (an early correct prediction, a late one, a miss) into DIR.
+// plots, three snapshots (an early correct prediction, a late one, a miss) and a clip of each
+// (the last 3 s of its approach) into DIR.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -22,6 +23,7 @@
 #include "intentsim/sim/generator.h"
 #include "intentsim/sim/recording_source.h"
 #include "output.h"
+#include "render_video.h"
 
 namespace intentsim::apps {
 namespace {
@@ -188,8 +190,8 @@ int RunDemo(const DemoOptions& o) {
   CheckOutputFolder("--out", o.out, o.force);
   AcceptInterrupts();
   const fs::path data = out / "data", models_dir = out / "models", plots = out / "plots",
-                 snaps = out / "snapshots";
-  for (const auto& d : {data, models_dir, plots, snaps}) fs::create_directories(d);
+                 snaps = out / "snapshots", clips = out / "clips";
+  for (const auto& d : {data, models_dir, plots, snaps, clips}) fs::create_directories(d);
 
   // 1. A synthetic MoGaze.
   sim::GenerateOptions g;
@@ -199,7 +201,7 @@ int RunDemo(const DemoOptions& o) {
   g.actions_per_recording = o.actions;
   g.stop = InterruptRequested;
   g.replace = o.force;  // recordings of another seed or size are replaced, not reused
-  std::cerr << "intentsim demo: [1/4] generating a synthetic MoGaze into " << data.string() << "\n";
+  std::cerr << "intentsim demo: [1/5] generating a synthetic MoGaze into " << data.string() << "\n";
   const sim::GenerateSummary gs = sim::Generate(
       g, [](int done, int total, const std::string& name, const sim::EpisodeStats& stats) {
         std::cerr << "intentsim demo:   " << done << "/" << total << " " << name << ": "
@@ -213,13 +215,13 @@ int RunDemo(const DemoOptions& o) {
   // 2. Train every variant on participants 1, 2, 4, 5.
   const auto train = sim::OpenParticipants(data.string(), kTrainParticipants);
   const auto test = sim::OpenParticipants(data.string(), kTestParticipants);
-  std::cerr << "intentsim demo: [2/4] training " << kVariants.size() << " variants on "
+  std::cerr << "intentsim demo: [2/5] training " << kVariants.size() << " variants on "
             << train.size() << " recordings of participants 1, 2, 4, 5\n";
   const std::vector<predictor::NamedModel> models =
       TrainVariants(Views(train), o.threads, o.seed, models_dir);
 
   // 3. Evaluate on participants 6, 7.
-  std::cerr << "intentsim demo: [3/4] evaluating on " << test.size()
+  std::cerr << "intentsim demo: [3/5] evaluating on " << test.size()
             << " recordings of participants 6, 7\n";
   const predictor::EvaluationResult result =
       predictor::Evaluate(Views(test), models, {}, [](int, int) { ThrowIfInterrupted(); });
@@ -240,8 +242,26 @@ int RunDemo(const DemoOptions& o) {
   const auto plot_files = render::WritePaperPlots(figures, plots.string());
 
   // 4. Snapshots.
-  std::cerr << "intentsim demo: [4/4] rendering snapshots\n";
+  std::cerr << "intentsim demo: [4/5] rendering snapshots\n";
   const auto snapshot_files = RenderShowcases(showcases, "lstm-buff", snaps);
+
+  // 5. Clips: the last 3 s of each showcase's approach, with lstm-buff's scores.
+  std::cerr << "intentsim demo: [5/5] rendering clips\n";
+  std::vector<std::string> clip_files;
+  for (const Showcase& s : showcases) {
+    VideoRequest r;
+    r.data = data.string();
+    r.recording = s.source->name();
+    r.model = (models_dir / "lstm-buff.h5").string();
+    r.out = (clips / (s.kind + ".mp4")).string();
+    const predictor::PickSegment& pick = s.prediction.pick;
+    r.from = std::max(pick.start, pick.grasp - static_cast<int>(3.0 * s.source->fps()));
+    r.to = pick.grasp;
+    r.force = true;  // the demo's own folder
+    r.report = false;
+    RenderVideo(r);
+    clip_files.push_back(r.out);
+  }
 
   std::cout << "\nintentsim demo: " << gs.recordings << " synthetic recordings, " << result.segments
             << " test pick segments (participants 6, 7)\n\n";
@@ -252,6 +272,11 @@ int RunDemo(const DemoOptions& o) {
   std::cout << "plots:     " << plots.string() << " (" << plot_files.size() << " files)\n";
   std::cout << "snapshots: " << snaps.string() << " (" << snapshot_files.size() << " files";
   for (const Showcase& s : showcases) std::cout << ", " << s.kind;
+  std::cout << ")\n";
+  std::cout << "clips:     " << clips.string() << " (";
+  for (size_t i = 0; i < clip_files.size(); ++i) {
+    std::cout << (i ? ", " : "") << fs::path(clip_files[i]).filename().string();
+  }
   std::cout << ")\n";
   std::cout << "data:      " << data.string() << " (MoGaze layout; try `intentsim inspect "
             << (data / "p6_1").string() << " --frame 100 --json`)\n";

@@ -1,7 +1,8 @@
 // `intentsim render --data DIR --recording pP_S --frame F --out FILE.png`: a headless snapshot of
 // one frame of a recording (scene, human, gaze line to its hit, goal scores, predicted and true
 // targets); with --every K, every K-th frame of the segment containing F into a folder of
-// numbered PNGs or, with --sheet, one contact sheet.
+// numbered PNGs or, with --sheet, one contact sheet; with --video OUT.mp4 a clip of a segment or
+// a frame range (render_video.h).
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "command.h"
 #include "intentsim/predictor/ensemble.h"
@@ -20,6 +22,7 @@
 #include "intentsim/render/renderer.h"
 #include "intentsim/sim/recording_source.h"
 #include "output.h"
+#include "render_video.h"
 
 namespace intentsim::apps {
 namespace {
@@ -27,7 +30,10 @@ namespace {
 struct RenderCommandOptions {
   std::string data;
   std::string recording;
-  int frame = 0;
+  std::optional<int> frame;
+  std::string video;
+  std::optional<int> segment, from, to;
+  int fps = 30;
   std::string model;
   std::string scene;
   std::string out;
@@ -80,7 +86,43 @@ FramePlan PlanFrames(const sim::RecordingSource& source, int frame, int every) {
   return plan;
 }
 
+int RunVideo(const RenderCommandOptions& o) {
+  if (o.frame || !o.out.empty() || o.every > 0 || o.sheet) {
+    throw std::invalid_argument(
+        "--video takes the clip from --segment or --from/--to, not --frame, --out, --every or "
+        "--sheet; hint: render --video clip.mp4 --data D --recording pP_S --segment N");
+  }
+  VideoRequest r;
+  r.data = o.data;
+  r.recording = o.recording;
+  r.model = o.model;
+  r.scene = o.scene;
+  r.camera = o.camera;
+  r.out = o.video;
+  std::tie(r.width, r.height) = ParseSize(o.size);
+  r.strip_px = std::clamp(r.height / 4, 40, 240) / 2 * 2;  // even, as the codecs need
+  r.fps = o.fps;
+  r.segment = o.segment;
+  r.from = o.from;
+  r.to = o.to;
+  r.labels = !o.no_labels;
+  r.force = o.force;
+  RenderVideo(r);
+  return 0;
+}
+
 int RunRender(const RenderCommandOptions& o) {
+  if (!o.video.empty()) return RunVideo(o);
+  if (!o.frame || o.out.empty()) {
+    throw std::invalid_argument(
+        "render needs --frame F and --out FILE (or --video OUT with --segment N); hint: "
+        "render --data D --recording pP_S --frame 100 --out f.png");
+  }
+  if (o.segment || o.from || o.to) {
+    throw std::invalid_argument(
+        "--segment, --from and --to go with --video; hint: --video clip.mp4");
+  }
+  const int frame_index = *o.frame;
   // Plain variables, not a structured binding: the render lambda below captures them, which
   // clang 14 does not allow for structured bindings.
   const std::pair<int, int> size = ParseSize(o.size);
@@ -100,8 +142,8 @@ int RunRender(const RenderCommandOptions& o) {
       o.scene.empty() ? sim::SceneModel::Default() : sim::SceneModel::Load(o.scene);
   const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
   std::shared_ptr<const sim::RecordingSource> source = sim::OpenRecording(prefix);
-  if (o.frame < 0 || o.frame >= source->num_frames()) {
-    throw std::invalid_argument("--frame " + std::to_string(o.frame) + " is outside [0, " +
+  if (frame_index < 0 || frame_index >= source->num_frames()) {
+    throw std::invalid_argument("--frame " + std::to_string(frame_index) + " is outside [0, " +
                                 std::to_string(source->num_frames()) + ") of " + prefix);
   }
   std::shared_ptr<const predictor::LstmModel> model;
@@ -111,7 +153,7 @@ int RunRender(const RenderCommandOptions& o) {
   render::RecordingSnapshots snapshots(source, scene, /*compute_visibility=*/model != nullptr);
   const predictor::GoalSet& goals = source->goals();
 
-  const FramePlan plan = PlanFrames(*source, o.frame, o.every);
+  const FramePlan plan = PlanFrames(*source, frame_index, o.every);
   if (o.sheet && static_cast<int>(plan.frames.size()) > o.max_tiles) {
     throw std::invalid_argument("--every " + std::to_string(o.every) + " gives " +
                                 std::to_string(plan.frames.size()) +
@@ -203,11 +245,23 @@ const CommandRegistration kRender(
       auto o = std::make_shared<RenderCommandOptions>();
       sub->add_option("--data", o->data, "folder of the recordings")->required();
       sub->add_option("--recording", o->recording, "recording name, e.g. p1_1")->required();
-      sub->add_option("--frame", o->frame, "frame to draw (with --every: a frame of the segment)")
-          ->required();
+      sub->add_option("--frame", o->frame, "frame to draw (with --every: a frame of the segment)");
       sub->add_option("--out", o->out,
-                      "PNG file; with --every (and no --sheet) a folder of numbered PNGs")
-          ->required();
+                      "PNG file; with --every (and no --sheet) a folder of numbered PNGs");
+      sub->add_option("--video", o->video,
+                      "instead of --frame/--out: a clip of --segment N or --from F --to G into "
+                      "this .mp4 (H.264) or .webm (VP9) file, the goals' scores charted under it");
+      sub->add_option("--segment", o->segment,
+                      "with --video: the segment of the segmentation file, counted from 0")
+          ->check(CLI::NonNegativeNumber);
+      sub->add_option("--from", o->from, "with --video: first frame of the clip")
+          ->check(CLI::NonNegativeNumber);
+      sub->add_option("--to", o->to, "with --video: last frame of the clip")
+          ->check(CLI::NonNegativeNumber);
+      sub->add_option("--fps", o->fps,
+                      "with --video: frames per second (every 120/fps-th recording frame)")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 120));
       sub->add_option("--model", o->model,
                       "model file from `intentsim train` (default: the gaze baseline's scores)");
       sub->add_option("--scene", o->scene, "scene file (default: the embedded MoGaze room)");

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtinyxml2-dev libcairo2-dev libpng-dev fonts-dejavu-core
   clang libclang-rt-14-dev
+  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   python3-h5py python3-numpy
   pybind11-dev python3-pybind11 python3-dev python3-pytest python3-torch
 )

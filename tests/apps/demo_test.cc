@@ -27,7 +27,7 @@ TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
     EXPECT_THAT(r.out, HasSubstr(std::string("\n") + name + " ")) << name;
   }
   EXPECT_THAT(r.out, HasSubstr("plots:"));
-  EXPECT_THAT(r.err, HasSubstr("[4/4] rendering snapshots"));
+  EXPECT_THAT(r.err, HasSubstr("[4/5] rendering snapshots"));
   // 11 recordings in the MoGaze layout, p3 without gaze.
   EXPECT_TRUE(fs::exists(out / "data" / "p6_2_human_data.hdf5"));
   EXPECT_TRUE(fs::exists(out / "data" / "p3_1_human_data.hdf5"));
@@ -44,6 +44,24 @@ TEST(DemoCommandTest, RunsThePipelineAndSaysWhereEverythingIs) {
     EXPECT_TRUE(fs::exists(out / "plots" / p)) << p;
   }
   EXPECT_TRUE(fs::exists(out / "snapshots" / "contact_sheet.png"));
+  // A clip beside each snapshot kind, readable by ffprobe: the last 3 s (or the whole approach)
+  // at 30 fps.
+  EXPECT_THAT(r.out, HasSubstr("clips:"));
+  int clips = 0;
+  for (const char* kind : {"early", "late", "miss"}) {
+    if (!fs::exists(out / "snapshots" / (std::string(kind) + "_overview.png"))) continue;
+    const fs::path clip = out / "clips" / (std::string(kind) + ".mp4");
+    ASSERT_TRUE(fs::exists(clip)) << kind;
+    const auto probe = test::RunCommand(
+        "ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames "
+        "-of default=nw=1:nk=1 " +
+        clip.string());
+    ASSERT_EQ(probe.exit_code, 0) << probe.err;
+    EXPECT_GE(std::stoi(probe.out), 10) << kind;
+    EXPECT_LE(std::stoi(probe.out), 91) << kind;
+    ++clips;
+  }
+  EXPECT_GT(clips, 0);
 }
 
 // `--ray-distance` reaches the model file (train) and the results (evaluate, predict).

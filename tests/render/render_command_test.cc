@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -143,6 +144,103 @@ TEST_F(RenderCommandTest, BadRequestsFailWithClearMessages) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("--sheet needs --every K"));
   EXPECT_FALSE(fs::exists(Out("bad.png")));
+}
+
+// ffprobe's value of one stream field of `video`'s first video stream ("" when ffprobe fails).
+std::string Probe(const fs::path& video, const std::string& field) {
+  const auto r = test::RunCommand(
+      "ffprobe -v error -select_streams v:0 -count_frames "
+      "-show_entries stream=" +
+      field + " -of default=nw=1:nk=1 " + video.string());
+  std::string value = r.exit_code == 0 ? r.out : "";
+  while (!value.empty() && (value.back() == '\n' || value.back() == '\r')) value.pop_back();
+  return value;
+}
+
+// Frame `index` of `video` decoded by ffmpeg into a PNG.
+Image DecodeFrame(const fs::path& video, int index, const fs::path& png) {
+  const auto r =
+      test::RunCommand("ffmpeg -v error -y -i " + video.string() + " -vf 'select=eq(n\\," +
+                       std::to_string(index) + ")' -vframes 1 " + png.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return ReadPng(png.string());
+}
+
+// The approach [0, 180) at 30 fps: every 4th frame, 45 frames; the strip chart (a quarter of
+// the scene's height, at least 40 px) under a 160x120 scene.
+TEST_F(RenderCommandTest, VideoOfASegmentHasItsFramesSizeAndRate) {
+  const fs::path out = Out("approach.mp4");
+  const auto r = RunRender(Data() + " --segment 0 --size 160x120 --force --video " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("wrote 45 frames"));
+  EXPECT_EQ(Probe(out, "nb_read_frames"), "45");
+  EXPECT_EQ(Probe(out, "width"), "160");
+  EXPECT_EQ(Probe(out, "height"), "160");
+  EXPECT_EQ(Probe(out, "r_frame_rate"), "30/1");
+  const std::string codec = Probe(out, "codec_name");
+  EXPECT_TRUE(codec == "h264" || codec == "mpeg4") << codec;
+  // A frame range at 10 fps: frames 180, 192, ..., 228 (5 frames); WebM.
+  const fs::path webm = Out("carry.webm");
+  const auto w = RunRender(Data() + " --from 180 --to 239 --fps 10 --size 96x72 --force --video " +
+                           webm.string());
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_EQ(Probe(webm, "nb_read_frames"), "5");
+  EXPECT_EQ(Probe(webm, "r_frame_rate"), "10/1");
+  const std::string vp = Probe(webm, "codec_name");
+  EXPECT_TRUE(vp == "vp9" || vp == "vp8") << vp;
+}
+
+// The scene part of a decoded video frame is the snapshot `render --frame` draws of the same
+// recording frame, within the codec's loss; the same clip twice gives the same bytes.
+TEST_F(RenderCommandTest, VideoFramesAreTheSnapshotsAndTheBytesRepeat) {
+  const fs::path out = Out("match.mp4");
+  auto r = RunRender(Data() + " --segment 0 --size 160x120 --force --video " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const int index : {0, 30}) {
+    const fs::path png = Out("snapshot.png");
+    r = RunRender(Data() + " --frame " + std::to_string(4 * index) +
+                  " --size 160x120 --force --out " + png.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Image snapshot = ReadPng(png.string());
+    const Image decoded = DecodeFrame(out, index, Out("decoded.png"));
+    ASSERT_EQ(decoded.width_px, 160);
+    ASSERT_EQ(decoded.height_px, 160);
+    double sum = 0.0;
+    for (size_t i = 0; i < snapshot.rgb.size(); ++i) {
+      sum += std::abs(static_cast<int>(snapshot.rgb[i]) - static_cast<int>(decoded.rgb[i]));
+    }
+    EXPECT_LT(sum / static_cast<double>(snapshot.rgb.size()), 4.0) << "video frame " << index;
+  }
+  const fs::path again = Out("match_again.mp4");
+  r = RunRender(Data() + " --segment 0 --size 160x120 --force --video " + again.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::RunCommand("cmp " + out.string() + " " + again.string()).exit_code, 0);
+}
+
+TEST_F(RenderCommandTest, BadVideoRequestsFailWithClearMessages) {
+  const std::string video = " --video " + Out("bad.mp4").string();
+  auto r = RunRender(Data() + " --segment 0 --video " + Out("bad.avi").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("has the extension '.avi'; hint: .mp4 (H.264) or .webm (VP9)"));
+  r = RunRender(Data() + " --segment 0 --size 161x121" + video);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("size 161x121 is not even on both sides"));
+  r = RunRender(Data() + " --segment 2" + video);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--segment 2 is outside the 2 segments of"));
+  r = RunRender(Data() + " --from 10" + video);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--video needs --segment N or both --from F and --to G"));
+  r = RunRender(Data() + " --from 100 --to 50" + video);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--from 100 --to 50 is not a range within [0, 239]"));
+  r = RunRender(Data() + " --segment 0 --frame 10" + video);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("--video takes the clip from --segment or --from/--to"));
+  r = RunRender(Data() + " --segment 0");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("render needs --frame F and --out FILE"));
+  EXPECT_FALSE(fs::exists(Out("bad.mp4")));
 }
 
 }  // namespace
