@@ -28,6 +28,7 @@ struct EvaluateOptions {
   std::string json_out;
   std::string plots_dir;
   std::string ray_distance = "line";
+  int threads = 1;
   bool force = false;
 };
 
@@ -41,20 +42,20 @@ int RunEvaluate(const EvaluateOptions& o) {
     auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(path));
     models.push_back({std::filesystem::path(path).stem().string(), model});
   }
-  const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
-  std::vector<const predictor::FrameSource*> split;
-  for (const auto& s : sources) split.push_back(s.get());
+  // Recordings are read one per thread when their turn comes, not all up front.
+  const sim::RecordingFiles split(o.data, predictor::ParseParticipants(o.participants));
 
   ProgressLine line;
   auto progress = [&](int done, int total) {
     ThrowIfInterrupted();
     const int percent = 100 * done / total;
     line.Update(percent, "intentsim evaluate: " + std::to_string(done) + "/" +
-                             std::to_string(total) + " pick segments (" + std::to_string(percent) +
-                             "%)");
+                             std::to_string(total) + " recordings' pick segments (" +
+                             std::to_string(percent) + "%)");
   };
   predictor::EvaluationOptions options;
   options.features.ray_distance = predictor::ParseRayDistance(o.ray_distance);
+  options.threads = o.threads;
   const predictor::EvaluationResult result = predictor::Evaluate(split, models, options, progress);
 
   ThrowIfInterrupted();
@@ -96,6 +97,11 @@ const CommandRegistration kEvaluate(
                       "also write the paper's figures (PNG + CSV) into this directory");
       AddRayDistanceOption(sub, &o->ray_distance,
                            "(the baselines; a model keeps the one it was trained with)");
+      sub->add_option("--threads", o->threads,
+                      "recordings evaluated in parallel (one in memory per thread; the results "
+                      "are the same for every value)")
+          ->capture_default_str()
+          ->check(CLI::PositiveNumber);
       sub->add_flag("--force", o->force,
                     "overwrite --json, and the plot files in --plots, when they exist");
       return [o] { return RunEvaluate(*o); };

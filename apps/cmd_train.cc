@@ -28,6 +28,7 @@ struct TrainCommandOptions {
   int batch_size = 5;
   double learning_rate = 1e-3;
   std::uint64_t seed = 1;
+  int threads = 1;
 };
 
 std::vector<std::string> SplitComma(const std::string& text) {
@@ -50,14 +51,14 @@ int RunTrain(const TrainCommandOptions& o) {
   options.lstm.batch_size = o.batch_size;
   options.lstm.adam.learning_rate = o.learning_rate;
   options.lstm.seed = o.seed;
+  options.threads = o.threads;
   options.Validate();
   // Before the work: an existing model or an unwritable folder would otherwise fail at the end.
   CheckOutputFile("--out", o.out, o.force, CommandInputs(o.data));
   AcceptInterrupts();
 
-  const auto sources = sim::OpenParticipants(o.data, predictor::ParseParticipants(o.participants));
-  std::vector<const predictor::FrameSource*> split;
-  for (const auto& s : sources) split.push_back(s.get());
+  // Recordings are read one per thread when their turn comes; only their samples stay.
+  const sim::RecordingFiles split(o.data, predictor::ParseParticipants(o.participants));
   std::cerr << "intentsim train: " << o.variant << " on " << split.size()
             << " recordings of participants " << o.participants << "\n";
 
@@ -126,6 +127,11 @@ const CommandRegistration kTrain(
       sub->add_option("--seed", o->seed, "seed of initialisation and shuffling")
           ->capture_default_str()
           ->check(Seed64());
+      sub->add_option("--threads", o->threads,
+                      "recordings whose features are extracted in parallel (the model is the "
+                      "same for every value)")
+          ->capture_default_str()
+          ->check(CLI::PositiveNumber);
       return [o] { return RunTrain(*o); };
     });
 

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "parallel_recordings.h"
 
 namespace intentsim::predictor {
 
@@ -44,12 +47,25 @@ Eigen::VectorXd AccuracyCurve::Accuracy() const {
   return acc;
 }
 
+void AccuracyCurve::Merge(const AccuracyCurve& other) {
+  if (other.horizon() != horizon()) {
+    throw std::invalid_argument("AccuracyCurve::Merge: horizon " + std::to_string(other.horizon()) +
+                                " into a curve of horizon " + std::to_string(horizon()));
+  }
+  counts_ += other.counts_;
+  correct_ += other.correct_;
+}
+
 double AccuracyCurve::Auc() const { return AreaUnderCurve(Accuracy()); }
 
 void EvaluationOptions::Validate() const {
   if (horizon_frames < 1) {
     throw std::invalid_argument("EvaluationOptions::horizon_frames = " +
                                 std::to_string(horizon_frames) + "; violated constraint: >= 1");
+  }
+  if (threads < 1) {
+    throw std::invalid_argument("EvaluationOptions::threads = " + std::to_string(threads) +
+                                "; violated constraint: >= 1");
   }
   features.Validate();
 }
@@ -61,14 +77,12 @@ const PredictorCurves* EvaluationResult::Find(const std::string& name) const {
   return nullptr;
 }
 
-EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
-                          const std::vector<NamedModel>& models, const EvaluationOptions& options,
-                          const EvaluationProgress& progress) {
-  options.Validate();
-  if (sources.empty()) {
-    throw std::invalid_argument(
-        "evaluation: the test split is empty; hint: check --data and --participants");
-  }
+namespace {
+
+// The predictors of one evaluation: the baselines, then the models. Each recording gets a set of
+// its own (they carry per-goal state).
+std::vector<std::unique_ptr<FeaturePredictor>> MakePredictors(const std::vector<NamedModel>& models,
+                                                              const EvaluationOptions& options) {
   std::vector<std::unique_ptr<FeaturePredictor>> predictors;
   if (options.baselines) {
     for (int f = 0; f < kNumFeatures; ++f) {
@@ -79,6 +93,95 @@ EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
     predictors.push_back(
         std::make_unique<LstmEnsemblePredictor>(m.model, m.name, options.features));
   }
+  return predictors;
+}
+
+// What one recording contributes; merged into the result in recording order.
+struct RecordingEvaluation {
+  std::vector<PredictorCurves> curves;
+  Eigen::VectorXi segments_per_offset;
+  FeatureCorrelationAccumulator correlation;
+  bool skipped = false;  // no gaze
+  int segments = 0;
+  long long frames = 0;
+  int skipped_frames = 0;
+  int invalid_gaze_frames = 0;
+};
+
+RecordingEvaluation EvaluateRecording(const FrameSource& source,
+                                      const std::vector<NamedModel>& models,
+                                      const EvaluationOptions& options) {
+  RecordingEvaluation out;
+  if (!source.has_gaze()) {
+    out.skipped = true;
+    return out;
+  }
+  const std::vector<PickSegment> picks = FindPicks(source);
+  if (picks.empty()) return out;
+  const std::vector<std::unique_ptr<FeaturePredictor>> predictors = MakePredictors(models, options);
+  const int horizon = options.horizon_frames;
+  for (const auto& p : predictors) {
+    out.curves.push_back({p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon)});
+  }
+  out.segments_per_offset.setZero(horizon);
+
+  // The baselines and the correlations use options.features; a model's predictor takes the ray
+  // distance it was trained with (LstmEnsemblePredictor), so the models of the other rule get
+  // the features of a second extractor.
+  FeatureOptions other_options = options.features;
+  other_options.ray_distance = options.features.ray_distance == RayDistance::kLine
+                                   ? RayDistance::kHalfLine
+                                   : RayDistance::kLine;
+  FeatureExtractor extractor(options.features), other_extractor(other_options);
+  std::vector<char> uses_other(predictors.size());
+  for (size_t k = 0; k < predictors.size(); ++k) {
+    uses_other[k] =
+        predictors[k]->extractor().options().ray_distance != options.features.ray_distance;
+  }
+  const bool any_other = std::find(uses_other.begin(), uses_other.end(), 1) != uses_other.end();
+  Frame frame = MakeFrame(source.goals());
+  const int goals = source.goals().size();
+  for (const PickSegment& pick : picks) {
+    extractor.Reset(goals);
+    if (any_other) other_extractor.Reset(goals);
+    for (auto& p : predictors) p->ResetGoals(goals);
+    const int first_scored = pick.grasp - horizon;
+    for (int f = pick.start; f < pick.grasp; ++f) {
+      source.ReadFrame(f, &frame);
+      ++out.frames;
+      extractor.Update(frame);
+      if (any_other) other_extractor.Update(frame);
+      const FeatureMatrix& raw = extractor.features();
+      out.correlation.Add(raw);
+      for (size_t k = 0; k < predictors.size(); ++k) {
+        predictors[k]->Observe(uses_other[k] ? other_extractor.features() : raw);
+      }
+      if (f < first_scored) continue;
+      const int index = f - first_scored;
+      ++out.segments_per_offset(index);
+      for (size_t k = 0; k < predictors.size(); ++k) {
+        const int predicted = predictors[k]->PredictedGoal();
+        out.curves[k].objects.Add(index, predicted == pick.goal);
+        out.curves[k].macro.Add(index, frame.goal_location(predicted) == pick.location);
+      }
+    }
+    ++out.segments;
+  }
+  out.skipped_frames = extractor.skipped_frames();
+  out.invalid_gaze_frames = extractor.invalid_gaze_frames();
+  return out;
+}
+
+}  // namespace
+
+EvaluationResult Evaluate(const FrameSourceSet& sources, const std::vector<NamedModel>& models,
+                          const EvaluationOptions& options, const EvaluationProgress& progress) {
+  options.Validate();
+  if (sources.size() == 0) {
+    throw std::invalid_argument(
+        "evaluation: the test split is empty; hint: check --data and --participants");
+  }
+  const std::vector<std::unique_ptr<FeaturePredictor>> predictors = MakePredictors(models, options);
   if (predictors.empty()) {
     throw std::invalid_argument("evaluation: no predictor; hint: enable baselines or give models");
   }
@@ -97,82 +200,58 @@ EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
   }
   result.segments_per_offset.setZero(horizon);
 
-  // Pick segments of every usable source first, so progress knows the total.
-  std::vector<std::pair<const FrameSource*, std::vector<PickSegment>>> work;
-  int total = 0;
-  for (const FrameSource* s : sources) {
-    if (s == nullptr) throw std::invalid_argument("evaluation: null FrameSource in the split");
-    if (!s->has_gaze()) {
-      ++result.skipped_recordings;
-      continue;
-    }
-    std::vector<PickSegment> picks = FindPicks(*s);
-    if (picks.empty()) continue;
-    total += static_cast<int>(picks.size());
-    work.emplace_back(s, std::move(picks));
-  }
-  if (total == 0) {
-    throw std::invalid_argument("evaluation: no pick segment in " + std::to_string(sources.size()) +
+  // One recording per thread at a time. The curves and counters are integer sums (any order);
+  // the correlation sums are kept per recording and merged in recording order.
+  const int count = sources.size();
+  std::vector<FeatureCorrelationAccumulator> correlations(count);
+  std::mutex mutex;
+  internal::ForEachRecording(
+      count, options.threads,
+      [&](int k) {
+        RecordingEvaluation part;
+        {
+          const std::shared_ptr<const FrameSource> source = sources.Open(k);
+          if (source == nullptr) {
+            throw std::invalid_argument("evaluation: null FrameSource in the split");
+          }
+          part = EvaluateRecording(*source, models, options);
+        }
+        correlations[k] = part.correlation;
+        const std::lock_guard lock(mutex);
+        if (part.skipped) ++result.skipped_recordings;
+        if (part.segments == 0) return;
+        ++result.recordings;
+        result.segments += part.segments;
+        result.frames += part.frames;
+        result.skipped_frames += part.skipped_frames;
+        result.invalid_gaze_frames += part.invalid_gaze_frames;
+        result.segments_per_offset += part.segments_per_offset;
+        for (size_t p = 0; p < part.curves.size(); ++p) {
+          result.predictors[p].objects.Merge(part.curves[p].objects);
+          result.predictors[p].macro.Merge(part.curves[p].macro);
+        }
+      },
+      [&](int done) {
+        if (progress) progress(done, count);
+      });
+  if (result.segments == 0) {
+    throw std::invalid_argument("evaluation: no pick segment in " + std::to_string(count) +
                                 " recordings (" + std::to_string(result.skipped_recordings) +
                                 " without gaze); hint: the recordings need segmentations with "
                                 "null segments followed by goal objects");
   }
-
-  // The baselines and the correlations use options.features; a model's predictor takes the ray
-  // distance it was trained with (LstmEnsemblePredictor), so the models of the other rule get
-  // the features of a second extractor.
-  FeatureOptions other_options = options.features;
-  other_options.ray_distance = options.features.ray_distance == RayDistance::kLine
-                                   ? RayDistance::kHalfLine
-                                   : RayDistance::kLine;
-  FeatureExtractor extractor(options.features), other_extractor(other_options);
-  std::vector<char> uses_other(predictors.size());
-  for (size_t k = 0; k < predictors.size(); ++k) {
-    uses_other[k] =
-        predictors[k]->extractor().options().ray_distance != options.features.ray_distance;
-  }
-  const bool any_other = std::find(uses_other.begin(), uses_other.end(), 1) != uses_other.end();
   FeatureCorrelationAccumulator correlation;
-  int done = 0;
-  for (const auto& [source, picks] : work) {
-    ++result.recordings;
-    Frame frame = MakeFrame(source->goals());
-    const int goals = source->goals().size();
-    for (const PickSegment& pick : picks) {
-      extractor.Reset(goals);
-      if (any_other) other_extractor.Reset(goals);
-      for (auto& p : predictors) p->ResetGoals(goals);
-      const int first_scored = pick.grasp - horizon;
-      for (int f = pick.start; f < pick.grasp; ++f) {
-        source->ReadFrame(f, &frame);
-        ++result.frames;
-        extractor.Update(frame);
-        if (any_other) other_extractor.Update(frame);
-        const FeatureMatrix& raw = extractor.features();
-        correlation.Add(raw);
-        for (size_t k = 0; k < predictors.size(); ++k) {
-          predictors[k]->Observe(uses_other[k] ? other_extractor.features() : raw);
-        }
-        if (f < first_scored) continue;
-        const int index = f - first_scored;
-        ++result.segments_per_offset(index);
-        for (size_t k = 0; k < predictors.size(); ++k) {
-          const int predicted = predictors[k]->PredictedGoal();
-          result.predictors[k].objects.Add(index, predicted == pick.goal);
-          result.predictors[k].macro.Add(index, frame.goal_location(predicted) == pick.location);
-        }
-      }
-      ++result.segments;
-      ++done;
-      if (progress) progress(done, total);
-    }
-  }
-  result.skipped_frames = extractor.skipped_frames();
-  result.invalid_gaze_frames = extractor.invalid_gaze_frames();
+  for (const FeatureCorrelationAccumulator& c : correlations) correlation.Merge(c);
   result.correlation = correlation.count() >= 2
                            ? correlation.Correlation()
                            : Eigen::MatrixXd::Identity(kNumFeatures, kNumFeatures);
   return result;
+}
+
+EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
+                          const std::vector<NamedModel>& models, const EvaluationOptions& options,
+                          const EvaluationProgress& progress) {
+  return Evaluate(FrameSourceList(sources), models, options, progress);
 }
 
 std::string FormatAucTable(const EvaluationResult& result) {

@@ -181,6 +181,11 @@ void FeatureMeanAccumulator::Add(const FeatureMatrix& features) {
   count_ += features.rows();
 }
 
+void FeatureMeanAccumulator::Merge(const FeatureMeanAccumulator& other) {
+  sum_ += other.sum_;
+  count_ += other.count_;
+}
+
 Eigen::VectorXd FeatureMeanAccumulator::Mean() const {
   if (count_ == 0) {
     throw std::invalid_argument(
@@ -205,6 +210,12 @@ void FeatureCorrelationAccumulator::Add(const FeatureMatrix& features) {
     sum_outer_.noalias() += x * x.transpose();
   }
   count_ += features.rows();
+}
+
+void FeatureCorrelationAccumulator::Merge(const FeatureCorrelationAccumulator& other) {
+  sum_ += other.sum_;
+  sum_outer_ += other.sum_outer_;
+  count_ += other.count_;
 }
 
 Eigen::MatrixXd FeatureCorrelationAccumulator::Correlation() const {

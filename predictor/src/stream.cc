@@ -1,6 +1,8 @@
 #include "intentsim/predictor/stream.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace intentsim::predictor {
 
@@ -30,6 +32,15 @@ Frame MakeFrame(const GoalSet& goals) {
   f.p_WG.setZero(goals.size(), 3);
   f.goal_location.setZero(goals.size());
   return f;
+}
+
+std::shared_ptr<const FrameSource> FrameSourceList::Open(int k) const {
+  if (k < 0 || k >= size()) {
+    throw std::out_of_range("FrameSourceList::Open: recording " + std::to_string(k) +
+                            " outside [0, " + std::to_string(size()) + ")");
+  }
+  // Not owned: an empty deleter.
+  return std::shared_ptr<const FrameSource>(sources_[k], [](const FrameSource*) {});
 }
 
 }  // namespace intentsim::predictor

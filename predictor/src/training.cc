@@ -7,6 +7,7 @@
 
 #include "intentsim/predictor/ensemble.h"
 #include "intentsim/predictor/evaluation.h"
+#include "parallel_recordings.h"
 
 namespace intentsim::predictor {
 
@@ -280,81 +281,121 @@ void TrainOptions::Validate() const {
     throw std::invalid_argument("TrainOptions::horizon_frames = " + std::to_string(horizon_frames) +
                                 "; violated constraint: >= 1");
   }
+  if (threads < 1) {
+    throw std::invalid_argument("TrainOptions::threads = " + std::to_string(threads) +
+                                "; violated constraint: >= 1");
+  }
   grid.Validate();
   feature_options.Validate();
 }
 
 namespace {
 
-struct SplitPicks {
-  std::vector<std::pair<const FrameSource*, std::vector<PickSegment>>> work;
+// What one recording of the training split gives (pass 1): its raw sampled inputs per (pick, goal)
+// at the tick rate, and its feature sums. Merged in recording order.
+struct GoalSequence {
+  Eigen::MatrixXd x;  // I x T raw
+  int label;
+};
+struct RecordingFeatures {
+  bool skipped = false;  // no gaze
   int segments = 0;
+  long long frames = 0;
+  int skipped_frames = 0;
+  int invalid_gaze_frames = 0;
+  FeatureMeanAccumulator mean;
+  std::vector<GoalSequence> sequences;
 };
 
-SplitPicks CollectPicks(const std::vector<const FrameSource*>& sources, TrainSummary* summary) {
-  if (sources.empty()) {
-    throw std::invalid_argument(
-        "training: the training split is empty; hint: check --data and --participants");
+RecordingFeatures ExtractRecording(const FrameSource& source, const std::vector<int>& columns,
+                                   int step, const FeatureOptions& options) {
+  RecordingFeatures out;
+  if (!source.has_gaze()) {
+    out.skipped = true;
+    return out;
   }
-  SplitPicks split;
-  for (const FrameSource* s : sources) {
-    if (s == nullptr) throw std::invalid_argument("training: null FrameSource in the split");
-    if (!s->has_gaze()) {
-      ++summary->skipped_recordings;
-      continue;
+  const std::vector<PickSegment> picks = FindPicks(source);
+  out.segments = static_cast<int>(picks.size());
+  const int inputs = static_cast<int>(columns.size());
+  FeatureExtractor extractor(options);
+  Frame frame = MakeFrame(source.goals());
+  const int goals = source.goals().size();
+  for (const PickSegment& pick : picks) {
+    extractor.Reset(goals);
+    const int samples = (pick.frames() + step - 1) / step;
+    const size_t base = out.sequences.size();
+    for (int g = 0; g < goals; ++g) {
+      out.sequences.push_back({Eigen::MatrixXd(inputs, samples), g == pick.goal ? 1 : 0});
     }
-    std::vector<PickSegment> picks = FindPicks(*s);
-    if (picks.empty()) continue;
-    split.segments += static_cast<int>(picks.size());
-    split.work.emplace_back(s, std::move(picks));
-  }
-  if (split.segments == 0) {
-    throw std::invalid_argument("training: no pick segment in " + std::to_string(sources.size()) +
-                                " recordings (" + std::to_string(summary->skipped_recordings) +
-                                " without gaze); hint: the recordings need segmentations with "
-                                "null segments followed by goal objects");
-  }
-  summary->recordings = static_cast<int>(split.work.size());
-  summary->segments = split.segments;
-  return split;
-}
-
-// Runs a (non-enhanced) windowed model over the split and records what the rules need.
-std::vector<EnhancedSample> CollectEnhancedSamples(const SplitPicks& split,
-                                                   std::shared_ptr<const LstmModel> model,
-                                                   const TrainOptions& options) {
-  LstmEnsemblePredictor predictor(std::move(model), "", options.feature_options);
-  std::vector<EnhancedSample> samples;
-  for (const auto& [source, picks] : split.work) {
-    Frame frame = MakeFrame(source->goals());
-    for (const PickSegment& pick : picks) {
-      predictor.Reset(source->goals());
-      const int first_scored = pick.grasp - options.horizon_frames;
-      for (int f = pick.start; f < pick.grasp; ++f) {
-        source->ReadFrame(f, &frame);
-        predictor.Update(frame);
-        if (f < first_scored) continue;
-        const Eigen::VectorXd& scores = predictor.scores();
-        const auto gaze = predictor.extractor().features().col(kGazeFeature);
-        EnhancedSample s;
-        s.index = f - first_scored;
-        s.true_goal = pick.goal;
-        s.best_goal = ArgMax(scores);
-        s.best_score = scores(s.best_goal);
-        for (int g = 1; g < gaze.size(); ++g) {
-          if (gaze(g) < gaze(s.gazed_goal)) s.gazed_goal = g;
-        }
-        s.min_gaze_m = gaze(s.gazed_goal);
-        samples.push_back(s);
+    for (int f = pick.start; f < pick.grasp; ++f) {
+      source.ReadFrame(f, &frame);
+      ++out.frames;
+      extractor.Update(frame);
+      const FeatureMatrix& raw = extractor.features();
+      out.mean.Add(raw);
+      if ((f - pick.start) % step != 0) continue;
+      const int t = (f - pick.start) / step;
+      for (int g = 0; g < goals; ++g) {
+        for (int k = 0; k < inputs; ++k) out.sequences[base + g].x(k, t) = raw(g, columns[k]);
       }
     }
   }
+  out.skipped_frames = extractor.skipped_frames();
+  out.invalid_gaze_frames = extractor.invalid_gaze_frames();
+  return out;
+}
+
+std::shared_ptr<const FrameSource> OpenTrainingSource(const FrameSourceSet& sources, int k) {
+  std::shared_ptr<const FrameSource> source = sources.Open(k);
+  if (source == nullptr) throw std::invalid_argument("training: null FrameSource in the split");
+  return source;
+}
+
+// Runs a (non-enhanced) windowed model over the recordings `used` of the split and records what
+// the rules need, in recording order.
+std::vector<EnhancedSample> CollectEnhancedSamples(const FrameSourceSet& sources,
+                                                   const std::vector<int>& used,
+                                                   std::shared_ptr<const LstmModel> model,
+                                                   const TrainOptions& options) {
+  std::vector<std::vector<EnhancedSample>> per_recording(used.size());
+  internal::ForEachRecording(
+      static_cast<int>(used.size()), options.threads,
+      [&](int u) {
+        const std::shared_ptr<const FrameSource> source = OpenTrainingSource(sources, used[u]);
+        LstmEnsemblePredictor predictor(model, "", options.feature_options);
+        std::vector<EnhancedSample>& samples = per_recording[u];
+        Frame frame = MakeFrame(source->goals());
+        for (const PickSegment& pick : FindPicks(*source)) {
+          predictor.Reset(source->goals());
+          const int first_scored = pick.grasp - options.horizon_frames;
+          for (int f = pick.start; f < pick.grasp; ++f) {
+            source->ReadFrame(f, &frame);
+            predictor.Update(frame);
+            if (f < first_scored) continue;
+            const Eigen::VectorXd& scores = predictor.scores();
+            const auto gaze = predictor.extractor().features().col(kGazeFeature);
+            EnhancedSample s;
+            s.index = f - first_scored;
+            s.true_goal = pick.goal;
+            s.best_goal = ArgMax(scores);
+            s.best_score = scores(s.best_goal);
+            for (int g = 1; g < gaze.size(); ++g) {
+              if (gaze(g) < gaze(s.gazed_goal)) s.gazed_goal = g;
+            }
+            s.min_gaze_m = gaze(s.gazed_goal);
+            samples.push_back(s);
+          }
+        }
+      },
+      {});
+  std::vector<EnhancedSample> samples;
+  for (const auto& part : per_recording) samples.insert(samples.end(), part.begin(), part.end());
   return samples;
 }
 
 }  // namespace
 
-LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const TrainOptions& options,
+LstmModel TrainModel(const FrameSourceSet& sources, const TrainOptions& options,
                      TrainSummary* summary_out, const TrainProgressFn& progress) {
   options.Validate();
   TrainSummary summary;
@@ -365,43 +406,46 @@ LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const Train
   const int hidden = options.hidden_size > 0 ? options.hidden_size : spec.hidden_size;
   const int inputs = static_cast<int>(columns.size());
   const int step = spec.sample_step_frames;
-
-  SplitPicks split = CollectPicks(sources, &summary);
-
-  // Pass 1: raw features of every frame (for the mean), sampled inputs of every goal.
-  FeatureExtractor extractor(options.feature_options);
-  FeatureMeanAccumulator mean_acc;
-  struct GoalSequence {
-    Eigen::MatrixXd x;  // I x T raw
-    int label;
-  };
-  std::vector<GoalSequence> raw_sequences;
-  for (const auto& [source, picks] : split.work) {
-    Frame frame = MakeFrame(source->goals());
-    const int goals = source->goals().size();
-    for (const PickSegment& pick : picks) {
-      extractor.Reset(goals);
-      const int samples = (pick.frames() + step - 1) / step;
-      const size_t base = raw_sequences.size();
-      for (int g = 0; g < goals; ++g) {
-        raw_sequences.push_back({Eigen::MatrixXd(inputs, samples), g == pick.goal ? 1 : 0});
-      }
-      for (int f = pick.start; f < pick.grasp; ++f) {
-        source->ReadFrame(f, &frame);
-        ++summary.frames;
-        extractor.Update(frame);
-        const FeatureMatrix& raw = extractor.features();
-        mean_acc.Add(raw);
-        if ((f - pick.start) % step != 0) continue;
-        const int t = (f - pick.start) / step;
-        for (int g = 0; g < goals; ++g) {
-          for (int k = 0; k < inputs; ++k) raw_sequences[base + g].x(k, t) = raw(g, columns[k]);
-        }
-      }
-    }
+  if (sources.size() == 0) {
+    throw std::invalid_argument(
+        "training: the training split is empty; hint: check --data and --participants");
   }
-  summary.skipped_frames = extractor.skipped_frames();
-  summary.invalid_gaze_frames = extractor.invalid_gaze_frames();
+
+  // Pass 1, options.threads recordings at a time: raw features of every frame (for the mean),
+  // sampled inputs of every goal. Only the tick-rate samples outlive a recording; they and the
+  // feature sums are merged in recording order, so the model does not depend on the threads.
+  const int count = sources.size();
+  std::vector<RecordingFeatures> parts(count);
+  internal::ForEachRecording(count, options.threads,
+                             [&](int k) {
+                               parts[k] = ExtractRecording(*OpenTrainingSource(sources, k), columns,
+                                                           step, options.feature_options);
+                             },
+                             {});
+  FeatureMeanAccumulator mean_acc;
+  std::vector<GoalSequence> raw_sequences;
+  std::vector<int> used;  // recordings with pick segments
+  for (int k = 0; k < count; ++k) {
+    RecordingFeatures& part = parts[k];
+    if (part.skipped) ++summary.skipped_recordings;
+    if (part.segments == 0) continue;
+    used.push_back(k);
+    summary.segments += part.segments;
+    summary.frames += part.frames;
+    summary.skipped_frames += part.skipped_frames;
+    summary.invalid_gaze_frames += part.invalid_gaze_frames;
+    mean_acc.Merge(part.mean);
+    for (GoalSequence& gs : part.sequences) raw_sequences.push_back(std::move(gs));
+    part = RecordingFeatures{};
+  }
+  parts.clear();
+  if (summary.segments == 0) {
+    throw std::invalid_argument("training: no pick segment in " + std::to_string(count) +
+                                " recordings (" + std::to_string(summary.skipped_recordings) +
+                                " without gaze); hint: the recordings need segmentations with "
+                                "null segments followed by goal objects");
+  }
+  summary.recordings = static_cast<int>(used.size());
 
   const Eigen::VectorXd all_mean = mean_acc.Mean();
   Eigen::VectorXd mean(inputs);
@@ -417,6 +461,7 @@ LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const Train
     }
     gs.x.resize(0, 0);
   }
+  raw_sequences.clear();
   summary.sequences = static_cast<int>(sequences.size());
 
   LstmModel model;
@@ -430,10 +475,12 @@ LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const Train
   sequences.clear();
 
   if (spec.enhanced) {
-    // Scores of the network without the rules, then the best rule thresholds on the same split.
+    // Scores of the network without the rules, then the best rule thresholds on the same split
+    // (read a second time, one recording per thread at a time).
     auto plain = std::make_shared<LstmModel>(model);
     plain->variant = Variant::kLstmBuff;
-    const std::vector<EnhancedSample> samples = CollectEnhancedSamples(split, plain, options);
+    const std::vector<EnhancedSample> samples =
+        CollectEnhancedSamples(sources, used, plain, options);
     const ThresholdSearch search =
         GridSearchThresholds(samples, options.horizon_frames, options.grid);
     model.thresholds = search.best;
@@ -442,6 +489,11 @@ LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const Train
   model.Validate();
   if (summary_out) *summary_out = summary;
   return model;
+}
+
+LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const TrainOptions& options,
+                     TrainSummary* summary, const TrainProgressFn& progress) {
+  return TrainModel(FrameSourceList(sources), options, summary, progress);
 }
 
 }  // namespace intentsim::predictor

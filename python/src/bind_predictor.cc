@@ -116,22 +116,22 @@ std::vector<predictor::NamedModel> NamedModels(const py::iterable& models) {
 
 py::object Evaluate(const py::object& data, const py::object& participants,
                     const py::iterable& models, const std::string& ray_distance, bool baselines,
-                    int horizon_frames, py::object progress_callback) {
+                    int horizon_frames, py::object progress_callback, int threads) {
   predictor::EvaluationOptions options;
+  options.threads = threads;
   options.features.ray_distance = predictor::ParseRayDistance(ray_distance);
   options.baselines = baselines;
   options.horizon_frames = horizon_frames;
   const std::vector<predictor::NamedModel> named = NamedModels(models);
   // The test split: a folder (with participants) or recordings.
   std::vector<std::shared_ptr<RecordingHandle>> handles;
-  std::vector<std::unique_ptr<sim::RecordingSource>> opened;
+  std::unique_ptr<sim::RecordingFiles> files;  // a folder: read one recording at a time
   std::vector<const predictor::FrameSource*> split;
   if (py::isinstance<py::str>(data) || py::hasattr(data, "__fspath__")) {
     const std::string dir = PathFrom(data);
     const std::vector<int> wanted = ParticipantsFrom(participants);
     py::gil_scoped_release release;
-    opened = sim::OpenParticipants(dir, wanted);
-    for (const auto& s : opened) split.push_back(s.get());
+    files = std::make_unique<sim::RecordingFiles>(dir, wanted);
   } else {
     for (const py::handle r : data.cast<py::iterable>()) {
       handles.push_back(HandleFrom(py::reinterpret_borrow<py::object>(r)));
@@ -144,7 +144,9 @@ py::object Evaluate(const py::object& data, const py::object& participants,
     py::gil_scoped_release release;
     predictor::EvaluationProgress report;
     if (progress.active()) report = [&](int done, int total) { progress(done, total); };
-    const predictor::EvaluationResult result = predictor::Evaluate(split, named, options, report);
+    const predictor::EvaluationResult result =
+        files ? predictor::Evaluate(*files, named, options, report)
+              : predictor::Evaluate(split, named, options, report);
     j = apps::EvaluationJson(result);
     j["ray_distance"] = predictor::RayDistanceName(options.features.ray_distance);
   }
@@ -296,16 +298,18 @@ void BindPredictor(py::module_& m) {
   m.def("evaluate", &Evaluate, py::arg("data"), py::arg("participants") = "6,7",
         py::arg("models") = py::list(), py::arg("ray_distance") = "line",
         py::arg("baselines") = true, py::arg("horizon_frames") = predictor::kDefaultHorizonFrames,
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("threads") = 1,
         "evaluate(data, participants='6,7', models=(), ray_distance='line', baselines=True,\n"
-        "         horizon_frames=360, progress=None) -> dict\n\n"
+        "         horizon_frames=360, progress=None, threads=1) -> dict\n\n"
         "Every single-cue baseline and the given models on the pick segments of the test split,\n"
         "as `intentsim evaluate`: returns the structure of its JSON ({'objects': {name: {'auc',\n"
         "'accuracy'}}, 'macro': ..., 'segments': ..., 'feature_correlation': ..., ...}).\n"
         "`data` is a folder of recordings (with `participants`: '6,7', '1-3', a list or an int)\n"
         "or a list of Recordings. `models`: model file paths (named by file stem), Model\n"
-        "objects (named by variant) or (name, model) pairs. `progress(done, total)` is called\n"
-        "after each pick segment; an exception it raises stops the evaluation.");
+        "objects (named by variant) or (name, model) pairs. A folder's recordings are read\n"
+        "`threads` at a time (the result is the same for every value). `progress(done, total)`\n"
+        "is called as recordings finish (done of total recordings); an exception it raises\n"
+        "stops the evaluation.");
 }
 
 }  // namespace intentsim::python

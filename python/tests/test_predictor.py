@@ -82,7 +82,8 @@ def test_evaluate_returns_the_commands_json(data_dir, tmp_path):
     got = intentsim.evaluate(data_dir, participants=[2, 6], models=[BUFF_MODEL],
                              progress=lambda done, total: calls.append((done, total)))
     assert got == ref
-    assert calls[-1] == (ref["segments"]["total"], ref["segments"]["total"])
+    assert calls[-1] == (2, 2)  # recordings p2_1 and p6_1
+    assert intentsim.evaluate(data_dir, participants=[2, 6], models=[BUFF_MODEL], threads=2) == ref
     # Recordings in memory and a Model object give the same curves.
     recordings = [intentsim.read_recording(data_dir / p) for p in ("p2_1", "p6_1")]
     again = intentsim.evaluate(recordings, models=[("lstm-buff", intentsim.load_model(BUFF_MODEL))])

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -142,6 +143,39 @@ std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string
   std::sort(sources.begin(), sources.end(),
             [](const auto& a, const auto& b) { return a->name() < b->name(); });
   return sources;
+}
+
+RecordingFiles::RecordingFiles(const std::string& dir, const std::vector<int>& participants,
+                               const ReadOptions& options)
+    : options_(options) {
+  const std::vector<std::string> prefixes = FindRecordings(dir);
+  for (int p : participants) {
+    bool found = false;
+    for (const std::string& prefix : prefixes) {
+      if (ParseRecordingName(prefix).first != p) continue;
+      prefixes_.push_back(prefix);
+      found = true;
+    }
+    if (!found) {
+      throw std::invalid_argument("participant " + std::to_string(p) + " has no recording in " +
+                                  dir + " (" + std::to_string(prefixes.size()) +
+                                  " recordings there); hint: check --data and --participants");
+    }
+  }
+  // The order of OpenParticipants: by recording name (the file name of the prefix).
+  std::stable_sort(prefixes_.begin(), prefixes_.end(), [](const auto& a, const auto& b) {
+    return std::filesystem::path(a).filename().string() <
+           std::filesystem::path(b).filename().string();
+  });
+  prefixes_.erase(std::unique(prefixes_.begin(), prefixes_.end()), prefixes_.end());
+}
+
+std::shared_ptr<const predictor::FrameSource> RecordingFiles::Open(int k) const {
+  if (k < 0 || k >= size()) {
+    throw std::out_of_range("RecordingFiles::Open: recording " + std::to_string(k) +
+                            " outside [0, " + std::to_string(size()) + ")");
+  }
+  return OpenRecording(prefixes_[k], options_);
 }
 
 }  // namespace intentsim::sim

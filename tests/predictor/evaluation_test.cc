@@ -9,6 +9,7 @@
 namespace intentsim::predictor {
 namespace {
 
+using testing::CountingToySet;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
@@ -139,6 +140,98 @@ TEST(EvaluateTest, WholeTableOnSyntheticData) {
   const std::string table = FormatAucTable(r);
   EXPECT_THAT(table, HasSubstr("lstm-nogaze"));
   EXPECT_THAT(table, HasSubstr("16 pick segments"));
+}
+
+std::vector<ToySource::Options> ToySplit(std::initializer_list<int> participants) {
+  std::vector<ToySource::Options> out;
+  for (int p : participants) {
+    ToySource::Options o;
+    o.participant = p;
+    o.picks = 5;
+    out.push_back(o);
+  }
+  out[1].has_gaze = false;  // skipped, as MoGaze p3
+  return out;
+}
+
+void ExpectSameCurves(const EvaluationResult& a, const EvaluationResult& b) {
+  ASSERT_EQ(a.predictors.size(), b.predictors.size());
+  for (size_t k = 0; k < a.predictors.size(); ++k) {
+    EXPECT_EQ(a.predictors[k].name, b.predictors[k].name);
+    EXPECT_EQ(a.predictors[k].objects.correct(), b.predictors[k].objects.correct()) << k;
+    EXPECT_EQ(a.predictors[k].objects.counts(), b.predictors[k].objects.counts()) << k;
+    EXPECT_EQ(a.predictors[k].macro.correct(), b.predictors[k].macro.correct()) << k;
+  }
+  EXPECT_EQ(a.segments_per_offset, b.segments_per_offset);
+  EXPECT_EQ(a.segments, b.segments);
+  EXPECT_EQ(a.recordings, b.recordings);
+  EXPECT_EQ(a.skipped_recordings, b.skipped_recordings);
+  EXPECT_EQ(a.frames, b.frames);
+  EXPECT_EQ(a.invalid_gaze_frames, b.invalid_gaze_frames);
+  // Bit for bit: the correlation sums are merged in recording order whatever the threads.
+  EXPECT_EQ(a.correlation, b.correlation);
+}
+
+// Streaming (one recording opened per thread at a time) against the sources all in memory, and
+// one thread against two and three: the same curves and the same correlation bits.
+TEST(EvaluateTest, StreamingGivesTheSameResultForEveryThreadCount) {
+  const std::vector<ToySource::Options> split = ToySplit({6, 3, 7, 8, 9});
+  std::vector<std::unique_ptr<ToySource>> owned;
+  std::vector<const FrameSource*> in_memory;
+  for (const auto& o : split) {
+    owned.push_back(std::make_unique<ToySource>(o));
+    in_memory.push_back(owned.back().get());
+  }
+  TrainOptions train;
+  train.variant = Variant::kLstmBuff;
+  train.lstm.epochs = 1;
+  auto model = std::make_shared<LstmModel>(TrainModel(in_memory, train));
+  const std::vector<NamedModel> models = {{"m", model}};
+  const EvaluationResult reference = Evaluate(in_memory, models);
+  EXPECT_EQ(reference.skipped_recordings, 1);
+  EXPECT_EQ(reference.recordings, 4);
+  for (int threads : {1, 2, 3}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    CountingToySet files(split);
+    EvaluationOptions options;
+    options.threads = threads;
+    std::vector<std::pair<int, int>> calls;
+    const EvaluationResult r = Evaluate(files, models, options, [&](int done, int total) {
+      calls.push_back({done, total});
+    });
+    ExpectSameCurves(reference, r);
+    EXPECT_EQ(files.opened(), 5);
+    EXPECT_LE(files.max_alive(), threads);
+    EXPECT_EQ(files.alive(), 0);
+    ASSERT_FALSE(calls.empty());
+    EXPECT_EQ(calls.back(), std::make_pair(5, 5));
+  }
+  EvaluationOptions bad;
+  bad.threads = 0;
+  EXPECT_THAT([&] { Evaluate(in_memory, models, bad); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("threads = 0")));
+}
+
+// An exception of the progress callback (an interrupt) stops the run and reaches the caller, as
+// does one of a recording (a file that cannot be read).
+TEST(EvaluateTest, ErrorsOfProgressAndOfARecordingReachTheCaller) {
+  CountingToySet files(ToySplit({6, 3, 7, 8}));
+  EvaluationOptions options;
+  options.threads = 2;
+  EXPECT_THAT(
+      [&] { Evaluate(files, {}, options, [](int, int) { throw std::runtime_error("stop"); }); },
+      ThrowsMessage<std::runtime_error>(HasSubstr("stop")));
+  EXPECT_EQ(files.alive(), 0);
+  class Failing : public FrameSourceSet {
+   public:
+    int size() const override { return 3; }
+    std::shared_ptr<const FrameSource> Open(int k) const override {
+      if (k >= 1) throw std::runtime_error("cannot read recording " + std::to_string(k));
+      return std::make_shared<ToySource>(ToySource::Options{});
+    }
+  };
+  EXPECT_THAT([&] { Evaluate(Failing(), {}, options); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("cannot read recording 1")));
 }
 
 // One pick of goal "ahead" (0.3 m beside the gaze ray, in front of the eye) while goal

@@ -5,7 +5,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -136,6 +138,35 @@ class ToySource : public FrameSource {
   std::vector<int> location_;
   std::vector<Segment> segments_;
   std::vector<State> states_;
+};
+
+// A split of ToySources opened one at a time (a new source per Open, as files are read), which
+// counts how many are alive at once: the seam to check that evaluation and training hold at
+// most one recording per thread.
+class CountingToySet : public FrameSourceSet {
+ public:
+  explicit CountingToySet(std::vector<ToySource::Options> recordings)
+      : recordings_(std::move(recordings)) {}
+  int size() const override { return static_cast<int>(recordings_.size()); }
+  std::shared_ptr<const FrameSource> Open(int k) const override {
+    const int now = ++alive_;
+    int seen = max_alive_.load();
+    while (now > seen && !max_alive_.compare_exchange_weak(seen, now)) {
+    }
+    ++opened_;
+    return std::shared_ptr<const FrameSource>(new ToySource(recordings_.at(k)),
+                                              [this](const FrameSource* s) {
+                                                delete s;
+                                                --alive_;
+                                              });
+  }
+  int max_alive() const { return max_alive_.load(); }
+  int alive() const { return alive_.load(); }
+  int opened() const { return opened_.load(); }
+
+ private:
+  std::vector<ToySource::Options> recordings_;
+  mutable std::atomic<int> alive_{0}, max_alive_{0}, opened_{0};
 };
 
 }  // namespace intentsim::predictor::testing

@@ -11,8 +11,10 @@
 namespace intentsim::predictor {
 namespace {
 
+using testing::CountingToySet;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
+using testing::ToySource;
 
 TEST(GridSearchThresholdsTest, FindsTheBestPairOnAToy) {
   // Horizon 2. The network is confidently right when its score is >= 0.8 and wrong below; the
@@ -133,6 +135,52 @@ TEST(TrainLstmTest, RejectsBadInput) {
   bad.batch_size = 0;
   EXPECT_THAT([&] { bad.Validate(); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("batch_size")));
+}
+
+// Features extracted from one, two or three recordings at a time, streamed or all in memory: the
+// same model, bit for bit (weights, means, the enhanced rules' thresholds).
+TEST(TrainModelTest, SameModelForEveryThreadCount) {
+  std::vector<ToySource::Options> split;
+  std::vector<std::unique_ptr<ToySource>> owned;
+  std::vector<const FrameSource*> in_memory;
+  for (int p : {1, 2, 3, 4}) {
+    ToySource::Options o;
+    o.participant = p;
+    o.picks = 4;
+    o.has_gaze = p != 3;
+    split.push_back(o);
+    owned.push_back(std::make_unique<ToySource>(o));
+    in_memory.push_back(owned.back().get());
+  }
+  for (Variant v : {Variant::kLstm, Variant::kEnhanced}) {
+    TrainOptions options;
+    options.variant = v;
+    options.lstm.epochs = 1;
+    TrainSummary reference_summary;
+    const LstmModel reference = TrainModel(in_memory, options, &reference_summary);
+    EXPECT_EQ(reference_summary.recordings, 3);
+    EXPECT_EQ(reference_summary.skipped_recordings, 1);
+    for (int threads : {1, 2, 3}) {
+      SCOPED_TRACE(VariantName(v) + " threads " + std::to_string(threads));
+      options.threads = threads;
+      CountingToySet files(split);
+      TrainSummary summary;
+      const LstmModel model = TrainModel(files, options, &summary);
+      EXPECT_EQ(model.weights.Flatten(), reference.weights.Flatten());
+      EXPECT_EQ(model.feature_mean, reference.feature_mean);
+      ASSERT_EQ(model.thresholds.has_value(), v == Variant::kEnhanced);
+      if (model.thresholds) {
+        EXPECT_EQ(model.thresholds->score_threshold, reference.thresholds->score_threshold);
+        EXPECT_EQ(model.thresholds->gaze_threshold_m, reference.thresholds->gaze_threshold_m);
+        EXPECT_EQ(summary.threshold_auc, reference_summary.threshold_auc);
+      }
+      EXPECT_EQ(summary.frames, reference_summary.frames);
+      EXPECT_EQ(summary.sequences, reference_summary.sequences);
+      EXPECT_EQ(summary.lstm.epoch_loss, reference_summary.lstm.epoch_loss);
+      EXPECT_LE(files.max_alive(), threads);
+      EXPECT_EQ(files.alive(), 0);
+    }
+  }
 }
 
 TEST(TrainModelTest, EmptySplitAndNoPicksAreClearErrors) {

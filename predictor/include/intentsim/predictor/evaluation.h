@@ -41,6 +41,9 @@ class AccuracyCurve {
   void Add(int index, bool correct);
   /// Fraction correct per index (horizon); 0 where no segment contributed.
   Eigen::VectorXd Accuracy() const;
+  /// Adds the predictions recorded in `other`. Throws std::invalid_argument when the horizons
+  /// differ.
+  void Merge(const AccuracyCurve& other);
   /// AreaUnderCurve(Accuracy()).
   double Auc() const;
   const Eigen::VectorXi& counts() const { return counts_; }
@@ -64,7 +67,10 @@ struct EvaluationOptions {
   /// Include every single-cue baseline (one per feature).
   bool baselines = true;
   FeatureOptions features;
-  /// Throws std::invalid_argument on horizon_frames < 1 or bad feature options.
+  /// Recordings evaluated in parallel (each thread holds one recording in memory). The result is
+  /// the same for every value.
+  int threads = 1;
+  /// Throws std::invalid_argument on horizon_frames < 1, threads < 1 or bad feature options.
   void Validate() const;
 };
 
@@ -93,12 +99,21 @@ struct EvaluationResult {
   const PredictorCurves* Find(const std::string& name) const;
 };
 
-/// Progress callback: `done` of `total` pick segments processed.
+/// Progress callback: `done` of `total` recordings processed (the number of pick segments is known
+/// only once every recording has been read). Called on the thread that called Evaluate.
 using EvaluationProgress = std::function<void(int done, int total)>;
 
-/// Runs every baseline and every model over the pick segments of `sources` (the test split).
-/// Throws std::invalid_argument when `sources` is empty, holds a null pointer, yields no pick
-/// segment, or when two predictors share a name.
+/// Runs every baseline and every model over the pick segments of `sources` (the test split),
+/// opening options.threads recordings at a time and dropping each when its segments are done:
+/// peak memory does not grow with the number of recordings. The result does not depend on the
+/// thread count (integer counts, and the correlation sums merged in recording order). Throws
+/// std::invalid_argument when `sources` is empty, opens a null source, yields no pick segment, or
+/// when two predictors share a name; what Open throws (the first by recording order).
+EvaluationResult Evaluate(const FrameSourceSet& sources, const std::vector<NamedModel>& models,
+                          const EvaluationOptions& options = {},
+                          const EvaluationProgress& progress = {});
+
+/// Evaluate over sources held by the caller (FrameSourceList).
 EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
                           const std::vector<NamedModel>& models,
                           const EvaluationOptions& options = {},

@@ -126,6 +126,9 @@ class FeatureMeanAccumulator {
   FeatureMeanAccumulator();
   /// Adds every row of `features` (one goal per row).
   void Add(const FeatureMatrix& features);
+  /// Adds the rows another accumulator saw (partial sums of one recording, merged in a fixed
+  /// order so that the mean does not depend on the thread count).
+  void Merge(const FeatureMeanAccumulator& other);
   /// Number of rows added.
   long long count() const { return count_; }
   /// Mean of each feature (kNumFeatures). A mean that is not positive (for example cumulative
@@ -144,6 +147,8 @@ class FeatureCorrelationAccumulator {
   FeatureCorrelationAccumulator();
   /// Adds every row of `features`.
   void Add(const FeatureMatrix& features);
+  /// Adds the rows another accumulator saw (as FeatureMeanAccumulator::Merge).
+  void Merge(const FeatureCorrelationAccumulator& other);
   long long count() const { return count_; }
   /// Correlation matrix (kNumFeatures x kNumFeatures); 0 off the diagonal for constant features,
   /// 1 on the diagonal. Throws std::invalid_argument with fewer than two rows.

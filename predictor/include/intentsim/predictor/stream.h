@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -120,6 +121,32 @@ class FrameSource {
   /// Fills `frame` (whose buffers are reused; no allocation once sized) with frame `index`.
   /// Throws std::out_of_range when index is outside [0, num_frames()).
   virtual void ReadFrame(int index, Frame* frame) const = 0;
+};
+
+/// A split of recordings opened one at a time, so that only the recordings being processed are in
+/// memory (Evaluate and TrainModel hold at most one per thread). Open may be called from several
+/// threads at once; each call returns a source of its own.
+class FrameSourceSet {
+ public:
+  virtual ~FrameSourceSet() = default;
+  /// Number of recordings in the split.
+  virtual int size() const = 0;
+  /// Opens recording `k` (0 .. size() - 1); it stays in memory while the pointer lives. Throws
+  /// std::out_of_range outside that range, and what the underlying reader throws.
+  virtual std::shared_ptr<const FrameSource> Open(int k) const = 0;
+};
+
+/// A FrameSourceSet over sources held by the caller (not owned; they must outlive the set).
+class FrameSourceList : public FrameSourceSet {
+ public:
+  explicit FrameSourceList(std::vector<const FrameSource*> sources)
+      : sources_(std::move(sources)) {}
+  int size() const override { return static_cast<int>(sources_.size()); }
+  /// The k-th source, or nullptr when the caller gave a null pointer.
+  std::shared_ptr<const FrameSource> Open(int k) const override;
+
+ private:
+  std::vector<const FrameSource*> sources_;
 };
 
 /// A Frame sized for `goals` (buffers allocated once).

@@ -125,6 +125,9 @@ struct TrainOptions {
   int horizon_frames = 360;
   ThresholdGrid grid = ThresholdGrid::Default();
   FeatureOptions feature_options;
+  /// Recordings whose features are extracted in parallel (each thread holds one recording in
+  /// memory). The model is the same for every value.
+  int threads = 1;
   /// Throws std::invalid_argument on a bad value (naming it).
   void Validate() const;
 };
@@ -145,7 +148,14 @@ struct TrainSummary {
 
 /// Trains `options.variant` on the pick segments of `sources` (the training split): features,
 /// training-set means, sequences, TrainLstm, and for the enhanced variant the threshold search on
-/// the same split. Throws std::invalid_argument when the split is empty or has no pick segment.
+/// the same split. Recordings are opened options.threads at a time and dropped once their
+/// tick-rate samples are taken, so memory holds the training sequences, not the recordings. Same
+/// inputs and seed give the same model for every thread count. Throws std::invalid_argument when
+/// the split is empty, opens a null source or has no pick segment; what Open throws.
+LstmModel TrainModel(const FrameSourceSet& sources, const TrainOptions& options,
+                     TrainSummary* summary = nullptr, const TrainProgressFn& progress = {});
+
+/// TrainModel over sources held by the caller (FrameSourceList).
 LstmModel TrainModel(const std::vector<const FrameSource*>& sources, const TrainOptions& options,
                      TrainSummary* summary = nullptr, const TrainProgressFn& progress = {});
 

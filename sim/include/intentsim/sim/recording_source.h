@@ -70,6 +70,28 @@ std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
                                                const ReadOptions& options = {});
 
+/// The recordings of some participants in a folder, opened one at a time (ReadRecording +
+/// RecordingSource on each Open) so that a split of any size is evaluated or trained in bounded
+/// memory. Open is thread-safe.
+class RecordingFiles : public predictor::FrameSourceSet {
+ public:
+  /// The recordings in `dir` whose participant is in `participants`, in name order (as
+  /// OpenParticipants). Reads no frame. Throws std::invalid_argument naming the folder when a
+  /// participant has no recording there.
+  RecordingFiles(const std::string& dir, const std::vector<int>& participants,
+                 const ReadOptions& options = {});
+  int size() const override { return static_cast<int>(prefixes_.size()); }
+  /// Reads recording `k`; throws std::out_of_range outside [0, size()) and std::runtime_error as
+  /// ReadRecording does.
+  std::shared_ptr<const predictor::FrameSource> Open(int k) const override;
+  /// Recording prefixes ("<dir>/pP_S"), in the order of Open.
+  const std::vector<std::string>& prefixes() const { return prefixes_; }
+
+ private:
+  std::vector<std::string> prefixes_;
+  ReadOptions options_;
+};
+
 /// Opens every recording in `dir` whose participant is in `participants`, in name order.
 /// Throws std::invalid_argument naming the folder when a participant has no recording there, and
 /// std::runtime_error as ReadRecording does.
