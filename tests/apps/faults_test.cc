@@ -288,7 +288,9 @@ TEST_F(FaultsTest, ProgressIsWholeLinesInALogAndOneLineOnATerminal) {
        at = logged.err.find("pick segments", at + 1)) {
     ++lines;
   }
-  EXPECT_GE(lines, 2);
+  // Evaluate reports per recording (the segment count is known only once each is read); this
+  // participant has one.
+  EXPECT_GE(lines, 1);
   EXPECT_LE(lines, 11);
   EXPECT_THAT(logged.err, HasSubstr("pick segments (100%)\n"));
   const auto trained = RunIntentsim(
