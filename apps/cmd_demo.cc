@@ -15,6 +15,7 @@
 #include "evaluation_json.h"
 #include "intentsim/predictor/evaluation.h"
 #include "intentsim/predictor/model.h"
+#include "intentsim/predictor/start_thread.h"
 #include "intentsim/predictor/training.h"
 #include "intentsim/render/evaluation_plots.h"
 #include "intentsim/render/recording_snapshots.h"
@@ -84,7 +85,9 @@ std::vector<predictor::NamedModel> TrainVariants(
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  for (int t = 0; t < std::max(1, threads); ++t) {
+    pool.push_back(predictor::StartThread("training thread " + std::to_string(t + 1), work));
+  }
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   return models;
@@ -273,7 +276,7 @@ const CommandRegistration kDemo(
           ->check(AtLeast(1));
       sub->add_option("--actions", o->actions, "pick-and-place actions per recording")
           ->capture_default_str()
-          ->check(AtLeast(1));
+          ->check(Between(1, sim::kMaxActionsPerRecording, "actions per recording"));
       sub->add_flag("--force", o->force,
                     "reuse a non-empty --out folder (its recordings are kept, the rest replaced)");
       return [o] { return RunDemo(*o); };

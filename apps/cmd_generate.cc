@@ -91,7 +91,7 @@ const CommandRegistration kGenerate(
       sub->add_option("--actions", a->options.actions_per_recording,
                       "pick-and-place actions per recording (0 = MoGaze-sized, 148)")
           ->capture_default_str()
-          ->check(AtLeast(0));
+          ->check(Between(0, sim::kMaxActionsPerRecording, "actions per recording"));
       sub->add_flag("--force", a->options.replace,
                     "replace recordings and the manifest of other parameters in --out (without "
                     "it they are refused)");

@@ -39,6 +39,7 @@ json Summary(const sim::RecordingSource& source) {
   j["fps"] = source.fps();
   j["seconds"] = predictor::FramesToSeconds(rec.num_frames(), source.fps());
   j["has_gaze"] = source.has_gaze();
+  if (source.recording().gaze && !source.has_gaze()) j["gaze_unusable"] = source.gaze_problem();
   j["segments"] = json::array();
   for (const auto& s : rec.segments) {
     j["segments"].push_back({{"start", s.start}, {"end", s.end}, {"label", s.label}});
@@ -143,7 +144,10 @@ int RunInspect(const InspectOptions& o) {
   std::cout << "recording " << j["recording"].get<std::string>() << ": " << j["frames"]
             << " frames at " << j["fps"] << " Hz (" << j["seconds"] << " s), "
             << j["segments"].size() << " segments, " << j["bodies"].size() << " bodies, gaze "
-            << (source->has_gaze() ? "present" : "missing") << "\n";
+            << (source->has_gaze()         ? "present"
+                : source->recording().gaze ? "unusable: " + source->gaze_problem()
+                                           : std::string("missing"))
+            << "\n";
   std::cout << "goals: " << j["goals"].dump() << "\nlocations: " << j["locations"].dump() << "\n";
   std::cout << "read report: " << j["report"].dump() << "\n";
   if (o.frame) std::cout << "frame " << *o.frame << ": " << j["frame"].dump(2) << "\n";

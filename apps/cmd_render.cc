@@ -18,6 +18,7 @@
 #include "intentsim/predictor/model.h"
 #include "intentsim/render/recording_snapshots.h"
 #include "intentsim/render/renderer.h"
+#include "intentsim/sim/body_names.h"
 #include "intentsim/sim/recording_source.h"
 #include "output.h"
 
@@ -41,12 +42,27 @@ struct RenderCommandOptions {
   bool force = false;
 };
 
+// Image sides of 1 to kMaxImageSidePx pixels (docs/reliability.md, "Limits"), checked on the
+// digits before any conversion or allocation: 8192 x 8192 is 256 MB of RGBA.
+constexpr int kMaxImageSidePx = 8192;
+
 std::pair<int, int> ParseSize(const std::string& text) {
   std::smatch m;
-  if (!std::regex_match(text, m, std::regex(R"((\d{1,5})x(\d{1,5}))"))) {
-    throw std::invalid_argument("--size '" + text + "' is not WxH; hint: e.g. --size 640x480");
+  if (!std::regex_match(text, m, std::regex(R"((\d+)x(\d+))"))) {
+    throw std::invalid_argument("--size '" + sim::EchoValue(text) +
+                                "' is not WxH; hint: e.g. --size 640x480");
   }
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  auto side = [&](int k, const char* what) {
+    const std::string digits = m[k].str();
+    if (digits.size() > 5 || std::stoi(digits) < 1 || std::stoi(digits) > kMaxImageSidePx) {
+      throw std::invalid_argument("--size '" + sim::EchoValue(text) + "': the " + what + " " +
+                                  sim::EchoValue(digits) + " is outside 1 to " +
+                                  std::to_string(kMaxImageSidePx) +
+                                  " pixels; hint: e.g. --size 640x480");
+    }
+    return std::stoi(digits);
+  };
+  return {side(1, "width"), side(2, "height")};
 }
 
 // The frames a request covers: F alone, or every K-th frame of the segment containing F (the
@@ -182,9 +198,9 @@ int RunRender(const RenderCommandOptions& o) {
       render::ContactSheetOptions sheet;
       sheet.columns = o.columns;
       const render::Image image = render::ContactSheet(tiles, captions, sheet);
-      WriteFileAtomically(o.out, [&](const std::string& tmp) { render::WritePng(image, tmp); });
+      WriteBinaryFile(o.out, render::EncodePng(image));
     } else {
-      WriteFileAtomically(o.out, [&](const std::string& tmp) { render::WritePng(*single, tmp); });
+      WriteBinaryFile(o.out, render::EncodePng(*single));
     }
   }
   std::cout << "wrote "

@@ -117,7 +117,8 @@ const CommandRegistration kTrain(
                       "comma-separated input features (default: the variant's)");
       AddRayDistanceOption(sub, &o->ray_distance, "(stored in the model)");
       sub->add_option("--hidden", o->hidden, "hidden units (0 = the variant's)")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(Between(0, predictor::kMaxHiddenUnits, "hidden units"));
       sub->add_option("--epochs", o->epochs, "training epochs")->capture_default_str();
       sub->add_option("--batch-size", o->batch_size, "sequences per Adam step")
           ->capture_default_str();

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <functional>
+#include <limits>
 #include <string>
 
 namespace intentsim::apps {
@@ -30,13 +31,12 @@ inline void AddRayDistanceOption(CLI::App* sub, std::string* value, const std::s
       ->capture_default_str();
 }
 
-/// Check of a whole-number option: at least `min`. Its message reads "--threads: must be a whole
-/// number of at least 1, got 0" (CLI11's PositiveNumber said "Value 0 not in range 0.000000 to
-/// 1.797...e+308").
-inline CLI::Validator AtLeast(long min) {
-  const std::string need = "must be a whole number of at least " + std::to_string(min);
+/// A whole-number option's check: `text` is a whole number in [min, max], else the message
+/// `need`, the text echoed.
+inline CLI::Validator WholeNumberIn(long min, long max, const std::string& need,
+                                    const std::string& description) {
   return CLI::Validator(
-      [min, need](std::string& text) -> std::string {
+      [min, max, need](std::string& text) -> std::string {
         std::size_t used = 0;
         long value = 0;
         try {
@@ -44,11 +44,29 @@ inline CLI::Validator AtLeast(long min) {
         } catch (const std::exception&) {
           used = 0;
         }
-        if (text.empty() || used != text.size() || value < min)
+        if (text.empty() || used != text.size() || value < min || value > max)
           return need + ", got '" + text + "'";
         return {};
       },
-      ">= " + std::to_string(min));
+      description);
+}
+
+/// Check of a whole-number option: at least `min`. Its message reads "--threads: must be a whole
+/// number of at least 1, got 0" (CLI11's PositiveNumber said "Value 0 not in range 0.000000 to
+/// 1.797...e+308").
+inline CLI::Validator AtLeast(long min) {
+  return WholeNumberIn(min, std::numeric_limits<long>::max(),
+                       "must be a whole number of at least " + std::to_string(min),
+                       ">= " + std::to_string(min));
+}
+
+/// Check of a whole-number option with a limit: from `min` to `max` (docs/reliability.md,
+/// "Limits"); "--hidden: must be a whole number from 0 to 2048 (hidden units), got '1000000'".
+inline CLI::Validator Between(long min, long max, const std::string& unit) {
+  return WholeNumberIn(min, max,
+                       "must be a whole number from " + std::to_string(min) + " to " +
+                           std::to_string(max) + " (" + unit + ")",
+                       std::to_string(min) + ".." + std::to_string(max));
 }
 
 /// Check of a seed option: decimal digits that fit in 64 bits. CLI11 alone turned `-1` and

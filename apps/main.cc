@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.h"
+#include "intentsim/sim/body_names.h"
 #include "intentsim/sim/huge_pages.h"
 #include "output.h"
 
@@ -54,6 +55,14 @@ int main(int argc, char** argv) {
   for (const Entry& e : entries) {
     CLI::App* sub = app.add_subcommand(e.name, e.description);
     runs.emplace_back(sub, e.setup(sub));
+  }
+  // An unknown first word is a mistyped subcommand: CLI11 would say "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-' && std::none_of(runs.begin(), runs.end(), [&](const auto& r) {
+        return r.first->check_name(argv[1]);
+      })) {
+    std::cerr << "intentsim: unknown subcommand '" << intentsim::sim::EchoValue(argv[1])
+              << "'; hint: intentsim --help\n";
+    return kExitUsage;
   }
   try {
     app.parse(argc, argv);

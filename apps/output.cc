@@ -196,6 +196,10 @@ void WriteFileAtomically(const std::string& path,
 }
 
 void WriteTextFile(const std::string& path, const std::string& text) {
+  WriteBinaryFile(path, text);
+}
+
+void WriteBinaryFile(const std::string& path, const std::string& text) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw std::runtime_error(std::string("cannot create it: ") + std::strerror(errno));

@@ -59,8 +59,10 @@ void CheckOutputFolder(const std::string& option, const std::string& dir, bool f
 /// std::runtime_error naming `path` and the reason is thrown (Interrupted passes through).
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmp)>& write);
-/// Writes `text` to `path` through WriteFileAtomically, checking every write and the close
-/// (disk full, file size limit).
+/// Writes `bytes` to `path` through WriteFileAtomically, checking every write and the close
+/// (disk full, file size limit); the error names `path` and the cause, never the temporary.
+void WriteBinaryFile(const std::string& path, const std::string& bytes);
+/// WriteBinaryFile of a text.
 void WriteTextFile(const std::string& path, const std::string& text);
 /// Calls `write(tmp_dir)` with a fresh temporary folder beside `dir` (whose missing parents are
 /// created first), then moves every file it wrote into `dir` (created when missing; files of the

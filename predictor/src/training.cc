@@ -267,9 +267,10 @@ ThresholdSearch GridSearchThresholds(const std::vector<EnhancedSample>& samples,
 void TrainOptions::Validate() const {
   lstm.Validate();
   if (!features.empty()) FeatureIndices(features);
-  if (hidden_size < 0) {
+  if (hidden_size < 0 || hidden_size > kMaxHiddenUnits) {
     throw std::invalid_argument("TrainOptions::hidden_size = " + std::to_string(hidden_size) +
-                                "; violated constraint: >= 0 (0 = the variant's)");
+                                "; violated constraint: 0 <= hidden_size <= " +
+                                std::to_string(kMaxHiddenUnits) + " (0 = the variant's)");
   }
   if (window_stride_samples < 1) {
     throw std::invalid_argument(

@@ -258,9 +258,19 @@ Episode Episode::Parse(std::string_view json_text, const std::string& where,
       Fail(where, field + ".placement",
            "'" + action.placement + "' is not a placement of scene " + ep.scene.name());
     }
-    if (a.contains("gaze_lead_sec")) {
-      action.gaze_lead_sec = Get<double>(a, "gaze_lead_sec", where, field + ".", "seconds");
-    }
+    // Times are bounded before anything is simulated: "idle_sec": 1e7 made `check` grow without
+    // limit, and 1e300 overflowed the frame arithmetic.
+    auto seconds = [&](const char* key, double max) {
+      const double v = Get<double>(a, key, where, field + ".", "seconds");
+      if (!(v >= 0.0 && v <= max)) {
+        std::ostringstream text;
+        text << v << " s is outside 0 to " << max << " s; hint: docs/reliability.md, \"Limits\"";
+        Fail(where, field + "." + key, text.str());
+      }
+      return v;
+    };
+    if (a.contains("gaze_lead_sec"))
+      action.gaze_lead_sec = seconds("gaze_lead_sec", kMaxGazeLeadSec);
     if (a.contains("distractors")) {
       action.distractors =
           Get<std::vector<std::string>>(a, "distractors", where, field + ".", "a list of names");
@@ -274,7 +284,7 @@ Episode Episode::Parse(std::string_view json_text, const std::string& where,
       action.look_at_object = Get<bool>(a, "look_at_object", where, field + ".", "true/false");
     }
     if (a.contains("idle_sec")) {
-      action.idle_sec = Get<double>(a, "idle_sec", where, field + ".", "seconds");
+      action.idle_sec = seconds("idle_sec", kMaxIdleSec);
     }
     ep.spec.script.push_back(std::move(action));
   }

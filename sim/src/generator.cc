@@ -15,6 +15,7 @@
 
 #include "atomic_file.h"
 #include "intentsim/predictor/file_rules.h"
+#include "intentsim/predictor/start_thread.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_io.h"
 
@@ -226,7 +227,8 @@ void Work(Run& r) {
         std::lock_guard<std::mutex> lock(r.mutex);
         if (r.Over()) break;
       }
-      writer = std::thread(
+      writer = predictor::StartThread(
+          "the thread writing " + spec.name(),
           [&r, spec, stats, rec = std::move(rec)] { WriteAndCount(r, spec, *rec, stats); });
     }
   } catch (...) {
@@ -305,9 +307,10 @@ void GenerateOptions::Validate() const {
     fail("GenerateOptions::shard = " + std::to_string(shard_index) + "/" +
          std::to_string(shard_count) + ". Violated constraint: 1 <= K <= N");
   }
-  if (actions_per_recording < 0) {
+  if (actions_per_recording < 0 || actions_per_recording > kMaxActionsPerRecording) {
     fail("GenerateOptions::actions_per_recording = " + std::to_string(actions_per_recording) +
-         ". Violated constraint: >= 0 (0 = MoGaze-sized)");
+         ". Violated constraint: 0 <= actions_per_recording <= " +
+         std::to_string(kMaxActionsPerRecording) + " (0 = MoGaze-sized)");
   }
 }
 
@@ -410,7 +413,11 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   run.running = n_threads;
   std::vector<std::thread> pool;
   try {
-    for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, std::ref(run));
+    for (int k = 0; k < n_threads; ++k) {
+      pool.push_back(predictor::StartThread(
+          "generation thread " + std::to_string(k + 1) + " of " + std::to_string(n_threads), Work,
+          std::ref(run)));
+    }
     // A stop is noticed here too while every worker is busy simulating.
     std::unique_lock<std::mutex> lock(run.mutex);
     while (run.running > 0 && !run.Over()) {

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "intentsim/predictor/file_rules.h"
@@ -357,6 +359,22 @@ H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
                     std::to_string(dims[1]));
   }
   if (dims[0] == 0) Fail(where, "dataset has no rows");
+  // The declared rows are checked against the bytes the file stores before anything is allocated:
+  // a 7 MB file declaring 10^9 rows made the reader allocate 500 GB (std::bad_alloc). An
+  // uncompressed dataset stores every value; a compressed one is allowed 1024 x its storage.
+  const long double declared = static_cast<long double>(dims[0]) *
+                               static_cast<long double>(dims[1]) *
+                               static_cast<long double>(ds.getDataType().getSize());
+  const hsize_t stored = ds.getStorageSize();
+  const bool compressed = ds.getCreatePlist().getNfilters() > 0;
+  if (declared > static_cast<long double>(stored) * (compressed ? 1024.0L : 1.0L)) {
+    std::ostringstream text;
+    text << "declares " << dims[0] << " rows of " << dims[1] << " values (" << std::fixed
+         << std::setprecision(0) << declared << " bytes) but stores " << stored << " bytes"
+         << (compressed ? " compressed" : "")
+         << "; hint: the file is truncated or its row count is damaged";
+    Fail(where, text.str());
+  }
   *rows_out = dims[0];
   *cols_out = dims[1];
   return ds;

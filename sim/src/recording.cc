@@ -1,5 +1,6 @@
 #include "intentsim/sim/recording.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
@@ -132,7 +133,20 @@ std::pair<int, int> ParseRecordingName(const std::string& name) {
     throw std::invalid_argument("recording name '" + base +
                                 "' is not of the form pP_S (e.g. 'p1_1')");
   }
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  // Participant and session numbers are at most 9999 (docs/reliability.md, "Limits"), checked on
+  // the digits so that no conversion overflows.
+  auto number = [&](int k, const char* what) {
+    std::string digits = m[k].str();
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
+    if (digits.size() > 4) {
+      throw std::invalid_argument("recording name '" + base + "': " + what + " " +
+                                  (digits.size() > 20 ? digits.substr(0, 20) + "..." : digits) +
+                                  " is beyond the limit of 9999; hint: a recording is named pP_S, "
+                                  "e.g. 'p1_1'");
+    }
+    return std::stoi(digits);
+  };
+  return {number(1, "participant"), number(2, "session")};
 }
 
 }  // namespace intentsim::sim

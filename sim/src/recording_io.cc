@@ -20,6 +20,7 @@
 #include "intentsim/predictor/file_rules.h"
 #include "intentsim/sim/body_names.h"
 #include "intentsim/sim/huge_pages.h"
+#include "intentsim/sim/recording_source.h"
 
 namespace intentsim::sim {
 namespace fs = std::filesystem;
@@ -552,8 +553,21 @@ void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segm
     }
     out.push_back(s);
   }
+  // Streams differ by a row in the real files: ends at most 2 frames past the next segment's start
+  // (or the last frame) are pulled back; a longer overlap is a wrong segmentation, not an
+  // off-by-one.
+  constexpr int kEndSlack = 2;
   for (size_t i = 0; i + 1 < out.size(); ++i) {
     if (out[i].end >= out[i + 1].start) {
+      const long long overlap = static_cast<long long>(out[i].end) - out[i + 1].start + 1;
+      if (overlap > kEndSlack) {
+        throw std::runtime_error(
+            where + ": segment [" + std::to_string(out[i].start) + ", " +
+            std::to_string(out[i].end) + "] '" + out[i].label + "' overlaps the next one [" +
+            std::to_string(out[i + 1].start) + ", " + std::to_string(out[i + 1].end) + "] '" +
+            out[i + 1].label + "' by " + std::to_string(overlap) + " frames (at most " +
+            std::to_string(kEndSlack) + " are pulled back); hint: fix the segment bounds");
+      }
       out[i].end = out[i + 1].start - 1;
       ++report->segment_ends_adjusted;
       if (out[i].end < out[i].start) {
@@ -562,8 +576,6 @@ void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segm
       }
     }
   }
-  // Streams differ by a row in the real files; allow ends at most 2 frames past the last one.
-  constexpr int kEndSlack = 2;
   for (Segment& s : out) {
     if (s.end >= num_frames) {
       if (s.start >= num_frames || s.end > num_frames - 1 + kEndSlack) {
@@ -576,6 +588,29 @@ void NormalizeSegments(const std::string& file, int num_frames, std::vector<Segm
     }
   }
   *segments = std::move(out);
+}
+
+// A pick's label names the goal picked; any other label (a typo, a location such as `table`)
+// would silently drop the pick from training and evaluation, so it is refused.
+void CheckSegmentLabels(const std::string& file, const Recording& rec) {
+  std::vector<std::string> goals;
+  for (const RecordedBody& b : rec.bodies) {
+    if (b.kind == BodyKind::kGoal) goals.push_back(b.name);
+  }
+  for (const Segment& s : rec.segments) {
+    if (s.is_null() || std::find(goals.begin(), goals.end(), s.label) != goals.end()) continue;
+    std::string listed;
+    for (size_t g = 0; g < goals.size() && g < 5; ++g) listed += (g ? ", " : "") + goals[g];
+    if (goals.size() > 5) listed += ", ... (" + std::to_string(goals.size()) + " goals)";
+    if (goals.empty()) listed = "none";
+    const RecordedBody* body = rec.FindBody(s.label);
+    throw std::runtime_error(
+        file + ", dataset segments: segment [" + std::to_string(s.start) + ", " +
+        std::to_string(s.end) + "] label '" + EchoValue(s.label) + "' is " +
+        (body ? "a body that is not a goal" : "no body of scene.xml") +
+        ", so its pick would be dropped; the goals are " + listed +
+        "; hint: label picks with a goal's name, and frames without a pick with 'null'");
+  }
 }
 
 }  // namespace
@@ -628,13 +663,14 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
     const auto& g = rec.gaze->samples;
     for (int i = 0; i < n; ++i) {
       const double conf = g(i, g.cols() - 1);
-      if (!g.row(i).segment(2, 3).allFinite() || !std::isfinite(conf) ||
+      if (!GazeVectorUsable(g.row(i).segment<3>(2).transpose()) || !std::isfinite(conf) ||
           conf < options.min_gaze_confidence) {
         ++rec.report.invalid_gaze_frames;
       }
     }
   }
   NormalizeSegments(segment_file, n, &rec.segments, &rec.report);
+  CheckSegmentLabels(segment_file, rec);
   return rec;
 }
 

@@ -30,6 +30,15 @@ RecordingSource::RecordingSource(std::shared_ptr<const Recording> recording, Opt
   }
 }
 
+std::string RecordingSource::gaze_problem() const {
+  if (!recording_->gaze) return "no gaze file";
+  if (goggles_body_ < 0) {
+    return "no body of kind tracker (the goggles) in scene.xml, so the gaze has no origin or "
+           "orientation";
+  }
+  return "";
+}
+
 void RecordingSource::Pose(int index, HumanPose* pose) const {
   if (index < 0 || index >= num_frames()) {
     throw std::out_of_range("frame " + std::to_string(index) + " outside [0, " +
@@ -99,18 +108,25 @@ void RecordingSource::ReadFrame(int index, predictor::Frame* frame) const {
   }
 }
 
+bool GazeVectorUsable(const Eigen::Vector3d& g) {
+  const double norm = g.norm();
+  return norm > 0 && std::isfinite(norm);
+}
+
 std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
                                              const BodyTrajectory& goggles, int index,
                                              bool humoro_direction) {
   Eigen::Vector3d g = gaze.samples.row(index).segment<3>(2).transpose();
   const Eigen::Quaterniond q_WG = QuaternionFromRow(goggles, index);
-  if (!g.allFinite() || !(g.norm() > 0) || !(q_WG.coeffs().norm() > 0)) return std::nullopt;
+  // A norm that overflows (|g| = 1e300) would normalize to (0, 0, 0): such a sample is invalid.
+  if (!GazeVectorUsable(g) || !(q_WG.coeffs().norm() > 0)) return std::nullopt;
   if (g.z() < 0) g = -g;  // humoro mirrors gaze points behind the tracker
   const Eigen::Vector3d v = q_WG.normalized() * (gaze.calibration * g);
   const Eigen::Vector3d d =
       humoro_direction ? Eigen::Vector3d(v - goggles.row(index).head<3>().transpose()) : v;
-  if (!(d.norm() > 0)) return std::nullopt;
-  return d.normalized();
+  const double d_norm = d.norm();
+  if (!(d_norm > 0) || !std::isfinite(d_norm)) return std::nullopt;
+  return d / d_norm;
 }
 
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,

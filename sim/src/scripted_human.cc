@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -298,6 +299,12 @@ SceneState StartState(const SceneModel& scene, const EpisodeSpec& spec) {
 void ResolveScript(const SceneModel& scene, const EpisodeSpec& spec, SceneState state,
                    std::vector<PickPlaceAction>* actions,
                    std::vector<scripted::ActionChoices>* choices) {
+  // %g: 1e300 reads as 1e+300, not as 300 digits.
+  auto number = [](double v) {
+    std::ostringstream text;
+    text << v;
+    return text.str();
+  };
   for (size_t i = 0; i < spec.script.size(); ++i) {
     const ScriptedAction& sa = spec.script[i];
     const std::string where = "EpisodeSpec::script[" + std::to_string(i) + "]: ";
@@ -322,17 +329,18 @@ void ResolveScript(const SceneModel& scene, const EpisodeSpec& spec, SceneState 
     c.index = static_cast<int>(i);
     c.look_at_object = sa.look_at_object;
     if (sa.gaze_lead_sec) {
-      Require(std::isfinite(*sa.gaze_lead_sec) && *sa.gaze_lead_sec >= 0.0,
-              where + "gaze_lead_sec = " + std::to_string(*sa.gaze_lead_sec) +
-                  ". Violated constraint: gaze_lead_sec >= 0");
+      Require(std::isfinite(*sa.gaze_lead_sec) && *sa.gaze_lead_sec >= 0.0 &&
+                  *sa.gaze_lead_sec <= kMaxGazeLeadSec,
+              where + "gaze_lead_sec = " + number(*sa.gaze_lead_sec) +
+                  ". Violated constraint: 0 <= gaze_lead_sec <= " + number(kMaxGazeLeadSec));
       Require(sa.look_at_object,
               where + "gaze_lead_sec is set but look_at_object is false; hint: one or the other");
       c.gaze_lead_sec = sa.gaze_lead_sec;
     }
     if (sa.idle_sec) {
-      Require(std::isfinite(*sa.idle_sec) && *sa.idle_sec >= 0.0,
-              where + "idle_sec = " + std::to_string(*sa.idle_sec) +
-                  ". Violated constraint: idle_sec >= 0");
+      Require(std::isfinite(*sa.idle_sec) && *sa.idle_sec >= 0.0 && *sa.idle_sec <= kMaxIdleSec,
+              where + "idle_sec = " + number(*sa.idle_sec) +
+                  ". Violated constraint: 0 <= idle_sec <= " + number(kMaxIdleSec));
       c.idle_sec = sa.idle_sec;
     }
     for (const std::string& d : sa.distractors) {

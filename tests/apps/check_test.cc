@@ -53,5 +53,31 @@ TEST(CheckCommandTest, BrokenFilesGiveClearErrors) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// Several files: each is checked, and each error names its file ("EpisodeSpec::script[0]: ..."
+// named none, and the first error stopped the run).
+TEST(CheckCommandTest, EveryFileIsCheckedAndEachErrorNamesItsFile) {
+  const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "check_test";
+  fs::create_directories(dir);
+  const fs::path broken = dir / "several_broken.json";
+  std::ofstream(broken, std::ios::trunc) << "{\"name\": \"x\", \"actions\": [";
+  // Parses, but its gaze lead does not fit before the first reach: an error of the simulation.
+  const fs::path no_fit = dir / "several_no_fit.json";
+  std::ofstream(no_fit, std::ios::trunc)
+      << R"({"name": "no_fit", "seed": 11, "actions": [{"object": "cup_red", )"
+      << R"("placement": "table_cup1", "gaze_lead_sec": 9.5, "idle_sec": 0}], )"
+      << R"("expect": [{"predictor": "gaze", "predicts": "cup_red", "at_sec": -0.2}]})";
+  const std::string good = WriteEpisode(
+      "several_good", R"({"predictor": "gaze", "predicts": "cup_red", "at_sec": -0.2})");
+  const auto r = RunIntentsim("check " + broken.string() + " " + no_fit.string() + " " + good);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(
+      r.err, HasSubstr("intentsim check: episode " + broken.string() + ": (file): not valid JSON"));
+  EXPECT_THAT(
+      r.err, HasSubstr("intentsim check: episode " + no_fit.string() + ": EpisodeSpec::script[0]"));
+  EXPECT_THAT(r.out, HasSubstr("pass  gaze predicts cup_red at -0.20 s"));
+  EXPECT_THAT(r.out, HasSubstr("1 of 3 episodes passed; 1 passed, 0 failed; 2 episodes could not "
+                               "be run (errors above)"));
+}
+
 }  // namespace
 }  // namespace intentsim::apps

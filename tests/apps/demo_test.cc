@@ -8,6 +8,7 @@
 
 #include "common/run_intentsim.h"
 #include "intentsim/predictor/model.h"
+#include "intentsim/sim/recording_io.h"
 
 namespace intentsim::apps {
 namespace {
@@ -113,6 +114,26 @@ TEST(DemoCommandTest, RejectsBadOptions) {
   const auto r = RunIntentsim("demo --actions 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--actions"));
+}
+
+// `demo --force` into a folder whose data/p1_1 another run wrote (seed 7, 2 actions): the old
+// demo kept that recording as "already complete" and trained on it.
+TEST(DemoCommandTest, ForceReplacesAForeignRecordingInsteadOfKeepingIt) {
+  const fs::path out = fs::path(INTENTSIM_TEST_TMPDIR) / "demo_force_test";
+  fs::remove_all(out);
+  const std::string data = (out / "data").string();
+  ASSERT_EQ(RunIntentsim("generate --out " + data +
+                         " --participants 1 --one-session --actions 2 --seed 7 --threads 1")
+                .exit_code,
+            0);
+  ASSERT_EQ(sim::ReadRecordingAttributes(data + "/p1_1").at("seed"), "7");
+  const auto r = RunIntentsim("demo --out " + out.string() + " --actions 3 --threads 2 --force");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto attributes = sim::ReadRecordingAttributes(data + "/p1_1");
+  EXPECT_EQ(attributes.at("seed"), "1");
+  EXPECT_EQ(attributes.at("actions_per_recording"), "3");
+  EXPECT_THAT(r.err, HasSubstr("(0 already there)"));
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::RunIntentsim;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // A standing person facing +X with the gaze straight ahead at a cup 1.5 m away; `edit` may
 // change the recording before it is written.
@@ -103,6 +104,38 @@ TEST(InspectCommandTest, BadInputGivesAClearErrorAndNonZeroExit) {
   r = RunIntentsim("inspect");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("prefix is required"));
+}
+
+TEST(InspectCommandTest, GazeWithoutTheGogglesBodyIsReportedUnusableNotPresent) {
+  const std::string prefix = WriteLookingAtCup(
+      fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "no_goggles", [](sim::Recording* rec) {
+        std::erase_if(rec->bodies, [](const sim::RecordedBody& b) { return b.name == "goggles"; });
+      });
+  const auto text = RunIntentsim("inspect " + prefix);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("gaze unusable: no body of kind tracker (the goggles) in "
+                                  "scene.xml, so the gaze has no origin or orientation"));
+  EXPECT_THAT(text.out, Not(HasSubstr("gaze present")));
+  const auto r = RunIntentsim("inspect " + prefix + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["has_gaze"].get<bool>());
+  EXPECT_THAT(j["gaze_unusable"].get<std::string>(), HasSubstr("no body of kind tracker"));
+}
+
+// A segment label that is not UTF-8 ended `inspect --json` in the JSON library's "invalid UTF-8
+// byte"; it is no goal's name, so the reader refuses it naming the file, the field and the bytes.
+TEST(InspectCommandTest, ANonUtf8SegmentLabelIsRefusedNamingTheFileAndField) {
+  const std::string prefix = WriteLookingAtCup(
+      fs::path(INTENTSIM_TEST_TMPDIR) / "inspect_test" / "non_utf8", [](sim::Recording* rec) {
+        rec->segments = {{0, 5, "null"}, {6, 11, "cup\xff\xfe"}};
+      });
+  const auto r = RunIntentsim("inspect " + prefix + " --json");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_THAT(r.err, HasSubstr("intentsim inspect: " + prefix +
+                               "_segmentations.hdf5, dataset segments: segment [6, 11] label "
+                               "'cup\\xFF\\xFE' is no body of scene.xml"));
+  EXPECT_THAT(r.err, Not(HasSubstr("UTF-8")));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <vector>
 
 #include "common/run_intentsim.h"
 #include "intentsim/sim/recording_io.h"
@@ -256,6 +257,21 @@ TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {
   EXPECT_THAT(r.err, HasSubstr("scene.xml " + (copy / "scene.xml").string() + ": is a FIFO"));
 }
 
+// A full disk (a file size limit) while writing a PNG: the message named the temporary
+// (`x.png.tmp-PID`) and "check that the folder exists" instead of the target and the cause.
+TEST_F(RulesTest, AFullDiskPngErrorNamesTheTargetAndTheCause) {
+  const fs::path out = Dir("full_png") / "x.png";
+  const auto r = RunIntentsim("--version >/dev/null; ulimit -f 1; trap '' XFSZ; " +
+                              std::string(INTENTSIM_BINARY) + " render --data " + *data_ +
+                              " --recording p1_1 --frame 10 --size 320x240 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("intentsim render: cannot write " + out.string() +
+                               ": write failed: File too large (disk full or over the file size "
+                               "limit?) (nothing written)"));
+  EXPECT_THAT(r.err, Not(HasSubstr(".tmp-")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(ArgumentRulesTest, SeedsAndParticipantsOutOfRangeAreRefusedNotWrapped) {
   const fs::path out = RulesRoot() / "never_written";
   for (const char* seed : {"-1", "18446744073709551616", "1e3", ""}) {
@@ -273,6 +289,69 @@ TEST(ArgumentRulesTest, SeedsAndParticipantsOutOfRangeAreRefusedNotWrapped) {
     EXPECT_THAT(r.err, Not(HasSubstr("stoi")));
   }
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Each limit of docs/reliability.md ("Limits") is refused with its field and value before any
+// allocation or loop: these ran for minutes, grew without bound or ended in std::bad_alloc/stoi.
+TEST(ArgumentRulesTest, LimitsAreCheckedBeforeAnyAllocationOrLoop) {
+  const fs::path dir = RulesRoot() / "limits";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string bounded = "--version >/dev/null; timeout 20 " + std::string(INTENTSIM_BINARY);
+  auto r = RunIntentsim("generate --out " + (dir / "g").string() + " --actions 1001");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--actions: must be a whole number from 0 to 1000 (actions per "
+                               "recording), got '1001'"));
+  r = RunIntentsim("train --data " + (dir / "none").string() + " --participants 1 --out " +
+                   (dir / "m.h5").string() + " --hidden 1000000");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--hidden: must be a whole number from 0 to 2048 (hidden units), "
+                               "got '1000000'"));
+  r = RunIntentsim("render --data " + (dir / "none").string() +
+                   " --recording p1_1 --frame 0 --size 100000x100000 --out " +
+                   (dir / "x.png").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--size '100000x100000': the width 100000 is outside 1 to 8192 "
+                               "pixels"));
+  r = RunIntentsim("render --data " + (dir / "none").string() +
+                   " --recording p1_1 --frame 0 --size 640x0 --out " + (dir / "x.png").string());
+  EXPECT_THAT(r.err, HasSubstr("the height 0 is outside 1 to 8192"));
+  r = RunIntentsim("inspect " + (dir / "p99999999999_1").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("recording name 'p99999999999_1': participant 99999999999 is "
+                               "beyond the limit of 9999"));
+  EXPECT_THAT(r.err, Not(HasSubstr("stoi")));
+  // Episode times: 1e7 s of idling grew `check` by 250 MB/s; 1e300 was blamed on gaze_lead_sec.
+  const std::vector<std::pair<std::string, std::string>> episodes = {
+      {R"("idle_sec": 1e7)", "actions[0].idle_sec: 1e+07 s is outside 0 to 600 s"},
+      {R"("idle_sec": 1e300)", "actions[0].idle_sec: 1e+300 s is outside 0 to 600 s"},
+      {R"("idle_sec": -1)", "actions[0].idle_sec: -1 s is outside 0 to 600 s"},
+      {R"("gaze_lead_sec": 11)", "actions[0].gaze_lead_sec: 11 s is outside 0 to 10 s"},
+  };
+  for (const auto& [field, message] : episodes) {
+    const fs::path episode = dir / "episode.json";
+    std::ofstream(episode, std::ios::trunc)
+        << R"({"name": "limits", "seed": 11, "actions": [{"object": "cup_red", )"
+        << R"("placement": "table_cup1", )" << field
+        << R"(}], "expect": [{"predictor": "gaze", "predicts": "cup_red", "at_sec": -0.2}]})";
+    r = RunIntentsim(bounded + " check " + episode.string());
+    EXPECT_EQ(r.exit_code, 1) << field << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(message)) << field;
+    if (field.find("idle") != std::string::npos) {
+      EXPECT_THAT(r.err, Not(HasSubstr("gaze_lead_sec"))) << field;
+    }
+  }
+}
+
+TEST(ArgumentRulesTest, AnUnknownSubcommandIsNamedWithAHint) {
+  for (const char* word : {"frobnicate", "inspekt"}) {
+    const auto r = RunIntentsim(std::string(word) + " --data x");
+    EXPECT_EQ(r.exit_code, 2) << word;
+    EXPECT_THAT(r.err, HasSubstr(std::string("intentsim: unknown subcommand '") + word +
+                                 "'; hint: intentsim --help"));
+    EXPECT_THAT(r.err, Not(HasSubstr("A subcommand is required")));
+  }
+  EXPECT_EQ(RunIntentsim("--version").exit_code, 0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "common/test_recordings.h"
 #include "intentsim/predictor/file_rules.h"
 #include "intentsim/sim/recording_io.h"
+#include "intentsim/sim/recording_source.h"
 #include "intentsim/sim/scene_model.h"
 #include "sim/raw_recording_util.h"
 
@@ -21,6 +22,7 @@ namespace intentsim::sim {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
@@ -178,6 +180,75 @@ TEST(RecordingRulesTest, StaleTemporariesOfOneOutputAreRemovedOthersKept) {
   std::set<std::string> left;
   for (const auto& e : fs::directory_iterator(dir)) left.insert(e.path().filename().string());
   EXPECT_EQ(left, (std::set<std::string>{"m.h5", "m.h5.tmp-" + live, "other.h5.tmp-" + d}));
+}
+
+TEST(RecordingRulesTest, AGazeVectorWhoseNormOverflowsIsInvalidNotADirectionOfZero) {
+  Recording rec = test::StandingLookingAtCup(20, "p1_1");
+  rec.segments = {{0, 19, "null"}};
+  // |g|^2 overflows to inf: was valid with direction (0, 0, 0).
+  rec.gaze->samples.row(5).segment<3>(2) << 0, 0, 1e300;
+  rec.gaze->samples.row(6).segment<3>(2) << 0, 0, 1e150;
+  const std::string prefix = test::WriteInto(FreshDir("huge_gaze"), rec);
+  const auto source = OpenRecording(prefix);
+  EXPECT_EQ(source->recording().report.invalid_gaze_frames, 1);
+  predictor::Frame frame = predictor::MakeFrame(source->goals());
+  source->ReadFrame(5, &frame);
+  EXPECT_FALSE(frame.gaze.valid) << frame.gaze.direction_W.transpose();
+  source->ReadFrame(6, &frame);
+  ASSERT_TRUE(frame.gaze.valid);
+  EXPECT_NEAR(frame.gaze.direction_W.x(), 1.0, 1e-9);
+  EXPECT_NEAR(frame.gaze.direction_W.norm(), 1.0, 1e-12);
+}
+
+TEST(RecordingRulesTest, SegmentLabelsThatAreNoGoalAreRefusedNotDropped) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"teapot", "label 'teapot' is no body of scene.xml, so its pick would be dropped"},
+      {"table", "label 'table' is a body that is not a goal"},
+  };
+  for (const auto& [label, message] : cases) {
+    Recording rec = test::StandingLookingAtCup(60, "p1_1");
+    rec.segments = {{0, 29, "null"}, {30, 59, label}};
+    const std::string prefix = test::WriteInto(FreshDir("unknown_label"), rec);
+    EXPECT_THAT([&] { ReadRecording(prefix); },
+                ThrowsMessage<std::runtime_error>(
+                    AllOf(HasSubstr(prefix + "_segmentations.hdf5, dataset segments: segment "
+                                             "[30, 59]"),
+                          HasSubstr(message), HasSubstr("the goals are cup_red"))))
+        << label;
+  }
+}
+
+TEST(RecordingRulesTest, SegmentOverlapsBeyondTwoFramesAreRefusedNotTruncated) {
+  Recording rec = test::StandingLookingAtCup(300, "p1_1");
+  rec.segments = {{0, 229, "null"}, {30, 299, "cup_red"}};
+  const std::string prefix = test::WriteInto(FreshDir("overlap"), rec);
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("segment [0, 229] 'null' overlaps the next one [30, 299] 'cup_red' "
+                            "by 200 frames (at most 2 are pulled back)")));
+  // One or two frames are the streams' usual off-by-one: pulled back and counted.
+  rec.segments = {{0, 31, "null"}, {30, 299, "cup_red"}};
+  const std::string slack = test::WriteInto(FreshDir("overlap"), rec);
+  const Recording read = ReadRecording(slack);
+  EXPECT_EQ(read.report.segment_ends_adjusted, 1);
+  ASSERT_EQ(read.segments.size(), 2u);
+  EXPECT_EQ(read.segments[0].end, 29);
+}
+
+TEST(RecordingRulesTest, DeclaredRowsBeyondTheStoredBytesAreRefusedBeforeAllocation) {
+  const std::string prefix = WrittenRecording("declared_rows");
+  {
+    // A dataset declaring 10^9 rows that stores nothing: the file stays a few kB.
+    H5::H5File f(prefix + "_human_data.hdf5", H5F_ACC_RDWR);
+    const hsize_t cols = f.openDataSet("data").getSpace().getSimpleExtentNpoints() / 60;
+    f.unlink("data");
+    const hsize_t dims[2] = {1000000000, cols};
+    f.createDataSet("data", H5::PredType::IEEE_F64LE, H5::DataSpace(2, dims));
+  }
+  EXPECT_THAT([&] { ReadRecording(prefix); },
+              ThrowsMessage<std::runtime_error>(AllOf(
+                  HasSubstr(prefix + "_human_data.hdf5, dataset data: declares 1000000000 rows"),
+                  HasSubstr("but stores 0 bytes; hint: the file is truncated"))));
 }
 
 }  // namespace

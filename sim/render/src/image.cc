@@ -1,8 +1,10 @@
 #include "intentsim/render/image.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include "cairo_util.h"
@@ -68,12 +70,21 @@ std::string EncodePng(const Image& image) {
 
 void WritePng(const Image& image, const std::string& path) {
   const std::string bytes = EncodePng(image);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) {
-    throw std::runtime_error("WritePng: cannot write " + path +
+  // stdio rather than a stream, for the cause (errno) of a failed write: disk full, file size
+  // limit, no permission.
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) {
+    throw std::runtime_error("WritePng: cannot create " + path + ": " + std::strerror(errno) +
                              "; check that the folder exists and is writable");
+  }
+  const bool wrote =
+      std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0;
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed) {
+    throw std::runtime_error("WritePng: cannot write " + path + ": " +
+                             std::strerror(wrote ? errno : write_errno) +
+                             " (disk full or over the file size limit?)");
   }
 }
 

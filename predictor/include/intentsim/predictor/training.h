@@ -110,6 +110,10 @@ struct ThresholdSearch {
 ThresholdSearch GridSearchThresholds(const std::vector<EnhancedSample>& samples, int horizon,
                                      const ThresholdGrid& grid);
 
+/// The most hidden units trained (docs/reliability.md, "Limits"): a 2,048-unit LSTM with its
+/// gradient and Adam moments takes about 0.5 GB; the variants use 20 or 40.
+inline constexpr int kMaxHiddenUnits = 2048;
+
 /// Options of TrainModel.
 struct TrainOptions {
   Variant variant = Variant::kLstmBuff;

@@ -26,6 +26,10 @@ struct RecordingSpec {
   std::string name() const;
 };
 
+/// The most actions in one recording (docs/reliability.md, "Limits"): 1,000 actions are about
+/// 2.5 h and 2 GB of `human_data` (MoGaze's recordings hold 148).
+inline constexpr int kMaxActionsPerRecording = 1000;
+
 /// Options of Generate.
 struct GenerateOptions {
   std::string out_dir;     ///< output directory (created)
@@ -35,8 +39,8 @@ struct GenerateOptions {
   int threads = 1;
   int shard_index = 1;  ///< this shard, 1-based (K of --shard K/N)
   int shard_count = 1;  ///< number of shards (N)
-  /// Pick-and-place actions per recording. 0 = MoGaze-sized: about 1,600 actions in total over
-  /// the default sessions (148 per recording).
+  /// Pick-and-place actions per recording, 0 to kMaxActionsPerRecording. 0 = MoGaze-sized: about
+  /// 1,600 actions in total over the default sessions (148 per recording).
   int actions_per_recording = 0;
   /// When true, sessions as in MoGaze (p1: 2, p6: 2, p7: 3, the others 1); otherwise one session
   /// per participant.

@@ -35,7 +35,11 @@ class RecordingSource : public predictor::FrameSource {
   std::string name() const override { return recording_->name; }
   int participant() const override { return recording_->participant; }
   int num_frames() const override { return recording_->num_frames(); }
-  bool has_gaze() const override { return recording_->gaze.has_value(); }
+  /// True when the recording has gaze and a goggles body (kind tracker) to place it: gaze without
+  /// the goggles pose gives no ray, so such a recording counts as one without gaze.
+  bool has_gaze() const override { return gaze_problem().empty(); }
+  /// Why the gaze is unusable ("no gaze file", "no goggles body ..."); empty when has_gaze().
+  std::string gaze_problem() const;
   const predictor::GoalSet& goals() const override { return goals_; }
   const std::vector<predictor::Segment>& segments() const override { return recording_->segments; }
   void ReadFrame(int index, predictor::Frame* frame) const override;
@@ -57,11 +61,15 @@ class RecordingSource : public predictor::FrameSource {
   int goggles_body_ = -1;
 };
 
+/// True when the gaze vector `g` gives a direction: its norm is positive and finite. A vector of
+/// magnitude beyond about 1e154 (|g|^2 overflows; 1e300) is not usable, so its sample is invalid.
+bool GazeVectorUsable(const Eigen::Vector3d& g);
+
 /// The world gaze direction (unit) of sample `index`: R(q_g) R(q_c) g with g the sample's gaze
 /// vector (mirrored when g_z < 0, as humoro does), q_c the calibration and q_g the goggles
 /// orientation in row `index` of `goggles`; with `humoro_direction`, normalize(R(q_g) R(q_c) g -
-/// p_g) as humoro draws it. nullopt when the vector is not finite or zero, or the goggles
-/// quaternion is zero. The confidence is not looked at.
+/// p_g) as humoro draws it. nullopt when the vector is not usable (GazeVectorUsable), or the
+/// goggles quaternion is zero. The confidence is not looked at.
 std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
                                              const BodyTrajectory& goggles, int index,
                                              bool humoro_direction);

@@ -290,13 +290,20 @@ struct ParticipantParams {
 };
 
 /// One scripted pick-and-place with fixed choices (anything unset is drawn from the seed).
+/// Limits of a scripted action's times (docs/reliability.md, "Limits"), checked before any frame
+/// is simulated: an idle of 10 minutes is 72,000 frames (MoGaze's longest pause is seconds), and
+/// the eyes lead the hand by well under a second in MoGaze.
+inline constexpr double kMaxIdleSec = 600.0;
+inline constexpr double kMaxGazeLeadSec = 10.0;
+
 struct ScriptedAction {
-  std::string object;                    ///< goal body to pick (required)
-  std::string placement;                 ///< placement to put it on (required)
-  std::optional<double> gaze_lead_sec;   ///< eyes land on the object this long before reach onset
+  std::string object;     ///< goal body to pick (required)
+  std::string placement;  ///< placement to put it on (required)
+  /// Eyes land on the object this long before reach onset; 0 to kMaxGazeLeadSec.
+  std::optional<double> gaze_lead_sec;
   std::vector<std::string> distractors;  ///< bodies glanced at during the approach, in order
   bool look_at_object = true;      ///< false: the eyes never fixate the object before the grasp
-  std::optional<double> idle_sec;  ///< idle before the action
+  std::optional<double> idle_sec;  ///< idle before the action; 0 to kMaxIdleSec
 };
 
 /// One recording to simulate.
