@@ -83,12 +83,16 @@ TEST(TrainCommandTest, RayDistanceIsStoredInTheModelAndReported) {
 // Counts below their least value are refused with the option, the least value and what was given.
 TEST(GenerateCommandTest, RejectsCountsBelowTheirLeastValue) {
   for (const char* args : {"generate --out /tmp/intentsim-never --threads 0",
-                           "generate --out /tmp/intentsim-never --threads 2x",
-                           "generate --out /tmp/intentsim-never --actions -1"}) {
+                           "generate --out /tmp/intentsim-never --threads 2x"}) {
     const auto r = RunIntentsim(args);
     EXPECT_EQ(r.exit_code, 2) << args;  // kExitUsage
     EXPECT_THAT(r.err, HasSubstr(": must be a whole number of at least ")) << args;
   }
+  // --actions has an upper limit too (docs/reliability.md, "Limits").
+  const auto actions = RunIntentsim("generate --out /tmp/intentsim-never --actions -1");
+  EXPECT_EQ(actions.exit_code, 2);
+  EXPECT_THAT(actions.err, HasSubstr("--actions: must be a whole number from 0 to 1000 (actions "
+                                     "per recording), got '-1'"));
   const auto r = RunIntentsim("render --every 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--every: must be a whole number of at least 1, got '0'"));

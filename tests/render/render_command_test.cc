@@ -132,7 +132,7 @@ TEST_F(RenderCommandTest, BadRequestsFailWithClearMessages) {
   EXPECT_THAT(r.err, HasSubstr("intentsim render: --size '640' is not WxH"));
   r = RunRender(Data() + " --frame 10 --size 0x480" + out);
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.err, HasSubstr("Snapshot: width_px = 0, height_px = 480"));
+  EXPECT_THAT(r.err, HasSubstr("--size '0x480': the width 0 is outside 1 to 8192 pixels"));
   r = RunRender(Data() + " --frame 999" + out);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("--frame 999 is outside [0, 240)"));
