@@ -8,6 +8,7 @@
 
 #include "common/run_intentsim.h"
 #include "intentsim/predictor/model.h"
+#include "intentsim/sim/recording_io.h"
 
 namespace intentsim::apps {
 namespace {
@@ -100,12 +101,16 @@ TEST(TrainCommandTest, RayDistanceIsStoredInTheModelAndReported) {
 // Counts below their least value are refused with the option, the least value and what was given.
 TEST(GenerateCommandTest, RejectsCountsBelowTheirLeastValue) {
   for (const char* args : {"generate --out /tmp/intentsim-never --threads 0",
-                           "generate --out /tmp/intentsim-never --threads 2x",
-                           "generate --out /tmp/intentsim-never --actions -1"}) {
+                           "generate --out /tmp/intentsim-never --threads 2x"}) {
     const auto r = RunIntentsim(args);
     EXPECT_EQ(r.exit_code, 2) << args;  // kExitUsage
     EXPECT_THAT(r.err, HasSubstr(": must be a whole number of at least ")) << args;
   }
+  // --actions has an upper limit too (docs/reliability.md, "Limits").
+  const auto actions = RunIntentsim("generate --out /tmp/intentsim-never --actions -1");
+  EXPECT_EQ(actions.exit_code, 2);
+  EXPECT_THAT(actions.err, HasSubstr("--actions: must be a whole number from 0 to 1000 (actions "
+                                     "per recording), got '-1'"));
   const auto r = RunIntentsim("render --every 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--every: must be a whole number of at least 1, got '0'"));
@@ -131,6 +136,26 @@ TEST(DemoCommandTest, RejectsBadOptions) {
   const auto r = RunIntentsim("demo --actions 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--actions"));
+}
+
+// `demo --force` into a folder whose data/p1_1 another run wrote (seed 7, 2 actions): the old
+// demo kept that recording as "already complete" and trained on it.
+TEST(DemoCommandTest, ForceReplacesAForeignRecordingInsteadOfKeepingIt) {
+  const fs::path out = fs::path(INTENTSIM_TEST_TMPDIR) / "demo_force_test";
+  fs::remove_all(out);
+  const std::string data = (out / "data").string();
+  ASSERT_EQ(RunIntentsim("generate --out " + data +
+                         " --participants 1 --one-session --actions 2 --seed 7 --threads 1")
+                .exit_code,
+            0);
+  ASSERT_EQ(sim::ReadRecordingAttributes(data + "/p1_1").at("seed"), "7");
+  const auto r = RunIntentsim("demo --out " + out.string() + " --actions 3 --threads 2 --force");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto attributes = sim::ReadRecordingAttributes(data + "/p1_1");
+  EXPECT_EQ(attributes.at("seed"), "1");
+  EXPECT_EQ(attributes.at("actions_per_recording"), "3");
+  EXPECT_THAT(r.err, HasSubstr("(0 already there)"));
+  fs::remove_all(out);
 }
 
 }  // namespace
