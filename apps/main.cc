@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <vector>
 
 #include "command.h"
@@ -77,6 +78,12 @@ int main(int argc, char** argv) {
     } catch (const Interrupted&) {
       std::cerr << "\nintentsim " << sub->get_name() << ": interrupted\n";
       return kExitInterrupted;  // outputs are already cleaned up, every thread has ended
+    } catch (const std::bad_alloc& e) {
+      // Streamed, not concatenated: nothing more is allocated. A plain std::bad_alloc says only
+      // its class name; the physics engine's says how much it asked for (sim::World).
+      std::cerr << "intentsim " << sub->get_name() << ": out of memory (" << e.what()
+                << "); hint: free memory or raise the process's limit (ulimit -v)\n";
+      return kExitUserError;
     } catch (const std::exception& e) {
       std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
       return kExitUserError;

@@ -2,6 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -19,6 +25,41 @@ using bullet::ToEigen;
 constexpr int kStaticGroup = 1;
 constexpr int kGoalGroup = 2;
 constexpr int kHumanGroup = 4;
+
+// Bullet's default allocator zero-fills the block malloc returned without looking at it: out of
+// memory it writes through a null pointer (a segfault in btDefaultCollisionConfiguration under
+// `ulimit -v`). Its replacement throws std::bad_alloc naming the size, which the commands report
+// (exit 1). Blocks are zero-filled like Bullet's, so nothing Bullet computes changes.
+class BulletOutOfMemory : public std::bad_alloc {
+ public:
+  explicit BulletOutOfMemory(std::size_t bytes) {
+    std::snprintf(what_, sizeof(what_), "Bullet, the physics engine, could not allocate %zu bytes",
+                  bytes);
+  }
+  const char* what() const noexcept override { return what_; }
+
+ private:
+  char what_[96];  // no allocation while out of memory
+};
+
+void* BulletAllocate(std::size_t size, int alignment) {
+  void* block = nullptr;
+  const std::size_t align = std::max<std::size_t>(alignment, alignof(std::max_align_t));
+  if (posix_memalign(&block, align, std::max<std::size_t>(size, 1)) != 0) {
+    throw BulletOutOfMemory(size);
+  }
+  std::memset(block, 0, size);
+  return block;
+}
+
+void BulletFree(void* block) { std::free(block); }
+
+// Before the first Bullet object (World is the only code that makes them), so that every block
+// Bullet frees came from BulletAllocate.
+void InstallBulletAllocator() {
+  static std::once_flag once;
+  std::call_once(once, [] { btAlignedAllocSetCustomAligned(BulletAllocate, BulletFree); });
+}
 
 // The goals of a scene with up to this many are added to the broadphase at the world origin and
 // moved to their poses by ResetState, as the World always did: the pairs they form there with
@@ -257,6 +298,7 @@ struct World::Impl {
   Impl(const SceneModel& scene_in, const HumanModel& human_in, const WorldOptions& options_in)
       : scene(scene_in), human(human_in), options(options_in) {
     options.Validate();
+    InstallBulletAllocator();
     // Bullet's default pools hold 4,096 contact manifolds and collision algorithms, written
     // through when they are built (a few MB per world); a room of furniture, ten goals and 21
     // links needs a few hundred, and a fuller pool falls back to the heap.
