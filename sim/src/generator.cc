@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
+#include <utility>
 
 #include "atomic_file.h"
 #include "intentsim/predictor/file_rules.h"
@@ -188,6 +190,20 @@ void WriteAndCount(Run& r, const RecordingSpec& spec, const Recording& rec,
   if (error && !r.error) r.error = error;
 }
 
+// std::thread with a failure to start that names the threads and the cause: pthread_create
+// fails with EAGAIN ("Resource temporarily unavailable") when the stack it maps does not fit
+// under the address-space limit (`ulimit -v`) or the process limit (`ulimit -u`) is reached.
+template <class F>
+std::thread StartGeneratorThread(const std::string& what, F&& body) {
+  try {
+    return std::thread(std::forward<F>(body));
+  } catch (const std::system_error& e) {
+    throw std::runtime_error("could not start " + what + " (" + e.what() +
+                             "): out of memory for a thread's stack or too many processes; hint: "
+                             "--threads 1, free memory or raise the limits (ulimit -v, ulimit -u)");
+  }
+}
+
 // One worker: simulates the next recording and hands it to a writer thread, until none is left,
 // a recording failed or the run is stopped. At most two recordings are held, the one simulated
 // and the one written. A stop cancels the recording being simulated (within one action or
@@ -226,7 +242,8 @@ void Work(Run& r) {
         std::lock_guard<std::mutex> lock(r.mutex);
         if (r.Over()) break;
       }
-      writer = std::thread(
+      writer = StartGeneratorThread(
+          "the thread that writes recordings",
           [&r, spec, stats, rec = std::move(rec)] { WriteAndCount(r, spec, *rec, stats); });
     }
   } catch (...) {
@@ -410,7 +427,10 @@ GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress&
   run.running = n_threads;
   std::vector<std::thread> pool;
   try {
-    for (int k = 0; k < n_threads; ++k) pool.emplace_back(Work, std::ref(run));
+    for (int k = 0; k < n_threads; ++k) {
+      pool.push_back(StartGeneratorThread(std::to_string(n_threads) + " worker threads (--threads)",
+                                          [&run] { Work(run); }));
+    }
     // A stop is noticed here too while every worker is busy simulating.
     std::unique_lock<std::mutex> lock(run.mutex);
     while (run.running > 0 && !run.Over()) {

@@ -1,11 +1,12 @@
 #pragma once
 // Runs the `intentsim` command as a user would, for tests of the command line.
 
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace intentsim::test {
 
@@ -15,14 +16,17 @@ struct CommandResult {
   std::string err;  ///< stderr
 };
 
-/// Runs `intentsim <args>` through the shell; captures stdout and stderr.
-inline CommandResult RunIntentsim(const std::string& args) {
+/// Runs `intentsim <args>` through the shell; captures stdout and stderr. `prefix` comes first
+/// in the shell's command line (`ulimit -v 250000 && exec timeout 60`, say).
+inline CommandResult RunIntentsim(const std::string& args, const std::string& prefix = "") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(INTENTSIM_TEST_TMPDIR) / "app_runs";
   fs::create_directories(dir);
   static int counter = 0;
-  const fs::path err_file = dir / ("stderr-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".txt");
-  const std::string cmd = std::string(INTENTSIM_BINARY) + " " + args + " 2>" + err_file.string();
+  const fs::path err_file =
+      dir / ("stderr-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".txt");
+  const std::string cmd = prefix + (prefix.empty() ? "" : " ") + std::string(INTENTSIM_BINARY) +
+                          " " + args + " 2>" + err_file.string();
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;

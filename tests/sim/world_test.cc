@@ -2,15 +2,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <memory>
-#include <new>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -531,72 +525,6 @@ TEST(WorldTest, TenThousandGoalsBuildWorkAndTearDown) {
   world->Reset();
   EXPECT_EQ(world->step_count(), 0);
   world.reset();
-}
-
-// AddressSanitizer and ThreadSanitizer reserve terabytes of shadow memory: no address-space
-// limit can be set under them. GCC says __SANITIZE_ADDRESS__, clang __has_feature.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define INTENTSIM_WORLD_TEST_SANITIZED 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define INTENTSIM_WORLD_TEST_SANITIZED 1
-#endif
-
-// How a World built with only `headroom` bytes of memory left ended (in a forked child): 0
-// built, 1 Bullet's std::bad_alloc (naming Bullet and the size), 2 another std::bad_alloc,
-// 128 + n on signal n. The child limits its address space, fills it with 4 KB blocks until
-// malloc fails, and frees the last `headroom` bytes of them: what the heap held free before no
-// longer decides which allocation fails.
-int BuildWorldWithHeadroom(long headroom) {
-  const pid_t child = fork();
-  if (child == 0) {
-    long pages = 0;
-    std::ifstream("/proc/self/statm") >> pages;
-    const rlim_t limit = static_cast<rlim_t>(pages * sysconf(_SC_PAGESIZE) + (16L << 20));
-    const rlimit rl{limit, limit};
-    if (setrlimit(RLIMIT_AS, &rl) != 0) _exit(3);
-    void* last = nullptr;  // the blocks form a list through their first word
-    while (void* block = std::malloc(4096)) {
-      *static_cast<void**>(block) = last;
-      last = block;
-    }
-    for (long freed = 0; freed < headroom && last != nullptr; freed += 4096) {
-      void* previous = *static_cast<void**>(last);
-      std::free(last);
-      last = previous;
-    }
-    try {
-      World world(SceneModel::Default());
-      _exit(0);
-    } catch (const std::bad_alloc& e) {
-      const std::string what = e.what();
-      _exit(what.find("Bullet") != std::string::npos && what.find("bytes") != std::string::npos
-                ? 1
-                : 2);
-    }
-  }
-  int status = 0;
-  waitpid(child, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-// Third-party allocation (docs/reliability.md): out of memory, Bullet's default allocator wrote
-// through the null pointer malloc returned (a segfault in btDefaultCollisionConfiguration); the
-// World's allocator throws std::bad_alloc naming Bullet and the size instead.
-TEST(WorldTest, OutOfMemoryInBulletIsABadAllocNotACrash) {
-#ifdef INTENTSIM_WORLD_TEST_SANITIZED
-  GTEST_SKIP() << "no address-space limit under a sanitizer";
-#else
-  int bullet_failures = 0;
-  for (long headroom = 0; headroom <= (4L << 20); headroom += 128L << 10) {
-    const int outcome = BuildWorldWithHeadroom(headroom);
-    EXPECT_LE(outcome, 2) << "headroom " << headroom << " bytes: signal " << outcome - 128;
-    bullet_failures += outcome == 1;
-  }
-  EXPECT_GE(bullet_failures, 1) << "no headroom made Bullet's own allocation fail";
-#endif
 }
 
 TEST(RecordingSourceTest, TrackedJointsAreTheRecordedJointFramesHandsAtTheWrists) {

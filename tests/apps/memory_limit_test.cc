@@ -1,0 +1,118 @@
+// The commands under an address-space limit (`ulimit -v`, set in the shell that execs the
+// command, so each run starts from a fresh process whose heap holds nothing of the test's):
+// out of memory is an error naming the cause and exit 1, never a signal (docs/reliability.md,
+// "Third-party allocation"). Skipped under AddressSanitizer and ThreadSanitizer: they reserve
+// terabytes of shadow address space, so the sanitized command cannot start under any limit.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "common/run_intentsim.h"
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define INTENTSIM_MEMORY_LIMIT_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define INTENTSIM_MEMORY_LIMIT_TEST_SANITIZED 1
+#endif
+
+namespace intentsim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using test::CommandResult;
+using test::RunIntentsim;
+using ::testing::AnyOf;
+using ::testing::HasSubstr;
+
+// Per process: ctest runs the tests of this file in parallel processes.
+fs::path Root() {
+  return fs::path(INTENTSIM_TEST_TMPDIR) / "memory_limit_test" / std::to_string(::getpid());
+}
+
+#ifdef INTENTSIM_MEMORY_LIMIT_TEST_SANITIZED
+#define INTENTSIM_SKIP_UNDER_SANITIZER() GTEST_SKIP() << "no address-space limit under a sanitizer"
+#else
+#define INTENTSIM_SKIP_UNDER_SANITIZER() (void)0
+#endif
+
+// `intentsim <args>` in a fresh process limited to `limit_kb` KB of address space (and
+// `stack_kb` KB of stack per thread when given), killed after `timeout_sec`: a hang ends as
+// SIGKILL (exit code 137) and fails like a crash.
+CommandResult RunUnderLimit(long limit_kb, const std::string& args, int timeout_sec,
+                            long stack_kb = 0) {
+  std::string limits = "ulimit -v " + std::to_string(limit_kb);
+  if (stack_kb > 0) limits += " && ulimit -s " + std::to_string(stack_kb);  // dash: one at a time
+  return RunIntentsim(args, limits + " && exec timeout -s KILL " + std::to_string(timeout_sec));
+}
+
+// The lowest limit, in steps of 10,000 KB, under which the command starts at all: below it the
+// dynamic loader cannot map the shared libraries (exit 127, "failed to map segment"), which
+// depends on the machine's libraries and no code of ours.
+long StartupLimitKb() {
+  for (long limit_kb = 100000; limit_kb <= 1000000; limit_kb += 10000) {
+    if (RunUnderLimit(limit_kb, "--version", 30).exit_code == 0) return limit_kb;
+  }
+  return 0;
+}
+
+// Bullet's default allocator zero-filled the null pointer malloc returned: `generate` under
+// limits from 241,000 to 292,000 KB ended on SIGSEGV in btDefaultCollisionConfiguration. Swept
+// from where the command starts to 150,000 KB above (about where it completes), every run either
+// finishes or says it is out of memory (Bullet's allocation, a thread's stack, any other
+// std::bad_alloc, ENOMEM from a write), and at least one of them does run out.
+TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASignal) {
+  INTENTSIM_SKIP_UNDER_SANITIZER();
+  const long start_kb = StartupLimitKb();
+  ASSERT_GT(start_kb, 0) << "intentsim --version did not start under 1,000,000 KB";
+  int out_of_memory = 0;
+  int completed = 0;
+  for (long limit_kb = start_kb; limit_kb <= start_kb + 150000; limit_kb += 6000) {
+    const fs::path out = Root() / ("generate-" + std::to_string(limit_kb));
+    const CommandResult r = RunUnderLimit(
+        limit_kb,
+        "generate --out " + out.string() + " --actions 2 --participants 1 --threads 2 --seed 1",
+        120);
+    ASSERT_LT(r.exit_code, 128) << "ulimit -v " << limit_kb << ": signal " << r.exit_code - 128
+                                << "\n"
+                                << r.err;
+    if (r.exit_code != 0) {
+      EXPECT_EQ(r.exit_code, 1) << "ulimit -v " << limit_kb << "\n" << r.err;
+      EXPECT_THAT(r.err, HasSubstr("intentsim generate: ")) << "ulimit -v " << limit_kb;
+      // A failed HDF5 write names ENOMEM's strerror (its hint still says "disk full?":
+      // recording io, docs/reliability.md).
+      EXPECT_THAT(r.err, AnyOf(HasSubstr("out of memory"), HasSubstr("Cannot allocate memory")))
+          << "ulimit -v " << limit_kb;
+      ++out_of_memory;
+    } else {
+      ++completed;
+    }
+  }
+  EXPECT_GE(out_of_memory, 1) << "no limit from " << start_kb << " KB up made generate run out "
+                              << "of memory (" << completed << " runs completed)";
+  fs::remove_all(Root());
+}
+
+// A thread's stack is mapped whole when it starts: with 1 GB stacks under a 700 MB limit the
+// worker threads cannot start (std::system_error "Resource temporarily unavailable"), which is
+// an error naming the threads and the hint, not a bare system error.
+TEST(MemoryLimitTest, GenerateThatCannotStartItsThreadsSaysSoAndHowToRunWithFewer) {
+  INTENTSIM_SKIP_UNDER_SANITIZER();
+  const fs::path out = Root() / "threads";
+  const CommandResult r = RunUnderLimit(
+      700000, "generate --out " + out.string() + " --actions 2 --participants 1 --threads 2", 120,
+      1000000);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("intentsim generate: could not start 2 worker threads (--threads)"));
+  EXPECT_THAT(r.err, HasSubstr("Resource temporarily unavailable"));
+  EXPECT_THAT(r.err, HasSubstr("hint: --threads 1"));
+  fs::remove_all(Root());
+}
+
+}  // namespace
+}  // namespace intentsim::apps
