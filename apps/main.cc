@@ -1,93 +1,21 @@
-// The `intentsim` command. Subcommands live in cmd_*.cc; this file only dispatches.
-#include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <exception>
+// The `intentsim` command. Subcommands live in cmd_*.cc; command_line.cc builds, parses and
+// dispatches them.
 #include <iostream>
 #include <memory>
-#include <new>
-#include <vector>
+#include <optional>
 
-#include "command.h"
+#include "command_line.h"
 #include "intentsim/sim/huge_pages.h"
 #include "output.h"
 
-namespace intentsim::apps {
-namespace {
-
-struct Entry {
-  int order;
-  std::string name;
-  std::string description;
-  CommandSetup setup;
-};
-
-std::vector<Entry>& Registry() {
-  static std::vector<Entry> entries;
-  return entries;
-}
-
-}  // namespace
-
-CommandRegistration::CommandRegistration(int order, std::string name, std::string description,
-                                         CommandSetup setup) {
-  Registry().push_back({order, std::move(name), std::move(description), std::move(setup)});
-}
-
-}  // namespace intentsim::apps
-
 int main(int argc, char** argv) {
   using namespace intentsim::apps;
-  CLI::App app{
-      "intentsim: a testbed for human intent prediction in the MoGaze room (Bullet scene, "
-      "scripted and recorded humans with gaze, LSTM-ensemble predictors, OSMesa rendering)",
-      "intentsim"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "intentsim 0.1.0");
-
   InstallInterruptHandler();
   // Recordings come and go in hundreds of megabytes: reuse their memory (docs/benchmarks.md).
   intentsim::sim::RetainFreedMemory();
-  auto entries = Registry();
-  std::sort(entries.begin(), entries.end(),
-            [](const Entry& a, const Entry& b) { return a.order < b.order; });
-  std::vector<std::pair<CLI::App*, CommandRun>> runs;
-  for (const Entry& e : entries) {
-    CLI::App* sub = app.add_subcommand(e.name, e.description);
-    runs.emplace_back(sub, e.setup(sub));
+  const std::unique_ptr<CommandLine> cl = MakeCommandLine();
+  if (const std::optional<int> done = ParseCommandLine(*cl, argc, argv, std::cout, std::cerr)) {
+    return *done;
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::string sub;
-    for (CLI::App* s : app.get_subcommands()) sub = " " + s->get_name();
-    std::cerr << "intentsim" << sub << ": " << e.what() << "; run 'intentsim" << sub
-              << " --help' for usage\n";
-    return kExitUsage;
-  }
-  for (auto& [sub, run] : runs) {
-    if (!sub->parsed()) continue;
-    try {
-      return run();
-    } catch (const Interrupted&) {
-      std::cerr << "\nintentsim " << sub->get_name() << ": interrupted\n";
-      return kExitInterrupted;  // outputs are already cleaned up, every thread has ended
-    } catch (const std::bad_alloc& e) {
-      // Streamed, not concatenated: nothing more is allocated. A plain std::bad_alloc says only
-      // its class name; the physics engine's says how much it asked for (sim::World).
-      std::cerr << "intentsim " << sub->get_name() << ": out of memory (" << e.what()
-                << "); hint: free memory or raise the process's limit (ulimit -v)\n";
-      return kExitUserError;
-    } catch (const std::exception& e) {
-      std::cerr << "intentsim " << sub->get_name() << ": " << e.what() << "\n";
-      return kExitUserError;
-    }
-  }
-  return kExitUsage;
+  return RunParsed(*cl);
 }

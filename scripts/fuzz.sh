@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan, -O2 -g1, the libraries without tests or the
-# renderer) into build-fuzz and fuzzes each one.
+# Builds the libFuzzer targets (clang, ASan + UBSan, -O2 -g1, the libraries without tests; the
+# renderer only because cli_fuzz links the command's objects, none runs it) into build-fuzz (or
+# $INTENTSIM_FUZZ_BUILD) and fuzzes each one.
 #   scripts/fuzz.sh                 rounds of 200 inputs (seeds 1, 2, ...) while a round still
 #                                   finds new coverage, at most --rounds (default 4) per target
 #   scripts/fuzz.sh --seconds N [TARGET...]   one run of N seconds per target
@@ -27,15 +28,16 @@ done
 if [ ${#targets[@]} -eq 0 ]; then
   for f in tests/fuzz/*_fuzz.cc; do targets+=("$(basename "$f" .cc)"); done
 fi
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+build=${INTENTSIM_FUZZ_BUILD:-build-fuzz}
+CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1" -DINTENTSIM_FUZZ=ON -DINTENTSIM_BUILD_TESTS=OFF \
-  -DINTENTSIM_BUILD_RENDER=OFF >/dev/null
-cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
+  -DINTENTSIM_BUILD_PYTHON=OFF >/dev/null
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
 for t in "${targets[@]}"; do
-  bin=build-fuzz/tests/fuzz/$t
+  bin=$build/tests/fuzz/$t
   scratch=$(mktemp -d)
   trap 'rm -rf "$scratch"' EXIT
   mkdir -p "tests/fuzz/corpus/$t"
@@ -49,7 +51,7 @@ for t in "${targets[@]}"; do
   [ -f "tests/fuzz/$t.dict" ] && extra+=(-dict="tests/fuzz/$t.dict")
   # Scene files are larger than the structured inputs of the HDF5 targets.
   case "$t" in scene_fuzz) extra+=(-max_len=16384) ;; *) extra+=(-max_len=4096) ;; esac
-  log=build-fuzz/$t.log
+  log=$build/$t.log
   if [ -n "$seconds" ]; then
     plan=("-max_total_time=$seconds")
     round_count=1
@@ -60,8 +62,8 @@ for t in "${targets[@]}"; do
   for ((round = 1; round <= round_count; round++)); do
     [ -z "$seconds" ] && plan=("-runs=$runs" "-seed=$round")
     if ! "$bin" "${plan[@]}" "${extra[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=0 \
-         -artifact_prefix="build-fuzz/$t-" "$scratch" > "$log" 2>&1; then
-      echo "fuzz: $t found a failure; see $log and build-fuzz/$t-*" >&2
+         -artifact_prefix="$build/$t-" "$scratch" > "$log" 2>&1; then
+      echo "fuzz: $t found a failure; see $log and $build/$t-*" >&2
       tail -40 "$log" >&2
       exit 1
     fi

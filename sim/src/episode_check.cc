@@ -344,10 +344,16 @@ PredictorFactory DefaultPredictors(const Episode& episode) {
 }
 
 EpisodeResult RunEpisode(const Episode& episode, const PredictorFactory& predictors) {
+  return JudgeEpisode(episode,
+                      std::make_shared<const Recording>(
+                          SimulateEpisode(episode.scene, episode.participant, episode.spec)),
+                      predictors);
+}
+
+EpisodeResult JudgeEpisode(const Episode& episode, std::shared_ptr<const Recording> recording,
+                           const PredictorFactory& predictors) {
   EpisodeResult result;
   result.name = episode.name;
-  auto recording = std::make_shared<const Recording>(
-      SimulateEpisode(episode.scene, episode.participant, episode.spec));
   auto source = std::make_shared<const RecordingSource>(recording);
   result.frames = source->num_frames();
   PlaybackOptions playback_options;

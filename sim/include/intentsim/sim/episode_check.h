@@ -82,6 +82,13 @@ PredictorFactory DefaultPredictors(const Episode& episode);
 /// simulation does not produce a pick segment for an action an expectation names.
 EpisodeResult RunEpisode(const Episode& episode, const PredictorFactory& predictors);
 
+/// Checks every expectation against `recording`, the simulation of `episode` (what RunEpisode
+/// does after SimulateEpisode; apart so that the judging can be fuzzed on a recording simulated
+/// once). Throws std::invalid_argument when the recording has no pick segment for an action an
+/// expectation names, or its pick grasped another object than the script's.
+EpisodeResult JudgeEpisode(const Episode& episode, std::shared_ptr<const Recording> recording,
+                           const PredictorFactory& predictors);
+
 /// The report lines of a result: one per expectation, "PASS"/"FAIL", the sentence, the observed.
 std::string FormatEpisodeResult(const EpisodeResult& result);
 
