@@ -31,7 +31,7 @@ using ::testing::AnyOf;
 using ::testing::HasSubstr;
 
 // Per process: ctest runs the tests of this file in parallel processes.
-fs::path Root() {
+fs::path MemoryLimitRoot() {
   return fs::path(INTENTSIM_TEST_TMPDIR) / "memory_limit_test" / std::to_string(::getpid());
 }
 
@@ -73,7 +73,7 @@ TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASig
   int out_of_memory = 0;
   int completed = 0;
   for (long limit_kb = start_kb; limit_kb <= start_kb + 150000; limit_kb += 6000) {
-    const fs::path out = Root() / ("generate-" + std::to_string(limit_kb));
+    const fs::path out = MemoryLimitRoot() / ("generate-" + std::to_string(limit_kb));
     const CommandResult r = RunUnderLimit(
         limit_kb,
         "generate --out " + out.string() + " --actions 2 --participants 1 --threads 2 --seed 1",
@@ -95,7 +95,7 @@ TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASig
   }
   EXPECT_GE(out_of_memory, 1) << "no limit from " << start_kb << " KB up made generate run out "
                               << "of memory (" << completed << " runs completed)";
-  fs::remove_all(Root());
+  fs::remove_all(MemoryLimitRoot());
 }
 
 // A thread's stack is mapped whole when it starts: with 1 GB stacks under a 700 MB limit the
@@ -103,7 +103,7 @@ TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASig
 // an error naming the threads and the hint, not a bare system error.
 TEST(MemoryLimitTest, GenerateThatCannotStartItsThreadsSaysSoAndHowToRunWithFewer) {
   INTENTSIM_SKIP_UNDER_SANITIZER();
-  const fs::path out = Root() / "threads";
+  const fs::path out = MemoryLimitRoot() / "threads";
   const CommandResult r = RunUnderLimit(
       700000, "generate --out " + out.string() + " --actions 2 --participants 1 --threads 2", 120,
       1000000);
@@ -111,7 +111,7 @@ TEST(MemoryLimitTest, GenerateThatCannotStartItsThreadsSaysSoAndHowToRunWithFewe
   EXPECT_THAT(r.err, HasSubstr("intentsim generate: could not start 2 worker threads (--threads)"));
   EXPECT_THAT(r.err, HasSubstr("Resource temporarily unavailable"));
   EXPECT_THAT(r.err, HasSubstr("hint: --threads 1"));
-  fs::remove_all(Root());
+  fs::remove_all(MemoryLimitRoot());
 }
 
 }  // namespace
