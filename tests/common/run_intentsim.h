@@ -41,9 +41,11 @@ inline CommandResult RunCommand(const std::string& command) {
   return r;
 }
 
-/// Runs `intentsim <args>` through the shell; captures stdout and stderr.
-inline CommandResult RunIntentsim(const std::string& args) {
-  return RunCommand(std::string(INTENTSIM_BINARY) + " " + args);
+/// Runs `intentsim <args>` through the shell; captures stdout and stderr. `prefix` comes first
+/// in the shell's command line (`ulimit -v 250000 && exec timeout 60`, say).
+inline CommandResult RunIntentsim(const std::string& args, const std::string& prefix = "") {
+  return RunCommand(prefix + (prefix.empty() ? "" : " ") + std::string(INTENTSIM_BINARY) + " " +
+                    args);
 }
 
 }  // namespace intentsim::test
