@@ -2,8 +2,12 @@
 // all overlays (score rings, markers, labels, legend), and a contact sheet of 12 snapshots.
 // Run: build/tests/bench/render_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "intentsim/render/renderer.h"
+#include "intentsim/render/video.h"
 
 namespace intentsim::render {
 namespace {
@@ -86,6 +90,59 @@ void BM_ContactSheet12x320x240(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ContactSheet12x320x240)->Unit(benchmark::kMillisecond);
+
+// Video: 60 frames of 640x480 snapshots (the person turning, so frames differ) into an MP4, the
+// encoder alone (frames drawn beforehand) and drawing and encoding overlapped as `render --video`
+// does. items_per_second = video frames per second.
+constexpr int kVideoFrames = 60;
+
+std::vector<Snapshot> TurningSnapshots() {
+  std::vector<Snapshot> snapshots;
+  for (int i = 0; i < kVideoFrames; ++i) {
+    Snapshot s = MakeSnapshot(640, 480, -3.0 + 0.05 * i);
+    s.goal_scores = Eigen::VectorXd::LinSpaced(s.goal_scores.size(), 0.01 * i, 0.9);
+    snapshots.push_back(std::move(s));
+  }
+  return snapshots;
+}
+
+std::string VideoPath() {
+  return (std::filesystem::temp_directory_path() /
+          ("intentsim-bench-" + std::to_string(::getpid()) + ".mp4"))
+      .string();
+}
+
+void BM_EncodeVideo640x480(benchmark::State& state) {
+  Renderer renderer;
+  std::vector<Image> frames;
+  for (const Snapshot& s : TurningSnapshots()) frames.push_back(renderer.Render(s));
+  const std::string path = VideoPath();
+  std::string codec;
+  for (auto _ : state) {
+    VideoWriter writer(path, 640, 480, VideoOptions{});
+    for (const Image& f : frames) writer.Add(f);
+    writer.Finish();
+    codec = writer.codec();
+  }
+  std::filesystem::remove(path);
+  state.SetItemsProcessed(state.iterations() * kVideoFrames);
+  state.SetLabel(codec);
+}
+BENCHMARK(BM_EncodeVideo640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderAndEncodeVideo640x480(benchmark::State& state) {
+  Renderer renderer;
+  const std::vector<Snapshot> snapshots = TurningSnapshots();
+  const std::string path = VideoPath();
+  for (auto _ : state) {
+    VideoWriter writer(path, 640, 480, VideoOptions{});
+    for (const Snapshot& s : snapshots) writer.Add(renderer.Render(s));
+    writer.Finish();
+  }
+  std::filesystem::remove(path);
+  state.SetItemsProcessed(state.iterations() * kVideoFrames);
+}
+BENCHMARK(BM_RenderAndEncodeVideo640x480)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace intentsim::render
