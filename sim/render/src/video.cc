@@ -9,6 +9,7 @@ extern "C" {
 
 #include <algorithm>
 #include <condition_variable>
+#include <cstring>
 #include <deque>
 #include <exception>
 #include <filesystem>
@@ -69,6 +70,7 @@ struct VideoWriter::Impl {
   AVCodecContext* encoder = nullptr;
   AVStream* stream = nullptr;
   AVFrame* yuv = nullptr;
+  AVFrame* rgb = nullptr;  // the input, padded as swscale's vector code reads past row ends
   AVPacket* packet = nullptr;
   SwsContext* sws = nullptr;
   int64_t next_pts = 0;
@@ -86,6 +88,7 @@ struct VideoWriter::Impl {
     sws_freeContext(sws);
     av_packet_free(&packet);
     av_frame_free(&yuv);
+    av_frame_free(&rgb);
     avcodec_free_context(&encoder);
     if (format != nullptr) {
       if (format->pb != nullptr) avio_closep(&format->pb);
@@ -146,12 +149,19 @@ struct VideoWriter::Impl {
     }
     if ((rc = avformat_write_header(format, nullptr)) < 0) Fail("cannot write the header", rc);
     yuv = av_frame_alloc();
+    rgb = av_frame_alloc();
     packet = av_packet_alloc();
-    if (yuv == nullptr || packet == nullptr) Fail("out of memory", AVERROR(ENOMEM));
+    if (yuv == nullptr || rgb == nullptr || packet == nullptr) {
+      Fail("out of memory", AVERROR(ENOMEM));
+    }
     yuv->format = encoder->pix_fmt;
     yuv->width = width;
     yuv->height = height;
     if ((rc = av_frame_get_buffer(yuv, 0)) < 0) Fail("cannot allocate a frame", rc);
+    rgb->format = AV_PIX_FMT_RGB24;
+    rgb->width = width;
+    rgb->height = height;
+    if ((rc = av_frame_get_buffer(rgb, 0)) < 0) Fail("cannot allocate a frame", rc);
     sws = sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P,
                          SWS_BILINEAR | SWS_ACCURATE_RND | SWS_BITEXACT, nullptr, nullptr, nullptr);
     if (sws == nullptr) Fail("cannot set up the colour conversion", AVERROR(EINVAL));
@@ -175,9 +185,12 @@ struct VideoWriter::Impl {
   void EncodeImage(const Image& image) {
     int rc = av_frame_make_writable(yuv);
     if (rc < 0) Fail("cannot reuse the frame buffer", rc);
-    const uint8_t* src[1] = {image.rgb.data()};
-    const int stride[1] = {3 * width};
-    sws_scale(sws, src, stride, 0, height, yuv->data, yuv->linesize);
+    for (int y = 0; y < height; ++y) {
+      std::memcpy(rgb->data[0] + static_cast<ptrdiff_t>(y) * rgb->linesize[0],
+                  image.rgb.data() + static_cast<size_t>(3 * width) * y,
+                  static_cast<size_t>(3 * width));
+    }
+    sws_scale(sws, rgb->data, rgb->linesize, 0, height, yuv->data, yuv->linesize);
     yuv->pts = next_pts++;
     Encode(yuv);
   }
