@@ -48,7 +48,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (*done == 0) Require(!out.str().empty());
     if (*done == intentsim::apps::kExitUsage) {
       const std::string e = err.str();
-      Require(e.rfind("intentsim", 0) == 0 && e.find("--help' for usage\n") != std::string::npos);
+      // "...; run 'intentsim <sub> --help' for usage", or an unknown subcommand's
+      // "...; hint: intentsim --help".
+      Require(e.rfind("intentsim", 0) == 0 &&
+              (e.find("--help' for usage\n") != std::string::npos ||
+               e.find("hint: intentsim --help\n") != std::string::npos));
     }
     return 0;
   }
