@@ -3,10 +3,10 @@
 # CI (.ci/run) runs it with --sanitize --tsan.
 #   --sanitize  then builds with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan
 #               (preset asan) and runs the suite there (without the long whole-episode motion
-#               regressions, ScriptedEpisodeRegressionTest and RealismRegressionTest), leak
-#               checks on, then builds the
-#               libFuzzer targets (clang) into build-fuzz and fuzzes each one while it finds new
-#               coverage (scripts/fuzz.sh: corpus and regression inputs first)
+#               regressions, ScriptedEpisodeRegressionTest and RealismRegressionTest, and the
+#               SIGKILL and second-demo file tests: CMakePresets.json), leak checks on, then
+#               builds the libFuzzer targets (clang) into build-fuzz and fuzzes each one while
+#               it finds new coverage (scripts/fuzz.sh: corpus and regression inputs first)
 #   --tsan      then builds the threaded tests with ThreadSanitizer into build-tsan (preset tsan)
 #               and runs them (Generate*Test, DemoCommandTest): generation with several threads,
 #               interrupted and rerun, and demo, which also trains in parallel
@@ -21,7 +21,7 @@ for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
-    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
     *) echo "test.sh: unknown option '$arg'; hint: --sanitize, --tsan or --help" >&2; exit 2 ;;
   esac
 done
