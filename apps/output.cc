@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <system_error>
 
 #include "intentsim/predictor/file_rules.h"
@@ -176,6 +177,9 @@ void WriteFileAtomically(const std::string& path,
   } catch (const Interrupted&) {
     RemoveQuietly(tmp);
     throw;
+  } catch (const std::bad_alloc&) {
+    RemoveQuietly(tmp);
+    throw;  // the command reports out of memory (RunParsed) with its hint
   } catch (const std::exception& e) {
     RemoveQuietly(tmp);
     throw std::runtime_error("cannot write " + path + ": " + e.what() + " (nothing written)");
@@ -233,6 +237,9 @@ std::vector<std::string> WriteFolderAtomically(
   } catch (const Interrupted&) {
     RemoveQuietly(tmp);
     throw;
+  } catch (const std::bad_alloc&) {
+    RemoveQuietly(tmp);
+    throw;  // the command reports out of memory (RunParsed) with its hint
   } catch (const std::exception& e) {
     RemoveQuietly(tmp);
     throw std::runtime_error("cannot write into " + dir + ": " + e.what() + " (nothing written)");

@@ -128,11 +128,6 @@ std::set<std::string> Listing(const fs::path& dir) {
   return names;
 }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // Runs the command with a file size limit of `blocks` 512-byte blocks and SIGXFSZ ignored, so a
 // write past the limit fails with EFBIG the way a write to a full disk fails with ENOSPC. Both
 // streams come back through the pipe (a file would be under the limit too), in `err`.
@@ -194,10 +189,10 @@ TEST_F(FaultsTest, ExistingOutputIsRefusedUnlessForce) {
     const auto r = RunIntentsim(command + out.string());
     ExpectRejected(r, "intentsim " + name + ": ");
     EXPECT_THAT(r.err, HasSubstr(out.string() + ": the file already exists; hint: add --force"));
-    EXPECT_EQ(ReadText(out), "keep me") << name;
+    EXPECT_EQ(test::ReadFileBytes(out), "keep me") << name;
     const auto forced = RunIntentsim(command + out.string() + " --force");
     EXPECT_EQ(forced.exit_code, 0) << name << ": " << forced.err;
-    EXPECT_NE(ReadText(out), "keep me") << name;
+    EXPECT_NE(test::ReadFileBytes(out), "keep me") << name;
     EXPECT_EQ(Listing(dir), std::set<std::string>{"result.out"}) << name;
   }
 }
@@ -218,7 +213,7 @@ TEST_F(FaultsTest, NonEmptyOutputFolderIsRefusedUnlessForce) {
   const auto names = Listing(plots);
   EXPECT_TRUE(names.count("notes.txt"));
   EXPECT_GT(names.size(), 4u);
-  EXPECT_EQ(ReadText(plots / "notes.txt"), "mine");
+  EXPECT_EQ(test::ReadFileBytes(plots / "notes.txt"), "mine");
 }
 
 TEST_F(FaultsTest, OutputFolderThatCannotTakeFilesIsAClearError) {
@@ -304,7 +299,7 @@ TEST_F(FaultsTest, ProgressIsWholeLinesInALogAndOneLineOnATerminal) {
   const std::string command =
       std::string(INTENTSIM_BINARY) + " " + evaluate + (dir / "b.json").string() + " >/dev/null";
   ASSERT_EQ(std::system(("script -qec '" + command + "' " + tty_log + " >/dev/null").c_str()), 0);
-  const std::string tty = ReadText(tty_log);
+  const std::string tty = test::ReadFileBytes(tty_log);
   EXPECT_THAT(tty, HasSubstr("\rintentsim evaluate: "));
   EXPECT_THAT(tty, HasSubstr("(100%)"));
 }
@@ -404,7 +399,7 @@ TEST_F(FaultsTest, MissingOrUnreadableInputIsAClearError) {
   // A truncated model file.
   const fs::path truncated = dir / "truncated.h5";
   {
-    const std::string bytes = ReadText(Model());
+    const std::string bytes = test::ReadFileBytes(Model());
     std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
   r = RunIntentsim("predict --model " + truncated.string() + " --data " + Data() +
@@ -417,7 +412,7 @@ TEST_F(FaultsTest, MissingOrUnreadableInputIsAClearError) {
   const fs::path broken = WriteDataSet("truncated", 400);
   {
     const fs::path human = broken / "p1_1_human_data.hdf5";
-    const std::string bytes = ReadText(human);
+    const std::string bytes = test::ReadFileBytes(human);
     std::ofstream(human, std::ios::binary | std::ios::trunc) << bytes.substr(0, 3000);
   }
   r = RunIntentsim("render --data " + broken.string() + " --recording p1_1 --frame 1 --out " +
@@ -488,7 +483,7 @@ Stopped SignalWhen(const std::vector<std::string>& args, int sig,
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   s.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  s.err = ReadText(err);
+  s.err = test::ReadFileBytes(err);
   return s;
 }
 
@@ -503,7 +498,7 @@ Stopped InterruptWhenWorking(const std::vector<std::string>& args, const std::st
       [&](std::chrono::duration<double> t) {
         if (t >= std::chrono::seconds(60)) return true;
         return t >= after &&
-               ReadText(Root() / "signal-stderr.txt").find(working) != std::string::npos;
+               test::ReadFileBytes(Root() / "signal-stderr.txt").find(working) != std::string::npos;
       },
       limit);
 }
@@ -569,7 +564,8 @@ bool HasRecording(const fs::path& dir) {
 void ExpectSameFiles(const fs::path& ref, const fs::path& dir, const std::string& context) {
   ASSERT_EQ(Listing(dir), Listing(ref)) << context;
   for (const auto& f : Listing(ref)) {
-    EXPECT_TRUE(ReadText(dir / f) == ReadText(ref / f)) << context << ": " << f << " differs";
+    EXPECT_TRUE(test::ReadFileBytes(dir / f) == test::ReadFileBytes(ref / f))
+        << context << ": " << f << " differs";
   }
 }
 
@@ -587,7 +583,7 @@ void ExpectOnlyCompleteFiles(const fs::path& ref, const fs::path& dir, bool kill
       continue;
     }
     ASSERT_TRUE(fs::exists(ref / f)) << context << ": unexpected file " << f;
-    EXPECT_TRUE(ReadText(dir / f) == ReadText(ref / f))
+    EXPECT_TRUE(test::ReadFileBytes(dir / f) == test::ReadFileBytes(ref / f))
         << context << ": " << f << " differs from the uninterrupted run's";
     if (!f.ends_with(".hdf5")) continue;
     const std::string recording = f.substr(0, f.find('_', f.find('_') + 1));

@@ -99,6 +99,62 @@ TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASig
   fs::remove_all(MemoryLimitRoot());
 }
 
+// Mesa reports no allocation failure: `render` under limits 10-70 MB above where the command
+// starts ended on SIGSEGV inside libOSMesa (or hung), with llvmpipe single-threaded too. The
+// renderer now checks the headroom before the context and before each new image size (and
+// starts llvmpipe single-threaded when its threads would not fit), so every run either draws
+// or says it is out of memory; the pixels are the same single- or multi-threaded. Stills at
+// 2,000 KB steps over the 100,000 KB where Mesa failed, clips at 6,000 KB steps.
+TEST(MemoryLimitTest, RenderUnderAnAddressSpaceLimitFailsWithAMessageNeverASignal) {
+  INTENTSIM_SKIP_UNDER_SANITIZER();
+  const fs::path data = MemoryLimitRoot() / "render-data";
+  ASSERT_EQ(
+      RunIntentsim("generate --out " + data.string() + " --actions 2 --participants 1 --seed 1")
+          .exit_code,
+      0);
+  const fs::path unlimited = MemoryLimitRoot() / "unlimited.png";
+  ASSERT_EQ(RunIntentsim("render --data " + data.string() + " --recording p1_1 --frame 10 --out " +
+                         unlimited.string())
+                .exit_code,
+            0);
+  const long start_kb = StartupLimitKb();
+  ASSERT_GT(start_kb, 0) << "intentsim --version did not start under 1,000,000 KB";
+  int out_of_memory = 0;
+  int drawn = 0;
+  const auto check = [&](long limit_kb, const std::string& what, const std::string& args,
+                         const fs::path& out) {
+    const CommandResult r = RunUnderLimit(limit_kb, args, 60);
+    ASSERT_LT(r.exit_code, 128) << what << " under ulimit -v " << limit_kb << ": signal "
+                                << r.exit_code - 128 << "\n"
+                                << r.err;
+    if (r.exit_code != 0) {
+      EXPECT_EQ(r.exit_code, 1) << what << " under ulimit -v " << limit_kb << "\n" << r.err;
+      EXPECT_THAT(r.err, HasSubstr("intentsim render: out of memory"))
+          << what << " under ulimit -v " << limit_kb;
+      EXPECT_FALSE(fs::exists(out)) << what << " under ulimit -v " << limit_kb;
+      ++out_of_memory;
+    } else {
+      ++drawn;
+      if (out.extension() == ".png") {
+        EXPECT_EQ(test::ReadFileBytes(out), test::ReadFileBytes(unlimited))
+            << "ulimit -v " << limit_kb << ": other pixels than without a limit";
+      }
+    }
+  };
+  const std::string source = "render --data " + data.string() + " --recording p1_1 ";
+  for (long limit_kb = start_kb; limit_kb <= start_kb + 100000; limit_kb += 2000) {
+    const fs::path out = MemoryLimitRoot() / ("frame-" + std::to_string(limit_kb) + ".png");
+    check(limit_kb, "a still", source + "--frame 10 --out " + out.string(), out);
+  }
+  for (long limit_kb = start_kb; limit_kb <= start_kb + 100000; limit_kb += 6000) {
+    const fs::path out = MemoryLimitRoot() / ("clip-" + std::to_string(limit_kb) + ".mp4");
+    check(limit_kb, "a clip", source + "--from 0 --to 30 --video " + out.string(), out);
+  }
+  EXPECT_GE(out_of_memory, 1) << "no limit made render run out of memory";
+  EXPECT_GE(drawn, 1) << "no limit up to " << start_kb + 100000 << " KB let render draw";
+  fs::remove_all(MemoryLimitRoot());
+}
+
 // A thread's stack is mapped whole when it starts: with 1 GB stacks under a 700 MB limit the
 // worker threads cannot start (std::system_error "Resource temporarily unavailable"), which is
 // an error naming the threads and the hint, not a bare system error.

@@ -28,11 +28,6 @@ fs::path RulesRoot() {
   return fs::path(INTENTSIM_TEST_TMPDIR) / "rules_test" / std::to_string(::getpid());
 }
 
-std::string FileText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 std::set<std::string> Names(const fs::path& dir) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
@@ -113,24 +108,24 @@ TEST_F(RulesTest, DevicesFifosLinksAndFoldersAreNeverReplacedEvenWithForce) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("link.json: is a symbolic link"));
   EXPECT_TRUE(fs::is_symlink(dir / "link.json"));
-  EXPECT_EQ(FileText(dir / "target.json"), "keep");
+  EXPECT_EQ(test::ReadFileBytes(dir / "target.json"), "keep");
   EXPECT_EQ(Names(dir), (std::set<std::string>{"p.fifo", "target.json", "link.json"}));
 }
 
 TEST_F(RulesTest, AnOutputThatIsOneOfTheCommandsInputsIsRefusedEvenWithForce) {
-  const std::string model_bytes = FileText(*model_);
+  const std::string model_bytes = test::ReadFileBytes(*model_);
   auto r = RunIntentsim(Predict(*model_ + " --force"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("--json " + *model_ + ": is an input of this command"));
-  EXPECT_EQ(FileText(*model_), model_bytes);
+  EXPECT_EQ(test::ReadFileBytes(*model_), model_bytes);
 
   const std::string human = *data_ + "/p1_1_human_data.hdf5";
-  const std::string human_bytes = FileText(human);
+  const std::string human_bytes = test::ReadFileBytes(human);
   r = RunIntentsim("render --data " + *data_ + " --recording p1_1 --frame 10 --size 64x48 --out " +
                    human + " --force");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("--out " + human + ": is an input of this command"));
-  EXPECT_EQ(FileText(human), human_bytes);
+  EXPECT_EQ(test::ReadFileBytes(human), human_bytes);
 
   // A hard link to an input is the input.
   const fs::path dir = Dir("input_link");
@@ -162,7 +157,7 @@ TEST_F(RulesTest, GenerateRefusesAFolderOfOtherParametersUnlessForce) {
       "generate --out " + mix.string() + " --participants 1 --one-session --threads 1 --actions 2";
   ASSERT_EQ(RunIntentsim(base + " --seed 1").exit_code, 0);
   const std::string human = (mix / "p1_1_human_data.hdf5").string();
-  const std::string seed1 = FileText(human);
+  const std::string seed1 = test::ReadFileBytes(human);
   EXPECT_EQ(sim::ReadRecordingAttributes((mix / "p1_1").string()).at("seed"), "1");
 
   // Kept the seed-1 recordings, said "already complete", exit 0.
@@ -172,7 +167,7 @@ TEST_F(RulesTest, GenerateRefusesAFolderOfOtherParametersUnlessForce) {
                                ": holds data of other parameters"));
   EXPECT_THAT(r.err, HasSubstr("seed 1 (this run: 2)"));
   EXPECT_THAT(r.err, HasSubstr("hint: choose another folder, or add --force"));
-  EXPECT_EQ(FileText(human), seed1);
+  EXPECT_EQ(test::ReadFileBytes(human), seed1);
   r = RunIntentsim("generate --out " + mix.string() +
                    " --participants 1 --one-session --threads 1 --actions 3 --seed 1");
   EXPECT_EQ(r.exit_code, 1);
@@ -192,8 +187,8 @@ TEST_F(RulesTest, GenerateRefusesAFolderOfOtherParametersUnlessForce) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("generated 1 recordings (0 already complete)"));
   EXPECT_EQ(sim::ReadRecordingAttributes((mix / "p1_1").string()).at("seed"), "2");
-  EXPECT_NE(FileText(human), seed1);
-  EXPECT_THAT(FileText(mix / "manifest.json"), HasSubstr("\"seed\": 2"));
+  EXPECT_NE(test::ReadFileBytes(human), seed1);
+  EXPECT_THAT(test::ReadFileBytes(mix / "manifest.json"), HasSubstr("\"seed\": 2"));
 }
 
 TEST_F(RulesTest, GenerateRewritesARecordingWhoseGazeFileWasDeleted) {
@@ -202,7 +197,7 @@ TEST_F(RulesTest, GenerateRewritesARecordingWhoseGazeFileWasDeleted) {
       "generate --out " + dir.string() + " --participants 1 --one-session --threads 1 --actions 2";
   ASSERT_EQ(RunIntentsim(args).exit_code, 0);
   const fs::path gaze = dir / "p1_1_gaze_data.hdf5";
-  const std::string bytes = FileText(gaze);
+  const std::string bytes = test::ReadFileBytes(gaze);
   fs::remove(gaze);
   // evaluate skipped it as a participant without gaze.
   auto r = RunIntentsim("evaluate --data " + dir.string() + " --participants 1 --json " +
@@ -212,7 +207,7 @@ TEST_F(RulesTest, GenerateRewritesARecordingWhoseGazeFileWasDeleted) {
   r = RunIntentsim(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("generated 1 recordings (0 already complete)"));
-  EXPECT_EQ(FileText(gaze), bytes);
+  EXPECT_EQ(test::ReadFileBytes(gaze), bytes);
 }
 
 TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace intentsim::test {
@@ -46,6 +48,12 @@ inline CommandResult RunCommand(const std::string& command) {
 inline CommandResult RunIntentsim(const std::string& args, const std::string& prefix = "") {
   return RunCommand(prefix + (prefix.empty() ? "" : " ") + std::string(INTENTSIM_BINARY) + " " +
                     args);
+}
+
+/// The bytes of the file at `path` (empty when it cannot be read): what a command wrote.
+inline std::string ReadFileBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 }  // namespace intentsim::test

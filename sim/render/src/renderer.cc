@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "address_space.h"
 #include "angles.h"
 #include "cairo_util.h"
 #include "overlay.h"
@@ -106,7 +107,8 @@ void MultPose(const Eigen::Isometry3d& X) {
 struct Renderer::Impl {
   RenderOptions options;
   OSMesaContext context = nullptr;
-  std::vector<std::uint8_t> buffer;  // RGBA, rows bottom-up
+  internal::OsMesaThreading threading;  // llvmpipe's threads (address_space.h)
+  std::vector<std::uint8_t> buffer;     // RGBA, rows bottom-up
   int buffer_w = 0, buffer_h = 0;
   std::string gl_renderer, gl_version;
   GLuint cube = 0, cylinder = 0, sphere = 0, floor = 0;
@@ -115,6 +117,7 @@ struct Renderer::Impl {
 
   void MakeCurrent(int w, int h) {
     if (w != buffer_w || h != buffer_h) {
+      internal::CheckRenderHeadroom(w, h, threading);
       buffer.assign(static_cast<size_t>(w) * h * 4, 0);
       buffer_w = w;
       buffer_h = h;
@@ -301,8 +304,14 @@ struct Renderer::Impl {
 Renderer::Renderer(const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
   options.Validate();
   impl_->options = options;
+  const internal::OsMesaThreading threading = internal::PrepareForOsMesa();
+  impl_->threading = threading;
+  internal::CheckRenderHeadroom(0, 0, threading);
   impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (impl_->context == nullptr) {
+    // Under an address-space limit a NULL context is llvmpipe out of memory.
+    const internal::AddressSpace space = internal::ReadAddressSpace();
+    if (space.limit_bytes) throw internal::OsMesaOutOfMemory(space, threading, 0, 0, 0);
     throw std::runtime_error(
         "OSMesa: OSMesaCreateContextExt(OSMESA_RGBA, 24 depth bits) failed; is libosmesa6 "
         "installed and working (try LIBGL_ALWAYS_SOFTWARE=1)?");
