@@ -1,5 +1,7 @@
 #include "evaluation_json.h"
 
+#include <optional>
+
 #include "intentsim/predictor/features.h"
 
 namespace intentsim::apps {
@@ -12,6 +14,52 @@ json Curve(const predictor::AccuracyCurve& c) {
   return {{"auc", c.Auc()}, {"accuracy", std::vector<double>(acc.begin(), acc.end())}};
 }
 
+json Optional(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json Share(int count, int total) {
+  return {{"segments", count},
+          {"share", total > 0 ? json(static_cast<double>(count) / total) : json(nullptr)}};
+}
+
+// The segment metrics of one predictor beside its curve, only the fields its kind has.
+void AddMetrics(const predictor::SegmentMetrics& m, json* j) {
+  (*j)["confidence"] = predictor::ConfidenceKindName(m.kind);
+  (*j)["segments"] = m.segments;
+  (*j)["ticks"] = m.ticks;
+  (*j)["right_at_least_once"] = Share(m.right_at_least_once, m.segments);
+  (*j)["right_at_last_tick"] = Share(m.right_at_last_tick, m.segments);
+  json stays = {{"segments", m.stays_right_sec.size()}};
+  stays["q1"] = m.stays_right ? json(m.stays_right->q1) : json(nullptr);
+  stays["median"] = m.stays_right ? json(m.stays_right->median) : json(nullptr);
+  stays["q3"] = m.stays_right ? json(m.stays_right->q3) : json(nullptr);
+  (*j)["stays_right_sec"] = stays;
+  if (m.kind != predictor::ConfidenceKind::kNone) {
+    json curve = json::array();
+    for (const predictor::ThresholdPoint& p : m.threshold_curve) {
+      curve.push_back({{"threshold", p.threshold},
+                       {"answered", p.answered},
+                       {"correct", p.correct},
+                       {"coverage", p.coverage},
+                       {"accuracy", Optional(p.accuracy)}});
+    }
+    (*j)["threshold_curve"] = curve;
+  }
+  if (m.calibration) {
+    json bins = json::array();
+    for (const predictor::ReliabilityBin& b : m.calibration->bins) {
+      bins.push_back({{"lower", b.lower},
+                      {"upper", b.upper},
+                      {"ticks", b.ticks},
+                      {"mean_confidence", Optional(b.mean_confidence)},
+                      {"accuracy", Optional(b.accuracy)}});
+    }
+    (*j)["calibration"] = {{"ticks", m.calibration->ticks},
+                           {"brier", m.calibration->brier},
+                           {"ece", m.calibration->ece},
+                           {"bins", bins}};
+  }
+}
+
 }  // namespace
 
 json EvaluationJson(const predictor::EvaluationResult& r) {
@@ -20,7 +68,9 @@ json EvaluationJson(const predictor::EvaluationResult& r) {
   j["macro"] = json::object();
   for (const auto& p : r.predictors) {
     j["objects"][p.name] = Curve(p.objects);
+    AddMetrics(p.objects_metrics, &j["objects"][p.name]);
     j["macro"][p.name] = Curve(p.macro);
+    AddMetrics(p.macro_metrics, &j["macro"][p.name]);
   }
   j["segments"] = {
       {"total", r.segments},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -68,6 +69,7 @@ void EvaluationOptions::Validate() const {
                                 "; violated constraint: >= 1");
   }
   features.Validate();
+  metrics.Validate();
 }
 
 const PredictorCurves* EvaluationResult::Find(const std::string& name) const {
@@ -96,9 +98,22 @@ std::vector<std::unique_ptr<FeaturePredictor>> MakePredictors(const std::vector<
   return predictors;
 }
 
+// The segment metrics' accumulators of one predictor (see PredictorCurves).
+struct MetricsParts {
+  SegmentMetricsAccumulator objects;
+  SegmentMetricsAccumulator macro;
+};
+
+MetricsParts MakeMetricsParts(const Predictor& predictor, const SegmentMetricsOptions& options) {
+  const bool p = predictor.scores_are_probabilities();
+  return {SegmentMetricsAccumulator(p ? ConfidenceKind::kPerClass : ConfidenceKind::kNone, options),
+          SegmentMetricsAccumulator(p ? ConfidenceKind::kAnswer : ConfidenceKind::kNone, options)};
+}
+
 // What one recording contributes; merged into the result in recording order.
 struct RecordingEvaluation {
   std::vector<PredictorCurves> curves;
+  std::vector<MetricsParts> metrics;  // per predictor
   Eigen::VectorXi segments_per_offset;
   FeatureCorrelationAccumulator correlation;
   bool skipped = false;  // no gaze
@@ -121,9 +136,12 @@ RecordingEvaluation EvaluateRecording(const FrameSource& source,
   const std::vector<std::unique_ptr<FeaturePredictor>> predictors = MakePredictors(models, options);
   const int horizon = options.horizon_frames;
   for (const auto& p : predictors) {
-    out.curves.push_back({p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon)});
+    out.curves.push_back({p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon), {}, {}});
+    out.metrics.push_back(MakeMetricsParts(*p, options.metrics));
   }
   out.segments_per_offset.setZero(horizon);
+  // One scratch tick per predictor and question, sized once (no allocation per frame).
+  std::vector<MetricTick> object_ticks(predictors.size()), macro_ticks(predictors.size());
 
   // The baselines and the correlations use options.features; a model's predictor takes the ray
   // distance it was trained with (LstmEnsemblePredictor), so the models of the other rule get
@@ -145,6 +163,10 @@ RecordingEvaluation EvaluateRecording(const FrameSource& source,
     extractor.Reset(goals);
     if (any_other) other_extractor.Reset(goals);
     for (auto& p : predictors) p->ResetGoals(goals);
+    for (MetricsParts& m : out.metrics) {
+      m.objects.BeginSegment(pick.goal);
+      m.macro.BeginSegment(pick.location);
+    }
     const int first_scored = pick.grasp - horizon;
     for (int f = pick.start; f < pick.grasp; ++f) {
       source.ReadFrame(f, &frame);
@@ -161,9 +183,25 @@ RecordingEvaluation EvaluateRecording(const FrameSource& source,
       ++out.segments_per_offset(index);
       for (size_t k = 0; k < predictors.size(); ++k) {
         const int predicted = predictors[k]->PredictedGoal();
+        const int location = frame.goal_location(predicted);
         out.curves[k].objects.Add(index, predicted == pick.goal);
-        out.curves[k].macro.Add(index, frame.goal_location(predicted) == pick.location);
+        out.curves[k].macro.Add(index, location == pick.location);
+        MetricTick& object_tick = object_ticks[k];
+        MetricTick& macro_tick = macro_ticks[k];
+        object_tick.frames_before_grasp = macro_tick.frames_before_grasp = pick.grasp - f;
+        object_tick.predicted = predicted;
+        macro_tick.predicted = location;
+        if (predictors[k]->scores_are_probabilities()) {
+          object_tick.probabilities = predictors[k]->scores();
+          macro_tick.confidence = predictors[k]->scores()(predicted);
+        }
+        out.metrics[k].objects.AddTick(object_tick);
+        out.metrics[k].macro.AddTick(macro_tick);
       }
+    }
+    for (MetricsParts& m : out.metrics) {
+      m.objects.EndSegment();
+      m.macro.EndSegment();
     }
     ++out.segments;
   }
@@ -196,14 +234,17 @@ EvaluationResult Evaluate(const FrameSourceSet& sources, const std::vector<Named
   EvaluationResult result;
   const int horizon = options.horizon_frames;
   for (const auto& p : predictors) {
-    result.predictors.push_back({p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon)});
+    result.predictors.push_back(
+        {p->name(), AccuracyCurve(horizon), AccuracyCurve(horizon), {}, {}});
   }
   result.segments_per_offset.setZero(horizon);
 
   // One recording per thread at a time. The curves and counters are integer sums (any order);
-  // the correlation sums are kept per recording and merged in recording order.
+  // the correlation sums and the segment metrics (sums of probabilities, per-segment times) are
+  // kept per recording and merged in recording order.
   const int count = sources.size();
   std::vector<FeatureCorrelationAccumulator> correlations(count);
+  std::vector<std::vector<MetricsParts>> metrics(count);
   std::mutex mutex;
   internal::ForEachRecording(
       count, options.threads,
@@ -217,6 +258,7 @@ EvaluationResult Evaluate(const FrameSourceSet& sources, const std::vector<Named
           part = EvaluateRecording(*source, models, options);
         }
         correlations[k] = part.correlation;
+        metrics[k] = std::move(part.metrics);
         const std::lock_guard lock(mutex);
         if (part.skipped) ++result.skipped_recordings;
         if (part.segments == 0) return;
@@ -240,6 +282,18 @@ EvaluationResult Evaluate(const FrameSourceSet& sources, const std::vector<Named
                                 " without gaze); hint: the recordings need segmentations with "
                                 "null segments followed by goal objects");
   }
+  std::vector<MetricsParts> merged;
+  for (const auto& p : predictors) merged.push_back(MakeMetricsParts(*p, options.metrics));
+  for (const std::vector<MetricsParts>& part : metrics) {
+    for (size_t p = 0; p < part.size(); ++p) {
+      merged[p].objects.Merge(part[p].objects);
+      merged[p].macro.Merge(part[p].macro);
+    }
+  }
+  for (size_t p = 0; p < merged.size(); ++p) {
+    result.predictors[p].objects_metrics = merged[p].objects.Metrics();
+    result.predictors[p].macro_metrics = merged[p].macro.Metrics();
+  }
   FeatureCorrelationAccumulator correlation;
   for (const FeatureCorrelationAccumulator& c : correlations) correlation.Merge(c);
   result.correlation = correlation.count() >= 2
@@ -259,13 +313,29 @@ std::string FormatAucTable(const EvaluationResult& result) {
   for (const auto& p : result.predictors) width = std::max(width, p.name.size());
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof(line), "%-*s  %10s  %10s\n", static_cast<int>(width), "predictor",
-                "AUC object", "AUC macro");
+  std::snprintf(line, sizeof(line), "%-*s  %10s  %10s  %9s  %6s  %6s  %6s\n",
+                static_cast<int>(width), "predictor", "AUC object", "AUC macro", "stays [s]",
+                "at end", "Brier", "ECE");
   out << line;
-  out << std::string(width + 24, '-') << "\n";
+  out << std::string(width + 61, '-') << "\n";
+  auto number = [](std::optional<double> v, const char* format) {
+    char text[32] = "-";
+    if (v) std::snprintf(text, sizeof(text), format, *v);
+    return std::string(text);
+  };
   for (const auto& p : result.predictors) {
-    std::snprintf(line, sizeof(line), "%-*s  %10.2f  %10.2f\n", static_cast<int>(width),
-                  p.name.c_str(), p.objects.Auc(), p.macro.Auc());
+    const SegmentMetrics& m = p.objects_metrics;
+    std::optional<double> median, at_end, brier, ece;
+    if (m.stays_right) median = m.stays_right->median;
+    if (m.segments > 0) at_end = 100.0 * m.right_at_last_tick / m.segments;
+    if (m.calibration) {
+      brier = m.calibration->brier;
+      ece = m.calibration->ece;
+    }
+    std::snprintf(line, sizeof(line), "%-*s  %10.2f  %10.2f  %9s  %6s  %6s  %6s\n",
+                  static_cast<int>(width), p.name.c_str(), p.objects.Auc(), p.macro.Auc(),
+                  number(median, "%.2f").c_str(), number(at_end, "%.0f%%").c_str(),
+                  number(brier, "%.3f").c_str(), number(ece, "%.3f").c_str());
     out << line;
   }
   const int horizon = static_cast<int>(result.segments_per_offset.size());
@@ -275,6 +345,9 @@ std::string FormatAucTable(const EvaluationResult& result) {
         << " frames; max AUC " << horizon;
   }
   out << "\n";
+  out << "objects: stays = median time before the grasp from which the answer stays right (of\n"
+         "  the segments right at the end); at end = share right at the last frame; Brier, ECE =\n"
+         "  calibration of the per-goal probabilities (models only)\n";
   return out.str();
 }
 

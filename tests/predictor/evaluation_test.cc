@@ -15,6 +15,18 @@ using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 using testing::ToySource;
 
+// A model of `variant` on the selected features with untrained weights (20 hidden units, seed
+// 1), unit feature means and a window of `window_samples` (0: whole history).
+std::shared_ptr<LstmModel> UntrainedModel(Variant variant, int window_samples) {
+  auto model = std::make_shared<LstmModel>();
+  model->variant = variant;
+  model->feature_names = SelectedFeatureNames();
+  model->feature_mean = Eigen::VectorXd::Ones(5);
+  model->weights = InitLstmWeights(5, 20, 1);
+  model->window_samples = window_samples;
+  return model;
+}
+
 TEST(AccuracyCurveTest, AucOfAToyCurve) {
   // Horizon 4; three segments cover index 3 and 2, one (short) segment misses indices 0 and 1.
   AccuracyCurve curve(4);
@@ -76,6 +88,60 @@ TEST(EvaluateTest, BaselinesOnToyDataCountSegmentsPerOffset) {
   EXPECT_EQ(r.correlation.rows(), kNumFeatures);
   EXPECT_NEAR(r.correlation(0, 0), 1.0, 1e-12);
   EXPECT_THAT(FormatAucTable(r), HasSubstr("cum_gaze"));
+}
+
+// The segment metrics count the frames of the accuracy curve: every frame of the horizon is a
+// tick, the last tick is index horizon - 1, threshold 0 answers every tick. Baselines have no
+// probabilities, so no threshold curve or calibration; a model has both for objects and the
+// threshold curve for macro locations.
+TEST(EvaluateTest, SegmentMetricsAgreeWithTheCurves) {
+  ToySource::Options o;
+  o.participant = 6;
+  o.picks = 8;
+  o.min_approach_frames = 200;
+  ToySource source(o);
+  const EvaluationResult r = Evaluate({&source}, {{"m", UntrainedModel(Variant::kLstmBuff, 20)}});
+  for (const PredictorCurves& p : r.predictors) {
+    SCOPED_TRACE(p.name);
+    const bool is_model = p.name == "m";
+    for (const auto& [curve, metrics] :
+         {std::pair{&p.objects, &p.objects_metrics}, std::pair{&p.macro, &p.macro_metrics}}) {
+      EXPECT_EQ(metrics->segments, 8);
+      EXPECT_EQ(metrics->ticks, curve->counts().sum());
+      EXPECT_EQ(metrics->right_at_last_tick, curve->correct()(359));
+      EXPECT_EQ(static_cast<int>(metrics->stays_right_sec.size()), metrics->right_at_last_tick);
+      EXPECT_GE(metrics->right_at_least_once, metrics->right_at_last_tick);
+      for (double t : metrics->stays_right_sec) {
+        EXPECT_GT(t, 0.0);
+        EXPECT_LE(t, 3.0);  // within the horizon
+      }
+      EXPECT_EQ(metrics->threshold_curve.empty(), !is_model);
+      if (is_model) {
+        EXPECT_EQ(metrics->threshold_curve[0].answered, curve->counts().sum());
+        EXPECT_EQ(metrics->threshold_curve[0].correct, curve->correct().sum());
+      }
+    }
+    EXPECT_EQ(p.objects_metrics.kind, is_model ? ConfidenceKind::kPerClass : ConfidenceKind::kNone);
+    EXPECT_EQ(p.macro_metrics.kind, is_model ? ConfidenceKind::kAnswer : ConfidenceKind::kNone);
+    EXPECT_EQ(p.objects_metrics.calibration.has_value(), is_model);
+    EXPECT_FALSE(p.macro_metrics.calibration.has_value());
+  }
+  // The right hand reaches the goal at the end: its baseline is right at every last tick.
+  EXPECT_EQ(r.Find("rhand_euc")->objects_metrics.right_at_last_tick, 8);
+  const Calibration& c = *r.Find("m")->objects_metrics.calibration;
+  long long binned = 0;
+  for (const ReliabilityBin& b : c.bins) binned += b.ticks;
+  EXPECT_EQ(binned, c.ticks);
+  EXPECT_GT(c.brier, 0.0);
+  EXPECT_LE(c.brier, 10.0);  // ten goals
+  EXPECT_GE(c.ece, 0.0);
+  EXPECT_LE(c.ece, 1.0);
+  // The table has the metrics' columns; baselines show "-" for Brier and ECE.
+  const std::string table = FormatAucTable(r);
+  EXPECT_THAT(table, HasSubstr("stays [s]"));
+  EXPECT_THAT(table, HasSubstr("ECE"));
+  EXPECT_THAT(table,
+              ::testing::ContainsRegex("\ngaze +[0-9.]+ +[0-9.]+ +[0-9.-]+ +[0-9]+% +- +-\n"));
 }
 
 TEST(EvaluateTest, BadSplitsAreClearErrors) {
@@ -170,6 +236,24 @@ void ExpectSameCurves(const EvaluationResult& a, const EvaluationResult& b) {
   EXPECT_EQ(a.invalid_gaze_frames, b.invalid_gaze_frames);
   // Bit for bit: the correlation sums are merged in recording order whatever the threads.
   EXPECT_EQ(a.correlation, b.correlation);
+  // So are the segment metrics (per-segment times in recording order, probability sums).
+  for (size_t k = 0; k < a.predictors.size(); ++k) {
+    for (const auto& [x, y] :
+         {std::pair{&a.predictors[k].objects_metrics, &b.predictors[k].objects_metrics},
+          std::pair{&a.predictors[k].macro_metrics, &b.predictors[k].macro_metrics}}) {
+      EXPECT_EQ(x->stays_right_sec, y->stays_right_sec) << k;
+      EXPECT_EQ(x->right_at_least_once, y->right_at_least_once) << k;
+      ASSERT_EQ(x->threshold_curve.size(), y->threshold_curve.size()) << k;
+      for (size_t t = 0; t < x->threshold_curve.size(); ++t) {
+        EXPECT_EQ(x->threshold_curve[t].correct, y->threshold_curve[t].correct) << k;
+      }
+      ASSERT_EQ(x->calibration.has_value(), y->calibration.has_value()) << k;
+      if (x->calibration) {
+        EXPECT_EQ(x->calibration->brier, y->calibration->brier) << k;
+        EXPECT_EQ(x->calibration->ece, y->calibration->ece) << k;
+      }
+    }
+  }
 }
 
 // Streaming (one recording opened per thread at a time) against the sources all in memory, and
@@ -299,12 +383,7 @@ TEST(PredictSegmentsTest, OneTickEverySampleStep) {
   ToySource::Options o;
   o.picks = 2;
   ToySource source(o);
-  auto model = std::make_shared<LstmModel>();
-  model->variant = Variant::kLstmSelect;
-  model->feature_names = SelectedFeatureNames();
-  model->feature_mean = Eigen::VectorXd::Ones(5);
-  model->weights = InitLstmWeights(5, 20, 1);
-  const auto segments = PredictSegments(source, model);
+  const auto segments = PredictSegments(source, UntrainedModel(Variant::kLstmSelect, 0));
   ASSERT_EQ(segments.size(), 2u);
   const PickSegment& pick = segments[0].pick;
   ASSERT_EQ(static_cast<int>(segments[0].ticks.size()), (pick.frames() + 9) / 10);

@@ -31,6 +31,8 @@ class LstmEnsemblePredictor : public FeaturePredictor {
   void Observe(const FeatureMatrix& raw) override;
   /// Goal probabilities of the last sample (num_goals); 0.5 before the first.
   const Eigen::VectorXd& scores() const override { return scores_; }
+  /// True: each score is the network's softmax probability of "the goal".
+  bool scores_are_probabilities() const override { return true; }
   /// Highest score; for the enhanced variant, the threshold rules.
   int PredictedGoal() const override;
 

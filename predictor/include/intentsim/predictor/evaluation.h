@@ -7,6 +7,11 @@
 // Offset index i of a curve is the frame grasp - horizon + i: index 0 is 3 s before the grasp,
 // index horizon - 1 the last frame before it. A segment shorter than the horizon contributes only
 // to the indices it covers; segments_per_offset says how many segments stand behind each index.
+//
+// Beside the curves, each predictor gets the segment metrics of metrics.h over the same frames
+// (every frame of the horizon is a tick): when the answer becomes right for good, the segments
+// right at least once and at the end, and for predictors whose scores are probabilities the
+// act-or-hold curve and the calibration.
 
 #include <Eigen/Core>
 #include <functional>
@@ -16,6 +21,7 @@
 
 #include "intentsim/predictor/ensemble.h"
 #include "intentsim/predictor/features.h"
+#include "intentsim/predictor/metrics.h"
 #include "intentsim/predictor/model.h"
 #include "intentsim/predictor/stream.h"
 
@@ -67,18 +73,28 @@ struct EvaluationOptions {
   /// Include every single-cue baseline (one per feature).
   bool baselines = true;
   FeatureOptions features;
+  /// Thresholds, bins and frame rate (frames to seconds, 120 Hz) of the segment metrics.
+  SegmentMetricsOptions metrics;
   /// Recordings evaluated in parallel (each thread holds one recording in memory). The result is
   /// the same for every value.
   int threads = 1;
-  /// Throws std::invalid_argument on horizon_frames < 1, threads < 1 or bad feature options.
+  /// Throws std::invalid_argument on horizon_frames < 1, threads < 1, bad feature or metrics
+  /// options.
   void Validate() const;
 };
 
-/// Curves of one predictor.
+/// Curves and segment metrics of one predictor.
 struct PredictorCurves {
   std::string name;
   AccuracyCurve objects;
   AccuracyCurve macro;
+  /// Objects: the answer is the predicted goal; a predictor whose scores are probabilities
+  /// (Predictor::scores_are_probabilities) has ConfidenceKind::kPerClass, the others kNone.
+  SegmentMetrics objects_metrics;
+  /// Macro locations: the answer is the current location of the predicted goal; its confidence
+  /// is the probability of the predicted goal (kAnswer) where the scores are probabilities (the
+  /// per-goal probabilities give no probability per location), else kNone.
+  SegmentMetrics macro_metrics;
 };
 
 /// What Evaluate found.
@@ -119,7 +135,9 @@ EvaluationResult Evaluate(const std::vector<const FrameSource*>& sources,
                           const EvaluationOptions& options = {},
                           const EvaluationProgress& progress = {});
 
-/// The paper-style table (AUC of objects and macro locations per predictor) as text.
+/// The paper-style table as text: per predictor the AUC of objects and macro locations, then four
+/// object metrics: the median time before the grasp from which the answer stays right, the share
+/// of segments right at the last frame, Brier score and ECE ("-" where they do not apply).
 std::string FormatAucTable(const EvaluationResult& result);
 
 /// Participant numbers from "1,2,4,5", "1-7" or a mix ("1-2,4"). Throws std::invalid_argument.

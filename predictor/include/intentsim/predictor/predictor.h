@@ -28,6 +28,10 @@ class Predictor {
   virtual const Eigen::VectorXd& scores() const = 0;
   /// Index of the predicted goal. Default: the highest score, ties to the lowest index.
   virtual int PredictedGoal() const;
+  /// Whether scores() are probabilities in [0, 1], one per goal, so that the evaluation reports
+  /// their calibration and the confidence-threshold curve (metrics.h). Default: false (scores
+  /// that only rank the goals, e.g. negated distances).
+  virtual bool scores_are_probabilities() const { return false; }
 };
 
 /// Index of the largest value, ties to the lowest index. Throws std::invalid_argument when empty.
