@@ -14,8 +14,8 @@ using ::testing::ThrowsMessage;
 
 // A curve whose accuracy is `correct` at every one of `horizon` offsets (one segment each).
 predictor::PredictorCurves Curves(const std::string& name, double object_rate, int horizon = 12) {
-  predictor::PredictorCurves c{name, predictor::AccuracyCurve(horizon),
-                               predictor::AccuracyCurve(horizon)};
+  predictor::PredictorCurves c{
+      name, predictor::AccuracyCurve(horizon), predictor::AccuracyCurve(horizon), {}, {}};
   for (int i = 0; i < horizon; ++i) {
     c.objects.Add(i, i < object_rate * horizon);
     c.macro.Add(i, true);
@@ -63,6 +63,40 @@ TEST(EvaluationPlotsTest, FiguresFollowThePaper) {
   ASSERT_EQ(plots.correlation.size(), 1u);
   EXPECT_EQ(plots.correlation[0].second.names.size(), static_cast<size_t>(predictor::kNumFeatures));
   for (const auto& [stem, fig] : plots.accuracy) EXPECT_NO_THROW(fig.Validate()) << stem;
+}
+
+// Only predictors with probabilities (calibration of their object metrics) get a reliability
+// curve; without any there is no reliability figure.
+TEST(EvaluationPlotsTest, ReliabilityDiagramOfTheModelsWithProbabilities) {
+  predictor::EvaluationResult r = Result();
+  EXPECT_TRUE(EvaluationPlots(r, "test").reliability.empty());
+  predictor::SegmentMetrics m;
+  m.kind = predictor::ConfidenceKind::kPerClass;
+  m.calibration.emplace();
+  m.calibration->ece = 0.125;
+  for (int b = 0; b < 4; ++b) {
+    predictor::ReliabilityBin bin;
+    bin.lower = b / 4.0;
+    bin.upper = (b + 1) / 4.0;
+    bin.ticks = b == 0 ? 0 : 10;
+    if (b > 0) {
+      bin.mean_confidence = bin.lower + 0.1;
+      bin.accuracy = 0.5;
+    }
+    m.calibration->bins.push_back(bin);
+  }
+  r.predictors[r.predictors.size() - 2].objects_metrics = m;  // lstm-buff
+  const PaperPlots plots = EvaluationPlots(r, "participants 6,7");
+  ASSERT_EQ(plots.reliability.size(), 1u);
+  EXPECT_EQ(plots.reliability[0].first, "reliability");
+  const ReliabilityFigure& fig = plots.reliability[0].second;
+  EXPECT_THAT(fig.bin_edges, ElementsAre(0.0, 0.25, 0.5, 0.75, 1.0));
+  ASSERT_EQ(fig.curves.size(), 1u);
+  EXPECT_EQ(fig.curves[0].name, "lstm-buff");
+  EXPECT_DOUBLE_EQ(fig.curves[0].ece, 0.125);
+  EXPECT_THAT(fig.curves[0].ticks, ElementsAre(0, 10, 10, 10));
+  EXPECT_DOUBLE_EQ(fig.curves[0].mean_confidence[2], 0.6);
+  EXPECT_NO_THROW(fig.Validate());
 }
 
 TEST(EvaluationPlotsTest, NoNogazeFigureWithoutSuchAModel) {

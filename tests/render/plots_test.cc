@@ -215,6 +215,65 @@ SegmentFigure ExampleSegment() {
   return fig;
 }
 
+// Two predictors over ten bins: "calibrated" on the diagonal, "overconfident" below it.
+ReliabilityFigure TwoReliabilities() {
+  ReliabilityFigure fig;
+  fig.title = "Calibration, objects (synthetic example)";
+  for (int b = 0; b <= 10; ++b) fig.bin_edges.push_back(b / 10.0);
+  ReliabilityCurve calibrated{"calibrated", 0.0, {}, {}, {}};
+  ReliabilityCurve overconfident{"overconfident", 0.2, {}, {}, {}};
+  for (int b = 0; b < 10; ++b) {
+    const double mid = (b + 0.5) / 10.0;
+    calibrated.ticks.push_back(b == 3 ? 0 : 100);  // bin 3 empty: skipped
+    calibrated.mean_confidence.push_back(b == 3 ? 0.0 : mid);
+    calibrated.accuracy.push_back(b == 3 ? 0.0 : mid);
+    overconfident.ticks.push_back(50);
+    overconfident.mean_confidence.push_back(mid);
+    overconfident.accuracy.push_back(0.6 * mid);
+  }
+  fig.curves = {calibrated, overconfident};
+  return fig;
+}
+
+TEST(PlotsTest, ReliabilityPointsAreDrawnAtTheirAccuracy) {
+  PlotOptions options;
+  const Image image = PlotReliability(TwoReliabilities(), options);
+  const double f = options.font_size_px;
+  const double x0 = 5.0 * f, x1 = options.width_px - 1.5 * f;
+  const double y0 = 3.0 * f, y1 = options.height_px - 3.6 * f;
+  // Bin 8 (mean confidence 0.85): blue (first curve) at accuracy 0.85, orange (second) at 0.51.
+  const int x = static_cast<int>(std::round(x0 + 0.85 * (x1 - x0)));
+  const std::vector<int> blue = RowsOfColour(image, x, {31, 119, 180});
+  const std::vector<int> orange = RowsOfColour(image, x, {255, 127, 14});
+  ASSERT_FALSE(blue.empty());
+  ASSERT_FALSE(orange.empty());
+  EXPECT_NEAR(0.5 * (blue.front() + blue.back()), y1 - 0.85 * (y1 - y0), 3.0);
+  EXPECT_NEAR(0.5 * (orange.front() + orange.back()), y1 - 0.51 * (y1 - y0), 3.0);
+  const std::string csv = ReliabilityCsv(TwoReliabilities());
+  EXPECT_THAT(csv, StartsWith("bin_lower,bin_upper,calibrated_ticks,calibrated_confidence,"
+                              "calibrated_accuracy,overconfident_ticks,"));
+  EXPECT_THAT(csv, HasSubstr("\n0.3,0.4,0,,,50,0.35,0.21\n"));  // the empty bin has no values
+  EXPECT_THAT(csv, HasSubstr("\nece,,0,,,0.2,,\n"));
+}
+
+TEST(PlotsTest, InvalidReliabilityFiguresNameTheCurve) {
+  ReliabilityFigure fig = TwoReliabilities();
+  fig.curves[1].accuracy[4] = 1.5;
+  EXPECT_THAT([&] { fig.Validate(); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("curve 'overconfident' bin 4 value 1.5000 is outside [0, 1]")));
+  fig = TwoReliabilities();
+  fig.curves[0].ticks.pop_back();
+  EXPECT_THAT([&] { fig.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("curve 'calibrated' has 9 ticks")));
+  fig = TwoReliabilities();
+  fig.curves[0].accuracy[3] = 7.0;  // an empty bin's values are not read
+  EXPECT_NO_THROW(fig.Validate());
+  fig.bin_edges = {0.0};
+  EXPECT_THAT([&] { fig.Validate(); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("1 bin edges")));
+}
+
 TEST(PlotsTest, ExampleFiguresForTheDocs) {
   const std::string dir = std::string(INTENTSIM_TEST_TMPDIR) + "/render_plot_examples";
   PaperPlots plots;
@@ -223,8 +282,9 @@ TEST(PlotsTest, ExampleFiguresForTheDocs) {
   plots.accuracy.emplace_back("accuracy_objects", ExampleAccuracy());
   plots.correlation.emplace_back("feature_correlation", ExampleCorrelation());
   plots.segments.emplace_back("segment_example", ExampleSegment());
+  plots.reliability.emplace_back("reliability_example", TwoReliabilities());
   const std::vector<std::string> written = WritePaperPlots(plots, dir);
-  ASSERT_EQ(written.size(), 6u);
+  ASSERT_EQ(written.size(), 8u);
   const Image image = ReadPng(dir + "/feature_correlation.png");
   EXPECT_EQ(image.width_px, 640);
   EXPECT_EQ(image.height_px, 420);

@@ -41,6 +41,19 @@ std::vector<const PredictorCurves*> BestBaselines(const predictor::EvaluationRes
   return b;
 }
 
+// The reliability curve of a predictor's object probabilities (its metrics have calibration).
+ReliabilityCurve ToReliability(const std::string& name, const predictor::Calibration& c) {
+  ReliabilityCurve curve;
+  curve.name = name;
+  curve.ece = c.ece;
+  for (const predictor::ReliabilityBin& b : c.bins) {
+    curve.ticks.push_back(b.ticks);
+    curve.mean_confidence.push_back(b.mean_confidence.value_or(0.0));
+    curve.accuracy.push_back(b.accuracy.value_or(0.0));
+  }
+  return curve;
+}
+
 bool Any(const std::string&) { return true; }
 bool WithoutGaze(const std::string& name) { return name.find("gaze") == std::string::npos; }
 
@@ -75,6 +88,21 @@ PaperPlots EvaluationPlots(const predictor::EvaluationResult& r, const std::stri
   if (!objects.curves.empty()) plots.accuracy.emplace_back("objects", objects);
   if (!macro.curves.empty()) plots.accuracy.emplace_back("macro", macro);
   if (has_nogaze_model) plots.accuracy.emplace_back("nogaze", nogaze);
+  ReliabilityFigure reliability;
+  reliability.title = "Calibration, objects (" + split + ")";
+  for (const auto& p : r.predictors) {
+    const auto& calibration = p.objects_metrics.calibration;
+    if (!calibration) continue;
+    if (reliability.bin_edges.empty()) {
+      for (const predictor::ReliabilityBin& b : calibration->bins) {
+        reliability.bin_edges.push_back(b.lower);
+      }
+      if (!calibration->bins.empty())
+        reliability.bin_edges.push_back(calibration->bins.back().upper);
+    }
+    reliability.curves.push_back(ToReliability(p.name, *calibration));
+  }
+  if (!reliability.curves.empty()) plots.reliability.emplace_back("reliability", reliability);
   if (r.correlation.size() > 0) {
     CorrelationFigure c;
     c.title = "Feature correlation (" + split + ")";

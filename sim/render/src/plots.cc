@@ -149,6 +149,44 @@ void Polyline(cairo_t* cr, const Axes& a, const std::vector<double>& xs,
   cairo_stroke(cr);
 }
 
+// The axes box of a one-panel plot over [xmin, xmax] x [ymin, ymax]: room above for the title,
+// left and below for the tick and axis labels.
+Axes OnePanel(const PlotOptions& o, double xmin, double xmax, double ymin, double ymax) {
+  const double f = o.font_size_px;
+  return {5.0 * f, 3.0 * f, o.width_px - 1.5 * f, o.height_px - 3.6 * f, xmin, xmax, ymin, ymax};
+}
+
+// Saves the state and clips drawing to the axes box (undo with cairo_restore).
+void ClipToAxes(cairo_t* cr, const Axes& a) {
+  cairo_save(cr);
+  cairo_rectangle(cr, a.x0, a.y0, a.x1 - a.x0, a.y1 - a.y0);
+  cairo_clip(cr);
+}
+
+// A legend box in the upper left of the axes: one line per text in the colour of its curve.
+void DrawLegend(cairo_t* cr, const Axes& a, double f, const std::vector<std::string>& texts) {
+  cairo_set_font_size(cr, f);
+  double w = 0.0;
+  for (const std::string& t : texts) w = std::max(w, TextWidth(cr, t));
+  const double lx = a.x0 + 0.6 * f, ly = a.y0 + 0.6 * f, lh = 1.4 * f;
+  cairo_rectangle(cr, lx, ly, w + 3.4 * f, lh * texts.size() + 0.6 * f);
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+  cairo_fill_preserve(cr);
+  SetColour(cr, kInk);
+  cairo_set_line_width(cr, 0.8);
+  cairo_stroke(cr);
+  for (size_t c = 0; c < texts.size(); ++c) {
+    const double y = ly + 0.3 * f + lh * (c + 0.5);
+    SetColour(cr, CurveColour(static_cast<int>(c)));
+    cairo_set_line_width(cr, 2.5);
+    cairo_move_to(cr, lx + 0.5 * f, y);
+    cairo_line_to(cr, lx + 2.4 * f, y);
+    cairo_stroke(cr);
+    SetColour(cr, kInk);
+    DrawText(cr, lx + 2.9 * f, y + 0.35 * f, texts[c]);
+  }
+}
+
 void ThrowIfNotFinite(const std::vector<double>& v, const std::string& what) {
   for (size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
@@ -246,6 +284,47 @@ void SegmentFigure::Validate() const {
   }
 }
 
+void ReliabilityFigure::Validate() const {
+  const std::string where = "ReliabilityFigure '" + title + "'";
+  if (curves.empty()) throw std::invalid_argument(where + ": no curves");
+  if (bin_edges.size() < 2) {
+    throw std::invalid_argument(where + ": " + std::to_string(bin_edges.size()) +
+                                " bin edges; violated constraint: at least 2");
+  }
+  ThrowIfNotFinite(bin_edges, where + ": bin_edges");
+  for (size_t i = 1; i < bin_edges.size(); ++i) {
+    if (!(bin_edges[i] > bin_edges[i - 1])) {
+      throw std::invalid_argument(where + ": bin_edges[" + std::to_string(i) +
+                                  "] = " + Fixed(bin_edges[i], 4) + " does not increase");
+    }
+  }
+  const size_t bins = bin_edges.size() - 1;
+  for (const ReliabilityCurve& c : curves) {
+    const std::string curve = where + ": curve '" + c.name + "'";
+    if (c.ticks.size() != bins || c.mean_confidence.size() != bins || c.accuracy.size() != bins) {
+      throw std::invalid_argument(curve + " has " + std::to_string(c.ticks.size()) + " ticks, " +
+                                  std::to_string(c.mean_confidence.size()) + " confidence and " +
+                                  std::to_string(c.accuracy.size()) + " accuracy values for " +
+                                  std::to_string(bins) + " bins");
+    }
+    if (!(c.ece >= 0.0 && c.ece <= 1.0)) {
+      throw std::invalid_argument(curve + " ECE = " + Fixed(c.ece, 4) + " is outside [0, 1]");
+    }
+    for (size_t b = 0; b < bins; ++b) {
+      if (c.ticks[b] < 0) {
+        throw std::invalid_argument(curve + " ticks[" + std::to_string(b) + "] is negative");
+      }
+      if (c.ticks[b] == 0) continue;
+      for (const double v : {c.mean_confidence[b], c.accuracy[b]}) {
+        if (!(v >= 0.0 && v <= 1.0)) {
+          throw std::invalid_argument(curve + " bin " + std::to_string(b) + " value " +
+                                      Fixed(v, 4) + " is outside [0, 1]");
+        }
+      }
+    }
+  }
+}
+
 Image PlotAccuracy(const AccuracyFigure& figure, const PlotOptions& options) {
   options.Validate();
   figure.Validate();
@@ -256,13 +335,10 @@ Image PlotAccuracy(const AccuracyFigure& figure, const PlotOptions& options) {
   const size_t n = figure.curves[0].accuracy.size();
   std::vector<double> xs(n);
   for (size_t i = 0; i < n; ++i) xs[i] = figure.start_sec + i * figure.step_sec;
-  Axes a{5.0 * f, 3.0 * f, options.width_px - 1.5 * f, options.height_px - 3.6 * f, 0, 0, 0.0, 1.0};
-  a.xmin = std::min(xs.front(), 0.0);
-  a.xmax = std::max(xs.back() + figure.step_sec, 0.0);
+  const Axes a = OnePanel(options, std::min(xs.front(), 0.0),
+                          std::max(xs.back() + figure.step_sec, 0.0), 0.0, 1.0);
   DrawAxes(cr, a, f, "time to grasp [s]", "accuracy", 1, 1);
-  cairo_save(cr);
-  cairo_rectangle(cr, a.x0, a.y0, a.x1 - a.x0, a.y1 - a.y0);
-  cairo_clip(cr);
+  ClipToAxes(cr, a);
   cairo_set_line_width(cr, 2.0);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (size_t c = 0; c < figure.curves.size(); ++c) {
@@ -271,30 +347,10 @@ Image PlotAccuracy(const AccuracyFigure& figure, const PlotOptions& options) {
   }
   cairo_restore(cr);
   // Legend in the upper left of the plot area (accuracy rises towards the grasp on the right).
-  cairo_set_font_size(cr, f);
-  double w = 0.0;
   std::vector<std::string> texts;
-  for (const AccuracyCurve& c : figure.curves) {
+  for (const AccuracyCurve& c : figure.curves)
     texts.push_back(c.name + " (AUC " + Fixed(c.auc, 1) + ")");
-    w = std::max(w, TextWidth(cr, texts.back()));
-  }
-  const double lx = a.x0 + 0.6 * f, ly = a.y0 + 0.6 * f, lh = 1.4 * f;
-  cairo_rectangle(cr, lx, ly, w + 3.4 * f, lh * texts.size() + 0.6 * f);
-  cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
-  cairo_fill_preserve(cr);
-  SetColour(cr, kInk);
-  cairo_set_line_width(cr, 0.8);
-  cairo_stroke(cr);
-  for (size_t c = 0; c < texts.size(); ++c) {
-    const double y = ly + 0.3 * f + lh * (c + 0.5);
-    SetColour(cr, CurveColour(static_cast<int>(c)));
-    cairo_set_line_width(cr, 2.5);
-    cairo_move_to(cr, lx + 0.5 * f, y);
-    cairo_line_to(cr, lx + 2.4 * f, y);
-    cairo_stroke(cr);
-    SetColour(cr, kInk);
-    DrawText(cr, lx + 2.9 * f, y + 0.35 * f, texts[c]);
-  }
+  DrawLegend(cr, a, f, texts);
   return canvas.Finish();
 }
 
@@ -412,9 +468,7 @@ Image PlotSegment(const SegmentFigure& figure, const PlotOptions& options) {
   DrawAxes(cr, top, f, "", figure.feature_name, 1, 2, false);
   DrawAxes(cr, bottom, f, "time to grasp [s]", figure.score_name, 1, 2);
   for (const Axes* a : {&top, &bottom}) {
-    cairo_save(cr);
-    cairo_rectangle(cr, a->x0, a->y0, a->x1 - a->x0, a->y1 - a->y0);
-    cairo_clip(cr);
+    ClipToAxes(cr, *a);
     cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
     // Others in black first, the grasped goal in green on top.
     for (int pass = 0; pass < 2; ++pass) {
@@ -447,6 +501,50 @@ Image PlotSegment(const SegmentFigure& figure, const PlotOptions& options) {
     SetColour(cr, kInk);
     DrawText(cr, lx + 2.5 * f, y + 0.35 * f, items[i].second);
   }
+  return canvas.Finish();
+}
+
+Image PlotReliability(const ReliabilityFigure& figure, const PlotOptions& options) {
+  options.Validate();
+  figure.Validate();
+  Canvas canvas(options);
+  cairo_t* cr = canvas.cr.get();
+  const double f = options.font_size_px;
+  DrawTitle(cr, figure.title, options.width_px, f);
+  const Axes a = OnePanel(options, 0.0, 1.0, 0.0, 1.0);
+  DrawAxes(cr, a, f, "confidence", "accuracy", 1, 1);
+  ClipToAxes(cr, a);
+  // Perfect calibration: accuracy = confidence.
+  const double dash[] = {6.0, 4.0};
+  cairo_set_dash(cr, dash, 2, 0.0);
+  SetColour(cr, kInk, 0.5);
+  cairo_set_line_width(cr, 1.2);
+  Polyline(cr, a, {0.0, 1.0}, {0.0, 1.0});
+  cairo_restore(cr);
+  // Lines and markers unclipped: every point is inside [0, 1]^2, and a marker at accuracy 1 or
+  // confidence 1 stays whole.
+  cairo_set_line_width(cr, 2.0);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (size_t c = 0; c < figure.curves.size(); ++c) {
+    const ReliabilityCurve& curve = figure.curves[c];
+    std::vector<double> xs, ys;
+    for (size_t b = 0; b < curve.ticks.size(); ++b) {
+      if (curve.ticks[b] == 0) continue;
+      xs.push_back(curve.mean_confidence[b]);
+      ys.push_back(curve.accuracy[b]);
+    }
+    SetColour(cr, CurveColour(static_cast<int>(c)));
+    Polyline(cr, a, xs, ys);
+    for (size_t i = 0; i < xs.size(); ++i) {
+      cairo_arc(cr, a.X(xs[i]), a.Y(ys[i]), 0.3 * f, 0.0, 2.0 * M_PI);
+      cairo_fill(cr);
+    }
+  }
+  std::vector<std::string> texts;
+  for (const ReliabilityCurve& c : figure.curves) {
+    texts.push_back(c.name + " (ECE " + Fixed(c.ece, 3) + ")");
+  }
+  DrawLegend(cr, a, f, texts);
   return canvas.Finish();
 }
 
@@ -497,6 +595,32 @@ std::string SegmentCsv(const SegmentFigure& figure) {
   return out.str();
 }
 
+std::string ReliabilityCsv(const ReliabilityFigure& figure) {
+  figure.Validate();
+  std::ostringstream out;
+  out << "bin_lower,bin_upper";
+  for (const auto& c : figure.curves) {
+    out << "," << Quote(c.name + "_ticks") << "," << Quote(c.name + "_confidence") << ","
+        << Quote(c.name + "_accuracy");
+  }
+  out << "\n";
+  for (size_t b = 0; b + 1 < figure.bin_edges.size(); ++b) {
+    out << Csv(figure.bin_edges[b]) << "," << Csv(figure.bin_edges[b + 1]);
+    for (const auto& c : figure.curves) {
+      out << "," << c.ticks[b] << ",";
+      if (c.ticks[b] > 0)
+        out << Csv(c.mean_confidence[b]) << "," << Csv(c.accuracy[b]);
+      else
+        out << ",";
+    }
+    out << "\n";
+  }
+  out << "ece,";
+  for (const auto& c : figure.curves) out << "," << Csv(c.ece) << ",,";
+  out << "\n";
+  return out.str();
+}
+
 namespace {
 
 void WriteText(const std::string& text, const std::string& path) {
@@ -521,6 +645,7 @@ std::vector<std::string> WritePaperPlots(const PaperPlots& plots, const std::str
   for (const auto& [stem, fig] : plots.accuracy) CheckStem(stem), fig.Validate();
   for (const auto& [stem, fig] : plots.correlation) CheckStem(stem), fig.Validate();
   for (const auto& [stem, fig] : plots.segments) CheckStem(stem), fig.Validate();
+  for (const auto& [stem, fig] : plots.reliability) CheckStem(stem), fig.Validate();
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   if (error) {
@@ -543,6 +668,9 @@ std::vector<std::string> WritePaperPlots(const PaperPlots& plots, const std::str
   }
   for (const auto& [stem, fig] : plots.segments) {
     emit(stem, PlotSegment(fig, plots.options), SegmentCsv(fig));
+  }
+  for (const auto& [stem, fig] : plots.reliability) {
+    emit(stem, PlotReliability(fig, plots.options), ReliabilityCsv(fig));
   }
   return written;
 }

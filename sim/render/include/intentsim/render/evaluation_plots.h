@@ -16,7 +16,9 @@ namespace intentsim::render {
 ///   "macro"               macro-location accuracy of the models and the gaze baseline (Fig. 7),
 ///   "nogaze"              models without gaze beside the best baselines without gaze (Fig. 7),
 ///                         only when a model's name contains "nogaze",
-///   "feature_correlation" the Pearson correlations of the features (Fig. 3).
+///   "feature_correlation" the Pearson correlations of the features (Fig. 3),
+///   "reliability"         the reliability diagram of the object probabilities of every
+///                         predictor that has them (the models), only when one has.
 /// `split` names the test split in titles (e.g. "participants 6, 7").
 PaperPlots EvaluationPlots(const predictor::EvaluationResult& result, const std::string& split);
 

@@ -1,8 +1,9 @@
 #pragma once
 // The paper's figures as PNG plots (cairo), each with a CSV of its numbers beside it:
 // accuracy-vs-time-to-grasp curves with the AUC in the legend (paper Fig. 4/5/7), the feature
-// correlation matrix as a heat map (Fig. 3), and one segment's per-goal feature and score over
-// time with the grasped goal in green and the others in black (Fig. 6).
+// correlation matrix as a heat map (Fig. 3), one segment's per-goal feature and score over
+// time with the grasped goal in green and the others in black (Fig. 6), and the reliability
+// diagram of predictors' probabilities (accuracy against confidence per bin, Guo et al. 2017).
 
 #include <Eigen/Core>
 #include <string>
@@ -72,6 +73,31 @@ struct SegmentFigure {
   void Validate() const;
 };
 
+/// One predictor's reliability: per equal-width confidence bin, the mean confidence and the
+/// accuracy of the ticks in it.
+struct ReliabilityCurve {
+  std::string name;  ///< legend name, e.g. "lstm-buff"
+  double ece = 0.0;  ///< expected calibration error, in [0, 1]
+  /// Per bin (the same bins for every curve): ticks in it, and for a bin with ticks its mean
+  /// confidence and accuracy, both in [0, 1] (ignored for empty bins).
+  std::vector<long long> ticks;
+  std::vector<double> mean_confidence;
+  std::vector<double> accuracy;
+};
+
+/// Reliability diagram: accuracy against confidence, one curve per predictor, the diagonal of
+/// perfect calibration.
+struct ReliabilityFigure {
+  std::string title;              ///< e.g. "Calibration, objects (participants 6, 7)"
+  std::vector<double> bin_edges;  ///< bins + 1 increasing edges, e.g. 0, 0.1, ..., 1
+  std::vector<ReliabilityCurve> curves;
+  /// Throws std::invalid_argument when there are no curves, fewer than two edges or edges that
+  /// do not increase, a curve whose vectors are not one per bin, a negative tick count, a value
+  /// of a non-empty bin outside [0, 1] or not finite, or an ECE outside [0, 1] (naming the
+  /// curve).
+  void Validate() const;
+};
+
 /// Draws the accuracy curves (x: time to grasp in seconds, y: accuracy 0..1, legend "name
 /// (AUC 123.4)"). Throws std::invalid_argument as Validate does.
 Image PlotAccuracy(const AccuracyFigure& figure, const PlotOptions& options = {});
@@ -80,6 +106,9 @@ Image PlotAccuracy(const AccuracyFigure& figure, const PlotOptions& options = {}
 Image PlotCorrelation(const CorrelationFigure& figure, const PlotOptions& options = {});
 /// Draws the two panels of a segment figure.
 Image PlotSegment(const SegmentFigure& figure, const PlotOptions& options = {});
+/// Draws the reliability diagram (x: confidence 0..1, y: accuracy 0..1; a marker per non-empty
+/// bin at (mean confidence, accuracy), joined per curve; legend "name (ECE 0.123)").
+Image PlotReliability(const ReliabilityFigure& figure, const PlotOptions& options = {});
 
 /// CSV of an accuracy figure: header "time_to_grasp_sec,<name>,..." then one row per step; a
 /// last row "auc,<auc>,..." .
@@ -90,6 +119,11 @@ std::string CorrelationCsv(const CorrelationFigure& figure);
 /// grasped goal's columns marked with a trailing '*') then one row per step.
 std::string SegmentCsv(const SegmentFigure& figure);
 
+/// CSV of a reliability figure: header "bin_lower,bin_upper,<name>_ticks,<name>_confidence,
+/// <name>_accuracy,..." then one row per bin (empty cells for empty bins); a last row
+/// "ece,,<ece>,,,...".
+std::string ReliabilityCsv(const ReliabilityFigure& figure);
+
 /// The figures `intentsim evaluate --plots DIR` writes. Empty parts are skipped.
 struct PaperPlots {
   /// Accuracy figures, each written as <stem>.png and <stem>.csv, e.g. {"objects", ...}.
@@ -98,6 +132,8 @@ struct PaperPlots {
   std::vector<std::pair<std::string, CorrelationFigure>> correlation;
   /// Segment figures, e.g. {"segment_p6_1_12", ...}.
   std::vector<std::pair<std::string, SegmentFigure>> segments;
+  /// Reliability diagrams, e.g. {"reliability", ...}.
+  std::vector<std::pair<std::string, ReliabilityFigure>> reliability;
   PlotOptions options;
 };
 
