@@ -1,6 +1,7 @@
 // `intentsim evaluate --data DIR --participants 6,7 [--models A.h5 ...] --json OUT`: every
 // single-cue baseline and the given models on the test participants' pick segments: accuracy
-// curves and AUC for objects and macro locations, the feature correlations, a table on stdout.
+// curves, AUC and the segment metrics (predictor/metrics.h) for objects and macro locations, the
+// feature correlations, a table on stdout.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -82,7 +83,8 @@ int RunEvaluate(const EvaluateOptions& o) {
 
 const CommandRegistration kEvaluate(
     40, "evaluate",
-    "Baselines and models on the test participants: accuracy curves and AUC (objects, macro)",
+    "Baselines and models on the test participants: accuracy curves, AUC and segment metrics "
+    "(objects, macro)",
     [](CLI::App* sub) {
       auto o = std::make_shared<EvaluateOptions>();
       sub->add_option("--data", o->data, "directory of recordings (pP_S_*.hdf5)")->required();
@@ -94,7 +96,8 @@ const CommandRegistration kEvaluate(
           ->delimiter(',');
       sub->add_option("--json", o->json_out, "results file to write (JSON)")->required();
       sub->add_option("--plots", o->plots_dir,
-                      "also write the paper's figures (PNG + CSV) into this directory");
+                      "also write the paper's figures and the models' reliability diagram (PNG + "
+                      "CSV) into this directory");
       AddRayDistanceOption(sub, &o->ray_distance,
                            "(the baselines; a model keeps the one it was trained with)");
       sub->add_option("--threads", o->threads,
