@@ -11,6 +11,7 @@
 #include "common/run_intentsim.h"
 #include "intentsim/render/image.h"
 #include "intentsim/render/snapshot.h"
+#include "intentsim/sim/human_model.h"
 #include "intentsim/sim/recording.h"
 #include "intentsim/sim/recording_io.h"
 #include "intentsim/sim/scene_model.h"
@@ -64,14 +65,19 @@ fs::path WriteShelfRecording() {
     rec.bodies.push_back(b);
   };
   for (const sim::SceneBody& body : scene.bodies()) add(body.name, body.X_WB);
-  const Eigen::Vector3d p_WEye = p_WBase + Eigen::Vector3d(0, 0, 0.62);
+  // The goggles on the face (the model's goggles point), upright, their tracker's forward axis
+  // (+z; calibration identity) on the cup, so that the visor drawn there faces the cup.
+  sim::HumanPose pose;
+  sim::ForwardKinematics(sim::HumanModel::MoGaze(), rec.offsets, rec.joints.row(0).transpose(),
+                         &pose);
+  const Eigen::Vector3d p_WEye = pose.X_WGoggles.translation();
   const Eigen::Vector3d p_WCup =
       scene.body(*scene.FindBody("cup_red")).X_WB.translation() + Eigen::Vector3d(0, 0, 0.04);
+  const Eigen::Vector3d forward_W = (p_WCup - p_WEye).normalized();
+  const Eigen::Vector3d right_W = forward_W.cross(Eigen::Vector3d::UnitZ()).normalized();
   Eigen::Isometry3d X_WGoggles = Eigen::Isometry3d::Identity();
   X_WGoggles.translation() = p_WEye;
-  X_WGoggles.linear() =
-      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), p_WCup - p_WEye)
-          .toRotationMatrix();
+  X_WGoggles.linear() << right_W, forward_W.cross(right_W), forward_W;  // tracker x, y (down), z
   add("goggles", X_WGoggles);
   sim::AssignBodyIds(&rec.bodies);
   rec.gaze.emplace();

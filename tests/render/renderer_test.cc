@@ -11,6 +11,8 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
+constexpr double kPi = 3.14159265358979323846;
+
 const sim::SceneModel& Scene() { return sim::SceneModel::Default(); }
 
 int GoalIndex(const std::string& name) { return *Scene().goal_set().Find(name); }
@@ -323,6 +325,165 @@ TEST(RendererTest, HumanLinksAreDrawnWherePosed) {
   const Image with = renderer.Render(s);
   EXPECT_EQ(without.Pixel(100, 100), Eigen::Vector3i(214, 222, 232));  // background
   EXPECT_NE(with.Pixel(100, 100), without.Pixel(100, 100));
+}
+
+// A person standing on the open floor at (0, 1), facing -y, the arms out (MoGaze's rest pose),
+// with head yaw `head_yaw` and the left forearm turned by `wrist_roll` about its axis (radians).
+sim::HumanPose StandingPose(double head_yaw = 0.0, double wrist_roll = 0.0) {
+  const sim::HumanModel& model = sim::HumanModel::MoGaze();
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(sim::kNumJointColumns);
+  values.head<3>() = Eigen::Vector3d(0.0, 1.0, 0.95);
+  values[5 + 3 * static_cast<int>(sim::HumanJoint::kHead)] = head_yaw;      // headRotZ
+  values[3 + 3 * static_cast<int>(sim::HumanJoint::kLWrist)] = wrist_roll;  // lWristRotX
+  sim::HumanPose pose;
+  sim::ForwardKinematics(model, model.default_offsets(), values, &pose);
+  return pose;
+}
+
+Snapshot HumanSnapshot(const sim::HumanPose& pose, const Camera& camera, int size_px) {
+  Snapshot s;
+  s.scene = &Scene();
+  s.human_pose = pose;
+  s.camera = camera;
+  s.width_px = size_px;
+  s.height_px = size_px;
+  return s;
+}
+
+// The pixel rectangle [x0, x1) x [y0, y1) covering the projection of a cube of half side `r`
+// about p_W, clipped to the image.
+Eigen::Vector4i ProjectedBox(const Snapshot& s, const Eigen::Vector3d& p_W, double r) {
+  Eigen::AlignedBox2d box;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d d((corner & 1) ? r : -r, (corner & 2) ? r : -r, (corner & 4) ? r : -r);
+    const auto p = s.camera.Project(p_W + d, s.width_px, s.height_px);
+    EXPECT_TRUE(p);
+    if (p) box.extend(*p);
+  }
+  return Eigen::Vector4i(std::max(0, static_cast<int>(std::floor(box.min().x()))),
+                         std::max(0, static_cast<int>(std::floor(box.min().y()))),
+                         std::min(s.width_px, static_cast<int>(std::ceil(box.max().x())) + 1),
+                         std::min(s.height_px, static_cast<int>(std::ceil(box.max().y())) + 1));
+}
+
+struct PixelChanges {
+  int inside = 0;   // pixels that differ inside the rectangle
+  int outside = 0;  // and outside it
+};
+
+PixelChanges CountChanges(const Image& a, const Image& b, const Eigen::Vector4i& rect) {
+  PixelChanges c;
+  for (int y = 0; y < a.height_px; ++y) {
+    for (int x = 0; x < a.width_px; ++x) {
+      if (a.Pixel(x, y) == b.Pixel(x, y)) continue;
+      const bool in = x >= rect[0] && x < rect[2] && y >= rect[1] && y < rect[3];
+      ++(in ? c.inside : c.outside);
+    }
+  }
+  return c;
+}
+
+// The camera 1 m in front of the face at its height, looking at it.
+Camera FaceCamera(const sim::HumanPose& pose) {
+  const Eigen::Vector3d p_WH = pose[sim::HumanJoint::kHead].translation();
+  return LookAtCamera(p_WH + Eigen::Vector3d(0.0, -1.0, 0.03), p_WH + Eigen::Vector3d(0, 0, 0.03),
+                      30.0);
+}
+
+const Eigen::Vector3i kVisor255 = (kVisorColour * 255.0).array().round().cast<int>();
+const Eigen::Vector3i kSkin255(224, 184, 153);  // the renderer's skin colour, unlit
+
+TEST(RendererTest, HeadTurnChangesTheHeadAndNothingElse) {
+  Renderer renderer(Unlit());
+  const sim::HumanPose ahead = StandingPose(0.0), turned = StandingPose(0.5 * kPi);
+  const Snapshot s = HumanSnapshot(ahead, FaceCamera(ahead), 320);
+  Snapshot t = s;
+  t.human_pose = turned;
+  const Image a = renderer.Render(s), b = renderer.Render(t);
+  const Eigen::Vector4i head = ProjectedBox(s, ahead[sim::HumanJoint::kHead].translation(), 0.2);
+  const PixelChanges c = CountChanges(a, b, head);
+  EXPECT_EQ(c.outside, 0);
+  // The visor (about 90 x 27 px seen from the front) moves to the side: most of it changes.
+  EXPECT_GT(c.inside, 1500) << "head region " << head.transpose();
+}
+
+TEST(RendererTest, VisorIsOnTheSideTheHeadFaces) {
+  Renderer renderer(Unlit());
+  const sim::HumanPose ahead = StandingPose(0.0);
+  const Camera camera = FaceCamera(ahead);
+  // A point inside the visor, 4.5 cm ahead of the goggles: in front of the face when the head
+  // faces the camera, behind the head when it faces away.
+  const Eigen::Vector3d p_GFront(0.0, -0.045, 0.0);
+  for (const double yaw : {0.0, kPi}) {
+    const sim::HumanPose pose = StandingPose(yaw);
+    const Snapshot s = HumanSnapshot(pose, camera, 320);
+    const Image image = renderer.Render(s);
+    const auto p = camera.Project(pose.X_WGoggles * p_GFront, 320, 320);
+    ASSERT_TRUE(p);
+    const Eigen::Vector3i pixel = image.Pixel(static_cast<int>(p->x()), static_cast<int>(p->y()));
+    EXPECT_TRUE(Near(pixel, yaw == 0.0 ? kVisor255 : kSkin255, 2))
+        << "yaw " << yaw << ": " << pixel;
+  }
+}
+
+TEST(RendererTest, VisorFollowsTheGivenGogglesPose) {
+  Renderer renderer(Unlit());
+  const sim::HumanPose pose = StandingPose(0.0);
+  const Snapshot s = HumanSnapshot(pose, FaceCamera(pose), 320);
+  // The goggles turned 90 degrees to the person's left (+x) about the head's vertical axis, the
+  // head itself unchanged.
+  const Eigen::Vector3d p_WH = pose[sim::HumanJoint::kHead].translation();
+  Snapshot t = s;
+  t.X_WGoggles = Eigen::Translation3d(p_WH) *
+                 Eigen::AngleAxisd(0.5 * kPi, Eigen::Vector3d::UnitZ()) *
+                 Eigen::Translation3d(-p_WH) * pose.X_WGoggles;
+  const Image a = renderer.Render(s), b = renderer.Render(t);
+  const Eigen::Vector4i head = ProjectedBox(s, pose[sim::HumanJoint::kHead].translation(), 0.2);
+  const PixelChanges c = CountChanges(a, b, head);
+  EXPECT_EQ(c.outside, 0);
+  EXPECT_GT(c.inside, 1500);
+  // Seen from the front, the visor now stands out of the head's left (image right) side.
+  const Eigen::Vector3d p_W = *t.X_WGoggles * Eigen::Vector3d(0.0, -0.045, 0.0);
+  const auto p = t.camera.Project(p_W, 320, 320);
+  ASSERT_TRUE(p);
+  EXPECT_GT(p->x(), 160.0 + 40.0);
+  const Eigen::Vector3i pixel = b.Pixel(static_cast<int>(p->x()), static_cast<int>(p->y()));
+  EXPECT_TRUE(Near(pixel, kVisor255, 2)) << pixel;
+  EXPECT_FALSE(Near(a.Pixel(static_cast<int>(p->x()), static_cast<int>(p->y())), kVisor255, 2));
+  // A goggles pose that is not a rigid transform is refused.
+  t.X_WGoggles->linear() *= 2.0;
+  EXPECT_THAT([&] { renderer.Render(t); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("X_WGoggles must be finite")));
+}
+
+TEST(RendererTest, HandTurnChangesTheHandAndNothingElse) {
+  Renderer renderer(Unlit());
+  const sim::HumanModel& model = sim::HumanModel::MoGaze();
+  const sim::HumanPose rest = StandingPose(0.0, 0.0);
+  const Eigen::Isometry3d& X_WJ = rest[sim::HumanJoint::kLWrist];
+  const Eigen::Vector3d p_WHand = rest.p_WLHand;
+  // From above and a little in front of the left hand.
+  const Camera camera = LookAtCamera(p_WHand + Eigen::Vector3d(0.0, -0.3, 0.7), p_WHand, 30.0);
+  const Snapshot s = HumanSnapshot(rest, camera, 240);
+  const Image a = renderer.Render(s);
+  // The thumb points forward (-y) from the hand plate in the rest pose: a point on it is skin.
+  const Eigen::Vector3d p_JThumb = model.left_hand().p_JP + Eigen::Vector3d(-0.005, -0.05, 0.0);
+  const auto thumb = camera.Project(X_WJ * p_JThumb, 240, 240);
+  ASSERT_TRUE(thumb);
+  const int tx = static_cast<int>(thumb->x()), ty = static_cast<int>(thumb->y());
+  EXPECT_TRUE(Near(a.Pixel(tx, ty), kSkin255, 2)) << a.Pixel(tx, ty);
+  for (const double roll : {0.5 * kPi, kPi}) {
+    Snapshot t = s;
+    t.human_pose = StandingPose(0.0, roll);
+    const Image b = renderer.Render(t);
+    const PixelChanges c = CountChanges(a, b, ProjectedBox(s, p_WHand, 0.12));
+    EXPECT_EQ(c.outside, 0) << "roll " << roll;
+    EXPECT_GT(c.inside, 150) << "roll " << roll;
+    // Turned by half a turn the thumb points backwards: its old place shows the floor.
+    if (roll == kPi) {
+      EXPECT_FALSE(Near(b.Pixel(tx, ty), kSkin255, 2)) << b.Pixel(tx, ty);
+    }
+  }
 }
 
 }  // namespace

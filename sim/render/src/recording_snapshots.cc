@@ -1,7 +1,11 @@
 #include "intentsim/render/recording_snapshots.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "intentsim/sim/gaze_model.h"
+#include "intentsim/sim/recording.h"
 
 namespace intentsim::render {
 namespace {
@@ -62,6 +66,26 @@ Camera ParseCamera(const std::string& spec, const sim::SceneModel& scene,
   return camera;
 }
 
+std::optional<Eigen::Isometry3d> GogglesPose(const sim::BodyTrajectory& goggles, int index,
+                                             const Eigen::Quaterniond& calibration) {
+  if (index < 0 || index >= goggles.rows()) {
+    throw std::out_of_range("GogglesPose: frame " + std::to_string(index) + " outside [0, " +
+                            std::to_string(goggles.rows()) + ") of the goggles poses");
+  }
+  const Eigen::Quaterniond q_WG = sim::QuaternionFromRow(goggles, index);
+  const double norm = q_WG.coeffs().norm();
+  if (!(norm > 0.0) || !std::isfinite(norm) || !goggles.row(index).head<3>().allFinite()) {
+    return std::nullopt;
+  }
+  static const Eigen::Matrix3d R_GT =
+      sim::TrackerCalibration(Eigen::Vector3d::Zero()).toRotationMatrix();
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.linear() = q_WG.normalized().toRotationMatrix() *
+                  calibration.normalized().toRotationMatrix() * R_GT.transpose();
+  X_WV.translation() = goggles.row(index).head<3>().transpose();
+  return X_WV;
+}
+
 RecordingSnapshots::RecordingSnapshots(std::shared_ptr<const sim::RecordingSource> source,
                                        const sim::SceneModel& scene, bool compute_visibility)
     : source_(std::move(source)),
@@ -71,6 +95,10 @@ RecordingSnapshots::RecordingSnapshots(std::shared_ptr<const sim::RecordingSourc
   const predictor::GoalSet& goals = source_->goals();
   to_scene_.resize(goals.size());
   for (int g = 0; g < goals.size(); ++g) to_scene_[g] = scene.goal_set().Find(goals.names[g]);
+  const sim::Recording& rec = source_->recording();
+  for (size_t b = 0; b < rec.bodies.size() && rec.gaze; ++b) {
+    if (rec.bodies[b].kind == sim::BodyKind::kTracker) goggles_body_ = static_cast<int>(b);
+  }
 }
 
 const predictor::Frame& RecordingSnapshots::Read(int index) {
@@ -89,6 +117,10 @@ Snapshot RecordingSnapshots::Make(const FrameAnnotation& a, const Camera& camera
   sim::HumanPose pose;
   source_->Pose(index_, &pose);
   s.human_pose = pose;
+  if (goggles_body_ >= 0) {
+    const sim::Recording& rec = source_->recording();
+    s.X_WGoggles = GogglesPose(rec.bodies[goggles_body_].poses, index_, rec.gaze->calibration);
+  }
   if (frame_.gaze.valid) {
     GazeOverlay gaze;
     gaze.origin_W = frame_.gaze.origin_W;

@@ -30,6 +30,20 @@ const Eigen::Vector3d kSkin(0.88, 0.72, 0.60);
 const Eigen::Vector3d kShirt(0.32, 0.42, 0.62);
 const Eigen::Vector3d kTrousers(0.25, 0.26, 0.32);
 
+// What shows where the human faces; drawn only, never part of the model's collision shapes.
+// The visor, in the goggles frame (forward -Y, up +Z): 15 cm wide, 4.5 cm high, from 1.5 cm
+// behind the goggles point to 5.5 cm ahead of it, so that it stands out of the head sphere both
+// at the model's goggles point (9.6 cm ahead of the sphere's centre) and at a recorded goggles
+// pose that sits a little deeper in the head.
+const Eigen::Vector3d kVisorSize(0.15, 0.07, 0.045);
+const Eigen::Vector3d p_GVisor(0.0, -0.02, 0.0);
+// The thumb, a 5.5 x 2.2 x 2 cm stub in the wrist frame: from the forward (-Y) edge of the hand
+// plate near the wrist, pointing forward and along the hand at 45 degrees. In MoGaze's rest pose
+// (palms down, arms out) it points forward, so a turn of the hand about the forearm moves it.
+const Eigen::Vector3d kThumbSize(0.055, 0.022, 0.02);
+constexpr double kThumbBack = 0.025;  // metres from the hand centre towards the wrist
+constexpr double kThumbEdge = -0.03;  // y of its base in the wrist frame, metres
+
 void UnitCube() {
   // Faces of [-0.5, 0.5]^3: normal axis, sign.
   glBegin(GL_QUADS);
@@ -203,6 +217,27 @@ struct Renderer::Impl {
     }
   }
 
+  // The visor at X_WG and a thumb on each hand (see kVisorSize, kThumbSize).
+  void DrawFacing(const sim::HumanModel& model, const sim::HumanPose& pose,
+                  const Eigen::Isometry3d& X_WG) {
+    Colour(kVisorColour);
+    Eigen::Isometry3d X_GV = Eigen::Isometry3d::Identity();
+    X_GV.translation() = p_GVisor;
+    DrawShape(X_WG * X_GV, 0, kVisorSize);
+    Colour(kSkin);
+    for (const sim::HumanPoint* hand : {&model.left_hand(), &model.right_hand()}) {
+      // Distal is +X for the left hand and -X for the right (the side of the hand centre).
+      const double side = hand->p_JP.x() >= 0.0 ? 1.0 : -1.0;
+      const Eigen::Vector3d d_J = Eigen::Vector3d(side, -1.0, 0.0).normalized();
+      Eigen::Isometry3d X_JT = Eigen::Isometry3d::Identity();
+      X_JT.linear() = Eigen::AngleAxisd(std::atan2(-1.0, side), Eigen::Vector3d::UnitZ()).matrix();
+      X_JT.translation() =
+          Eigen::Vector3d(hand->p_JP.x() - side * kThumbBack, kThumbEdge, hand->p_JP.z()) +
+          0.5 * kThumbSize.x() * d_J;
+      DrawShape(pose.X_WJ[hand->joint] * X_JT, 0, kThumbSize);
+    }
+  }
+
   void DrawHuman(const sim::HumanModel& model, const sim::HumanPose& pose) {
     using J = sim::HumanJoint;
     for (int j = 0; j < model.num_joints() && j < sim::kNumHumanJoints; ++j) {
@@ -339,7 +374,11 @@ void Renderer::Render(const Snapshot& snapshot, Image* image) {
   m.SetUpView(snapshot);
   if (m.options.draw_floor) m.DrawFloor(*snapshot.scene);
   m.DrawScene(snapshot);
-  if (snapshot.human_pose) m.DrawHuman(*snapshot.human_model, *snapshot.human_pose);
+  if (snapshot.human_pose) {
+    m.DrawHuman(*snapshot.human_model, *snapshot.human_pose);
+    m.DrawFacing(*snapshot.human_model, *snapshot.human_pose,
+                 snapshot.X_WGoggles.value_or(snapshot.human_pose->X_WGoggles));
+  }
   if (snapshot.gaze) m.DrawGaze(*snapshot.gaze);
   glFinish();
   const GLenum error = glGetError();

@@ -102,6 +102,15 @@ void ValidateSnapshot(const Snapshot& s, const RenderOptions& options) {
   if (s.human_pose && s.human_model == nullptr) {
     throw std::invalid_argument("Snapshot: human_pose is set but human_model is null");
   }
+  if (s.X_WGoggles) {
+    const Eigen::Matrix3d& R = s.X_WGoggles->linear();
+    if (!s.X_WGoggles->matrix().allFinite() ||
+        !((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6)) {
+      throw std::invalid_argument(
+          "Snapshot: X_WGoggles must be finite with an orthonormal rotation (a pose of the "
+          "goggles in world); hint: leave it empty to draw the visor from the head's frame");
+    }
+  }
   if (s.gaze) {
     if (!s.gaze->origin_W.allFinite() || !s.gaze->direction_W.allFinite() ||
         s.gaze->direction_W.norm() < 1e-12) {

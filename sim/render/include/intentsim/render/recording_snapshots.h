@@ -23,6 +23,17 @@ namespace intentsim::render {
 Camera ParseCamera(const std::string& spec, const sim::SceneModel& scene,
                    const predictor::Frame& frame);
 
+/// The pose of the goggles with the human's body-frame axes (forward -Y, up +Z, left +X), world,
+/// from row `index` of a recording's goggles body and the gaze calibration q_c (eye tracker ->
+/// goggles body): X_WV = (p_G, R_WG R_c R_GT^T), R_GT the eye tracker's camera axes (+z forward,
+/// +y down, +x right) in the body convention (sim::TrackerCalibration without a mounting error).
+/// The visor then faces the eye tracker's forward axis, whatever axes the goggles body has;
+/// for synthetic recordings (R_c = R_mount R_GT, R_WG the head's) it is the head's frame turned
+/// by the mounting error. nullopt when the row's quaternion is zero or not finite. Throws
+/// std::out_of_range on a bad index.
+std::optional<Eigen::Isometry3d> GogglesPose(const sim::BodyTrajectory& goggles, int index,
+                                             const Eigen::Quaterniond& calibration);
+
 /// What a snapshot shows besides the recording: the predictor's view of the frame.
 struct FrameAnnotation {
   /// One score per source goal (RecordingSource::goals() order) in [0, 1]; empty = no rings.
@@ -44,7 +55,9 @@ class RecordingSnapshots {
   const predictor::Frame& Read(int index);
   const predictor::Frame& frame() const { return frame_; }
 
-  /// A snapshot of the current frame. Goals the scene does not have are not drawn.
+  /// A snapshot of the current frame. Goals the scene does not have are not drawn. The visor
+  /// is drawn at GogglesPose of the recording's goggles body (kind tracker) when the recording
+  /// has one and a gaze file (for the calibration), else from the head's frame.
   Snapshot Make(const FrameAnnotation& annotation, const Camera& camera, int width_px,
                 int height_px) const;
 
@@ -60,6 +73,7 @@ class RecordingSnapshots {
   const sim::SceneModel& scene_;
   sim::WorldPlayback playback_;
   std::vector<std::optional<int>> to_scene_;  // source goal -> scene goal
+  int goggles_body_ = -1;                     // recording body of kind tracker, -1: none
   predictor::Frame frame_;
   int index_ = -1;
 };

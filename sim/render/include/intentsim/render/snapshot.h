@@ -38,6 +38,10 @@ struct Snapshot {
   /// empty.
   const sim::HumanModel* human_model = &sim::HumanModel::MoGaze();
   std::optional<sim::HumanPose> human_pose;
+  /// Pose of the eye-tracker goggles, world, with the human's body-frame axes (forward -Y, up +Z,
+  /// left +X). A dark visor drawn there shows where the head faces. nullopt = the head's own frame
+  /// at the model's goggles point (HumanPose::X_WGoggles). Drawn only with the human.
+  std::optional<Eigen::Isometry3d> X_WGoggles;
 
   std::optional<GazeOverlay> gaze;
 
@@ -79,6 +83,8 @@ struct RenderOptions {
 
 /// Colour of the gaze line and hit point, 0..1 (cyan).
 inline const Eigen::Vector3d kGazeColour(0.0, 0.85, 1.0);
+/// Colour of the goggles' visor on the human's face, 0..1 (near black).
+inline const Eigen::Vector3d kVisorColour(0.10, 0.11, 0.13);
 /// Colour of the predicted-target marker, 0..1 (orange).
 inline const Eigen::Vector3d kPredictedColour(1.0, 0.55, 0.0);
 /// Colour of the true-target marker, 0..1 (green).
