@@ -57,7 +57,8 @@ class RecordingSnapshots {
 
   /// A snapshot of the current frame. Goals the scene does not have are not drawn. The visor
   /// is drawn at GogglesPose of the recording's goggles body (kind tracker) when the recording
-  /// has one and a gaze file (for the calibration), else from the head's frame.
+  /// has one and a gaze file (for the calibration), else (and on frames whose goggles row is
+  /// lost) from the head's frame.
   Snapshot Make(const FrameAnnotation& annotation, const Camera& camera, int width_px,
                 int height_px) const;
 
