@@ -121,7 +121,10 @@ void FeatureExtractor::Reset(int num_goals) {
     throw std::invalid_argument("FeatureExtractor::Reset: num_goals = " +
                                 std::to_string(num_goals) + "; hint: a goal set needs a goal");
   }
-  if (features_.rows() != num_goals) features_.resize(num_goals, kNumFeatures);
+  if (features_.rows() != num_goals) {
+    features_.resize(num_goals, kNumFeatures);
+    previous_.resize(num_goals, kNumFeatures);
+  }
   features_.setZero();
   have_gaze_ = false;
 }
@@ -143,6 +146,7 @@ bool FeatureExtractor::Update(const Frame& frame) {
     return false;
   }
 
+  previous_ = features_;  // same size: no allocation
   for (int j = 0; j < kNumTrackedJoints; ++j) {
     const Eigen::Vector3d p_WJ = frame.X_WJ[j].translation();
     // Forward of the MoGaze body frames is -Y.
@@ -155,11 +159,22 @@ bool FeatureExtractor::Update(const Frame& frame) {
     }
   }
 
+  // Finite poses or goals so far out (1e300 m) that a distance overflows: skipped as well.
+  if (!features_.leftCols(kGazeFeature).allFinite()) {
+    features_ = previous_;
+    ++skipped_frames_;
+    return false;
+  }
+
   const GazeRay& gaze = frame.gaze;
-  const bool gaze_ok = gaze.valid && gaze.origin_W.allFinite() && gaze.direction_W.allFinite() &&
-                       gaze.direction_W.squaredNorm() > 0.0;
+  bool gaze_ok = gaze.valid && gaze.origin_W.allFinite() && gaze.direction_W.allFinite() &&
+                 gaze.direction_W.squaredNorm() > 0.0;
+  const Eigen::Vector3d d_W = gaze_ok ? gaze.direction_W.normalized() : Eigen::Vector3d::Zero();
+  for (int g = 0; gaze_ok && g < n; ++g) {  // a distance that overflows: an invalid sample
+    gaze_ok = std::isfinite(
+        RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W));
+  }
   if (gaze_ok) {
-    const Eigen::Vector3d d_W = gaze.direction_W.normalized();
     for (int g = 0; g < n; ++g) {
       const double d =
           RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);

@@ -254,6 +254,24 @@ TEST_F(RulesTest, OnlyRegularFilesAreReadSoAFifoOrDeviceNeverBlocks) {
 
 // A full disk (a file size limit) while writing a PNG: the message named the temporary
 // (`x.png.tmp-PID`) and "check that the folder exists" instead of the target and the cause.
+// Joint values of 1e300 (a root 1e300 m out) are finite, but every distance to such a frame
+// overflows: evaluate stopped with "SingleCuePredictor 'head_euc': feature of goal 0 is not
+// finite; hint: compute features with FeatureExtractor", an internal class and a hint for
+// programmers. The frames are skipped like NaN ones and evaluate completes.
+TEST_F(RulesTest, JointValuesSoLargeThatDistancesOverflowAreSkippedNotAnInternalError) {
+  const fs::path dir = Dir("far");
+  sim::Recording rec = sim::ReadRecording(*data_ + "/p1_1");
+  rec.joints(10, 0) = 1e300;
+  rec.joints(11, 5) = -1e300;
+  sim::WriteRecording((dir / "p1_1").string(), rec);
+  const auto r = RunIntentsim("evaluate --data " + dir.string() + " --participants 1 --models " +
+                              *model_ + " --json " + (dir / "e.json").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, Not(HasSubstr("SingleCuePredictor")));
+  EXPECT_THAT(r.err, Not(HasSubstr("FeatureExtractor")));
+  EXPECT_TRUE(fs::exists(dir / "e.json"));
+}
+
 TEST_F(RulesTest, AFullDiskPngErrorNamesTheTargetAndTheCause) {
   const fs::path out = Dir("full_png") / "x.png";
   const auto r = RunIntentsim("--version >/dev/null; ulimit -f 1; trap '' XFSZ; " +

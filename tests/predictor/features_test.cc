@@ -159,6 +159,34 @@ TEST(FeatureExtractorTest, NonFiniteFrameIsSkippedAndCounted) {
   EXPECT_TRUE(ex.features().allFinite());
 }
 
+// A finite pose 1e300 m out makes every distance to it overflow to infinity: evaluate failed with
+// "SingleCuePredictor 'head_euc': feature of goal 0 is not finite" on such a recording. Such a
+// frame is skipped like a NaN one; a gaze origin that far out is an invalid gaze sample.
+TEST(FeatureExtractorTest, FramesWhoseDistancesOverflowAreSkippedLikeNonFiniteOnes) {
+  FeatureExtractor ex;
+  ex.Reset(2);
+  Frame f = TwoGoalFrame();
+  ex.Update(f);
+  const FeatureMatrix before = ex.features();
+  Frame far = f;
+  far.X_WJ[0].translation().x() = 1e300;
+  EXPECT_FALSE(ex.Update(far));
+  EXPECT_EQ(ex.skipped_frames(), 1);
+  EXPECT_EQ(ex.features(), before);
+  Frame far_goal = f;
+  far_goal.p_WG(1, 2) = -1e300;
+  EXPECT_FALSE(ex.Update(far_goal));
+  EXPECT_EQ(ex.skipped_frames(), 2);
+  EXPECT_EQ(ex.features(), before);
+  Frame far_eye = f;
+  far_eye.gaze.origin_W.y() = 1e300;
+  EXPECT_TRUE(ex.Update(far_eye));
+  EXPECT_EQ(ex.invalid_gaze_frames(), 1);
+  EXPECT_EQ(ex.features()(0, kGazeFeature), before(0, kGazeFeature));
+  EXPECT_EQ(ex.features()(0, kCumulativeGazeFeature), before(0, kCumulativeGazeFeature));
+  EXPECT_TRUE(ex.features().allFinite());
+}
+
 TEST(FeatureExtractorTest, WrongGoalCountThrows) {
   FeatureExtractor ex;
   ex.Reset(3);

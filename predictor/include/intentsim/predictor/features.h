@@ -88,9 +88,11 @@ struct FeatureOptions {
 /// Streaming feature computation: one Update per 120 Hz frame, O(num_goals), no allocation once
 /// Reset has sized the buffers.
 ///
-/// Frames whose joint poses or goal positions are not finite are skipped: the features keep their
-/// previous values and skipped_frames() counts them. Invalid gaze samples hold the previous gaze
-/// distance and do not count towards cumulative gaze; invalid_gaze_frames() counts them.
+/// Frames whose joint poses or goal positions are not finite, or so large that a distance
+/// overflows (1e300 m), are skipped: the features keep their previous values and
+/// skipped_frames() counts them. A gaze sample whose distance overflows counts as invalid. Invalid
+/// gaze samples hold the previous gaze distance and do not count towards cumulative gaze;
+/// invalid_gaze_frames() counts them.
 class FeatureExtractor {
  public:
   explicit FeatureExtractor(FeatureOptions options = {});
@@ -114,6 +116,7 @@ class FeatureExtractor {
  private:
   FeatureOptions options_;
   FeatureMatrix features_;
+  FeatureMatrix previous_;  // the features before the frame being computed
   bool have_gaze_ = false;  // a valid gaze sample was seen in this segment
   int skipped_frames_ = 0;
   int invalid_gaze_frames_ = 0;
