@@ -28,7 +28,8 @@ int RunPredict(const PredictOptions& o) {
   CheckOutputFile("--json", o.json_out, o.force, CommandInputs(o.data, {o.model}));
   auto model = std::make_shared<predictor::LstmModel>(predictor::LoadModel(o.model));
   const std::string prefix = (std::filesystem::path(o.data) / o.recording).string();
-  auto source = sim::OpenRecording(prefix);
+  // A window of frames in memory at a time, not the whole recording.
+  auto source = std::make_unique<sim::StreamedRecordingSource>(prefix);
   const auto segments = predictor::PredictSegments(*source, model);
 
   json j;

@@ -395,6 +395,30 @@ void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count,
   }
 }
 
+void ReadRows(const H5::DataSet& dataset, hsize_t start, hsize_t count, hsize_t cols, double* data,
+              const std::string& where) {
+  try {
+    H5::DataSpace file_space = dataset.getSpace();
+    hsize_t dims[2] = {0, 0};
+    if (file_space.getSimpleExtentNdims() != 2) Fail(where, "expected 2 dimensions");
+    file_space.getSimpleExtentDims(dims);
+    if (dims[1] != cols || start > dims[0] || count > dims[0] - start) {
+      Fail(where, "rows [" + std::to_string(start) + ", " + std::to_string(start + count) +
+                      ") of " + std::to_string(cols) + " columns outside its " +
+                      std::to_string(dims[0]) + " x " + std::to_string(dims[1]));
+    }
+    if (count == 0) return;
+    const hsize_t offset[2] = {start, 0};
+    const hsize_t extent[2] = {count, cols};
+    file_space.selectHyperslab(H5S_SELECT_SET, extent, offset);
+    H5::DataSpace memory_space(2, extent);
+    dataset.read(data, H5::PredType::NATIVE_DOUBLE, memory_space, file_space);
+  } catch (const H5::Exception& e) {
+    Fail(where, "HDF5 cannot read rows " + std::to_string(start) + " to " +
+                    std::to_string(start + count) + " (" + e.getDetailMsg() + ")");
+  }
+}
+
 H5::DSetCreatPropList UntimedDataset() {
   H5::DSetCreatPropList props;
   H5Pset_obj_track_times(props.getId(), false);

@@ -107,6 +107,13 @@ H5::DataSet OpenMatrix(const H5::H5File& file, const std::string& file_name,
 void ReadValues(const H5::DataSet& dataset, double* data, std::size_t count,
                 const std::string& where);
 
+/// Reads rows [start, start + count) of a 2-D dataset of `cols` columns (OpenMatrix's) as doubles
+/// into `data` (count x cols, row-major): an HDF5 hyperslab, so only those rows are read. Throws
+/// std::runtime_error naming `where` when the rows lie outside the dataset or HDF5 cannot read
+/// them.
+void ReadRows(const H5::DataSet& dataset, hsize_t start, hsize_t count, hsize_t cols, double* data,
+              const std::string& where);
+
 /// Reads a 2-D floating-point dataset (OpenMatrix's checks) as doubles into a row-major Eigen
 /// matrix of type `Matrix`, without an intermediate copy. A matrix type with a fixed column
 /// count requires `cols` to be that count.

@@ -46,6 +46,10 @@ std::string SceneXmlPath(const std::string& prefix) {
   return (fs::path(prefix).parent_path() / "scene.xml").string();
 }
 
+[[noreturn]] void ThrowNoFiniteRow(const std::string& where) {
+  throw std::runtime_error(where + ": every row holds NaN or infinite values; nothing to read");
+}
+
 // Fills non-finite rows from the nearest earlier valid row (later for leading rows); returns the
 // count of filled rows. Throws when no row is valid.
 template <typename Matrix>
@@ -55,9 +59,7 @@ int FillNonFiniteRows(Matrix* m, const std::string& where) {
   for (Eigen::Index i = 0; i < n && first_valid < 0; ++i) {
     if (m->row(i).allFinite()) first_valid = i;
   }
-  if (first_valid < 0) {
-    throw std::runtime_error(where + ": every row holds NaN or infinite values; nothing to read");
-  }
+  if (first_valid < 0) ThrowNoFiniteRow(where);
   int filled = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (m->row(i).allFinite()) continue;
@@ -215,11 +217,24 @@ std::map<std::string, std::string> ScalarStringAttributes(const H5::DataSet& ds,
   return out;
 }
 
-void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec) {
-  H5::H5File f = h5::OpenRead(file);
+// An open human_data: its dataset, its rows and the model column of each file column.
+struct HumanStream {
+  H5::H5File file;
+  H5::DataSet data;
+  hsize_t rows = 0;
+  std::vector<int> to_model;
+};
+
+// Opens human_data and reads all but its frames into `rec` (offsets, attributes,
+// report.frames_human).
+HumanStream OpenHuman(const std::string& file, const HumanModel& model, Recording* rec) {
+  HumanStream stream;
+  stream.file = h5::OpenRead(file);
   try {
-    h5::MatrixRM data = h5::ReadMatrix(f, file, "data", kNumJointColumns);
-    H5::DataSet ds = f.openDataSet("data");
+    hsize_t cols = 0;
+    stream.data =
+        h5::OpenMatrix(stream.file, file, "data", kNumJointColumns, 1, &stream.rows, &cols);
+    const H5::DataSet& ds = stream.data;
     const std::string where = file + ", dataset data";
     auto description = h5::ReadStringsAttr(ds, where, "description");
     if (description.size() != kNumJointColumns) {
@@ -229,7 +244,7 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
     }
     // Columns may come in any order; map each to the model's column.
     const auto& columns = model.column_names();
-    std::vector<int> to_model(kNumJointColumns, -1);
+    stream.to_model.assign(kNumJointColumns, -1);
     std::vector<bool> seen(kNumJointColumns, false);
     for (int c = 0; c < kNumJointColumns; ++c) {
       auto it = std::find(columns.begin(), columns.end(), description[c]);
@@ -244,13 +259,7 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
                                  "' appears twice");
       }
       seen[m] = true;
-      to_model[c] = m;
-    }
-    // Row by row: both matrices are row-major, a column at a time would stride through them.
-    rec->joints.resize(data.rows(), kNumJointColumns);
-    AdviseHugePagesFor(&rec->joints);
-    for (Eigen::Index r = 0; r < data.rows(); ++r) {
-      for (int c = 0; c < kNumJointColumns; ++c) rec->joints(r, to_model[c]) = data(r, c);
+      stream.to_model[c] = m;
     }
     try {
       rec->offsets = model.OffsetsFromFixed(h5::ReadStringsAttr(ds, where, "keys_fixed"),
@@ -266,7 +275,28 @@ void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec)
   } catch (const H5::Exception& e) {
     throw std::runtime_error(file + ": HDF5 error reading human data (" + e.getDetailMsg() + ")");
   }
-  rec->report.frames_human = static_cast<int>(rec->joints.rows());
+  rec->report.frames_human = static_cast<int>(stream.rows);
+  return stream;
+}
+
+// Rows `data` (file column order, one frame per row) into `joints` from row `at` on, in the
+// model's column order. Row by row: both matrices are row-major, a column at a time would stride
+// through them.
+void MapJointRows(const h5::MatrixRM& data, const std::vector<int>& to_model, Eigen::Index at,
+                  JointTrajectory* joints) {
+  for (Eigen::Index r = 0; r < data.rows(); ++r) {
+    for (int c = 0; c < kNumJointColumns; ++c) (*joints)(at + r, to_model[c]) = data(r, c);
+  }
+}
+
+void ReadHuman(const std::string& file, const HumanModel& model, Recording* rec) {
+  const HumanStream stream = OpenHuman(file, model, rec);
+  h5::MatrixRM data(static_cast<Eigen::Index>(stream.rows), kNumJointColumns);
+  h5::ReadValues(stream.data, data.data(), static_cast<std::size_t>(data.size()),
+                 file + ", dataset data");
+  rec->joints.resize(data.rows(), kNumJointColumns);
+  AdviseHugePagesFor(&rec->joints);
+  MapJointRows(data, stream.to_model, 0, &rec->joints);
 }
 
 void WriteHuman(const std::string& file, const Recording& rec, const HumanModel& model) {
@@ -288,18 +318,26 @@ void WriteHuman(const std::string& file, const Recording& rec, const HumanModel&
 
 // --- gaze_data -------------------------------------------------------------------------------
 
-void ReadGaze(const std::string& file, Recording* rec) {
+// An open gaze_data: its dataset and shape.
+struct GazeStream {
+  H5::H5File file;
+  H5::DataSet gaze;
+  hsize_t rows = 0, cols = 0;
+};
+
+// Opens gaze_data and sets rec->gaze (calibration; samples of 0 rows) and report.frames_gaze;
+// nullopt (and report.gaze_file_missing) without a gaze file.
+std::optional<GazeStream> OpenGaze(const std::string& file, Recording* rec) {
   if (!fs::exists(file)) {
     rec->report.gaze_file_missing = true;
-    return;
+    return std::nullopt;
   }
-  H5::H5File f = h5::OpenRead(file);
+  GazeStream stream;
+  stream.file = h5::OpenRead(file);
   try {
-    RecordedGaze gaze;
-    gaze.samples = h5::ReadMatrix(f, file, "gaze", -1, 6);
-    H5::DataSet ds = f.openDataSet("gaze");
+    stream.gaze = h5::OpenMatrix(stream.file, file, "gaze", -1, 6, &stream.rows, &stream.cols);
     const std::string where = file + ", dataset gaze";
-    auto q = h5::ReadDoublesAttr(ds, where, "calibration");
+    auto q = h5::ReadDoublesAttr(stream.gaze, where, "calibration");
     if (q.size() != 4) {
       throw std::runtime_error(where +
                                ", attribute calibration: expected 4 values (x, y, z, w), "
@@ -312,12 +350,24 @@ void ReadGaze(const std::string& file, Recording* rec) {
                                ", attribute calibration: expected a unit quaternion, norm " +
                                std::to_string(norm));
     }
+    RecordedGaze gaze;
+    gaze.samples.resize(0, static_cast<Eigen::Index>(stream.cols));
     gaze.calibration = QuaternionFromXyzw(q[0], q[1], q[2], q[3]).normalized();
-    rec->report.frames_gaze = static_cast<int>(gaze.samples.rows());
+    rec->report.frames_gaze = static_cast<int>(stream.rows);
     rec->gaze = std::move(gaze);
   } catch (const H5::Exception& e) {
     throw std::runtime_error(file + ": HDF5 error reading gaze (" + e.getDetailMsg() + ")");
   }
+  return stream;
+}
+
+void ReadGaze(const std::string& file, Recording* rec) {
+  const std::optional<GazeStream> stream = OpenGaze(file, rec);
+  if (!stream) return;
+  GazeSamples& samples = rec->gaze->samples;
+  samples.resize(static_cast<Eigen::Index>(stream->rows), static_cast<Eigen::Index>(stream->cols));
+  h5::ReadValues(stream->gaze, samples.data(), static_cast<std::size_t>(samples.size()),
+                 file + ", dataset gaze");
 }
 
 void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
@@ -332,8 +382,20 @@ void WriteGaze(const std::string& file, const RecordedGaze& gaze) {
 
 // --- object_data -----------------------------------------------------------------------------
 
-void ReadObjects(const std::string& file, const std::string& scene_xml, Recording* rec) {
+// An open object_data: one dataset and its rows per body of Recording::bodies.
+struct ObjectStreams {
+  H5::H5File file;
+  std::vector<H5::DataSet> poses;
+  std::vector<hsize_t> rows;
+  std::vector<std::string> where;  // "<file>, dataset bodies/<key>"
+};
+
+// Reads object_data and scene.xml into rec->bodies and report.frames_objects. With `streams`,
+// the poses are not read (0 rows) but their datasets left open there.
+void ReadObjects(const std::string& file, const std::string& scene_xml, Recording* rec,
+                 ObjectStreams* streams = nullptr) {
   H5::H5File f = h5::OpenRead(file);
+  if (streams != nullptr) streams->file = f;
   if (!f.nameExists("bodies")) throw std::runtime_error(file + ", group bodies: group missing");
   const auto scene = ReadSceneXml(scene_xml);
   try {
@@ -380,10 +442,19 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
       }
       body.rgba = it->rgba;
       body.mesh = it->mesh;
-      body.poses = h5::ReadMatrix<BodyTrajectory>(f, file, "bodies/" + key, 7);
-      rec->report.nan_body_frames += FillNonFiniteRows(&body.poses, where);
+      hsize_t rows = 0;
+      if (streams == nullptr) {
+        body.poses = h5::ReadMatrix<BodyTrajectory>(f, file, "bodies/" + key, 7);
+        rec->report.nan_body_frames += FillNonFiniteRows(&body.poses, where);
+        rows = static_cast<hsize_t>(body.poses.rows());
+      } else {
+        hsize_t cols = 0;
+        streams->poses.push_back(h5::OpenMatrix(f, file, "bodies/" + key, 7, 1, &rows, &cols));
+        streams->rows.push_back(rows);
+        streams->where.push_back(where);
+      }
       rec->report.frames_objects =
-          std::max<int>(rec->report.frames_objects, static_cast<int>(body.poses.rows()));
+          std::max<int>(rec->report.frames_objects, static_cast<int>(rows));
       rec->bodies.push_back(std::move(body));
     }
   } catch (const H5::Exception& e) {
@@ -613,6 +684,26 @@ void CheckSegmentLabels(const std::string& file, const Recording& rec) {
   }
 }
 
+// A gaze file the writer wrote and someone deleted is not "a participant without gaze".
+void CheckGazeFileKept(const Recording& rec, const std::string& human_file,
+                       const std::string& gaze_file) {
+  const auto listed = rec.attributes.find(kRecordingFilesAttribute);
+  if (listed != rec.attributes.end() && listed->second.find("gaze_data") != std::string::npos &&
+      !fs::exists(gaze_file)) {
+    throw std::runtime_error(gaze_file + ": file not found, but " + human_file + " (attribute " +
+                             kRecordingFilesAttribute +
+                             ") says the recording was written with it; hint: the recording is "
+                             "incomplete: rerun the command that wrote it");
+  }
+}
+
+// Whether a gaze sample (a row of `cols` values) counts in ReadReport::invalid_gaze_frames.
+bool GazeSampleInvalid(const double* row, Eigen::Index cols, double min_confidence) {
+  const double conf = row[cols - 1];
+  return !GazeVectorUsable(Eigen::Vector3d(row[2], row[3], row[4])) || !std::isfinite(conf) ||
+         conf < min_confidence;
+}
+
 }  // namespace
 
 void ReadOptions::Validate() const {
@@ -635,15 +726,7 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
   const std::string object_file = FileOf(prefix, "object_data");
   const std::string segment_file = FileOf(prefix, "segmentations");
   ReadHuman(human_file, model, &rec);
-  // A gaze file the writer wrote and someone deleted is not "a participant without gaze".
-  const auto listed = rec.attributes.find(kRecordingFilesAttribute);
-  if (listed != rec.attributes.end() && listed->second.find("gaze_data") != std::string::npos &&
-      !fs::exists(gaze_file)) {
-    throw std::runtime_error(gaze_file + ": file not found, but " + human_file + " (attribute " +
-                             kRecordingFilesAttribute +
-                             ") says the recording was written with it; hint: the recording is "
-                             "incomplete: rerun the command that wrote it");
-  }
+  CheckGazeFileKept(rec, human_file, gaze_file);
   ReadGaze(gaze_file, &rec);
   ReadObjects(object_file, SceneXmlPath(prefix), &rec);
   rec.segments = ReadSegments(segment_file);
@@ -662,9 +745,7 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
   if (rec.gaze) {
     const auto& g = rec.gaze->samples;
     for (int i = 0; i < n; ++i) {
-      const double conf = g(i, g.cols() - 1);
-      if (!GazeVectorUsable(g.row(i).segment<3>(2).transpose()) || !std::isfinite(conf) ||
-          conf < options.min_gaze_confidence) {
+      if (GazeSampleInvalid(&g(i, 0), g.cols(), options.min_gaze_confidence)) {
         ++rec.report.invalid_gaze_frames;
       }
     }
@@ -672,6 +753,195 @@ Recording ReadRecording(const std::string& prefix, const ReadOptions& options,
   NormalizeSegments(segment_file, n, &rec.segments, &rec.report);
   CheckSegmentLabels(segment_file, rec);
   return rec;
+}
+
+// --- RecordingReader ---------------------------------------------------------------------------
+
+namespace {
+
+// Rows read at a time while scanning a stream at open.
+constexpr hsize_t kScanRows = 8192;
+
+// The rows of a stream that hold NaN or infinite values, as runs, and the row FillNonFiniteRows
+// fills each run from: the row just before it, or the first finite row for a leading run.
+struct NonFiniteRows {
+  struct Run {
+    int begin, end;  // [begin, end)
+  };
+  std::vector<Run> runs;  // ascending
+  int first_valid = -1;
+  int count = 0;
+
+  int FillRow(const Run& run) const {
+    return run.begin < first_valid ? first_valid : run.begin - 1;
+  }
+  void Add(int row, bool finite) {
+    if (finite) {
+      if (first_valid < 0) first_valid = row;
+      return;
+    }
+    ++count;
+    if (!runs.empty() && runs.back().end == row) {
+      ++runs.back().end;
+    } else {
+      runs.push_back({row, row + 1});
+    }
+  }
+};
+
+// Calls `row_fn(index, row)` for rows [0, rows) of `ds` (`cols` values each), read kScanRows at
+// a time into `buffer`.
+template <typename RowFn>
+void ScanRows(const H5::DataSet& ds, hsize_t rows, hsize_t cols, const std::string& where,
+              h5::MatrixRM* buffer, RowFn row_fn) {
+  for (hsize_t first = 0; first < rows; first += kScanRows) {
+    const hsize_t count = std::min(kScanRows, rows - first);
+    buffer->resize(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(cols));
+    h5::ReadRows(ds, first, count, cols, buffer->data(), where);
+    for (hsize_t r = 0; r < count; ++r) {
+      row_fn(static_cast<int>(first + r), buffer->row(static_cast<Eigen::Index>(r)));
+    }
+  }
+}
+
+NonFiniteRows ScanNonFinite(const H5::DataSet& ds, hsize_t rows, hsize_t cols,
+                            const std::string& where, h5::MatrixRM* buffer) {
+  NonFiniteRows out;
+  ScanRows(ds, rows, cols, where, buffer,
+           [&](int row, const auto& values) { out.Add(row, values.allFinite()); });
+  if (out.first_valid < 0) ThrowNoFiniteRow(where);
+  return out;
+}
+
+}  // namespace
+
+struct RecordingReader::Impl {
+  Recording header;
+  std::string human_file, gaze_file;
+  HumanStream human;
+  std::optional<GazeStream> gaze;
+  ObjectStreams objects;
+  NonFiniteRows joint_fill;
+  std::vector<NonFiniteRows> body_fill;
+  mutable h5::MatrixRM buffer;  // raw joint rows (file column order)
+
+  // Fills the rows of `window` (frames from `start` on, `rows` of them) that lie in a run of
+  // `fill` from the run's fill row; `read_row(r, out)` reads row r when it lies outside the
+  // window.
+  template <typename Matrix, typename ReadRow>
+  static void Fill(const NonFiniteRows& fill, int start, Matrix* window, ReadRow read_row) {
+    const int end = start + static_cast<int>(window->rows());
+    auto run =
+        std::lower_bound(fill.runs.begin(), fill.runs.end(), start,
+                         [](const NonFiniteRows::Run& r, int frame) { return r.end <= frame; });
+    for (; run != fill.runs.end() && run->begin < end; ++run) {
+      const int from = fill.FillRow(*run);
+      Eigen::Matrix<double, 1, Matrix::ColsAtCompileTime> value;
+      if (from >= start && from < end) {
+        value = window->row(from - start);
+      } else {
+        read_row(from, &value);
+      }
+      for (int r = std::max(run->begin, start); r < std::min(run->end, end); ++r) {
+        window->row(r - start) = value;
+      }
+    }
+  }
+};
+
+RecordingReader::RecordingReader(const std::string& prefix, const ReadOptions& options,
+                                 const HumanModel& model)
+    : impl_(std::make_unique<Impl>()) {
+  options.Validate();
+  Impl& m = *impl_;
+  Recording& rec = m.header;
+  rec.name = fs::path(prefix).filename().string();
+  std::tie(rec.participant, rec.session) = ParseRecordingName(rec.name);
+  m.human_file = FileOf(prefix, "human_data");
+  m.gaze_file = FileOf(prefix, "gaze_data");
+  const std::string object_file = FileOf(prefix, "object_data");
+  const std::string segment_file = FileOf(prefix, "segmentations");
+  // ReadRecording's steps in its order, the frames scanned instead of kept.
+  m.human = OpenHuman(m.human_file, model, &rec);
+  CheckGazeFileKept(rec, m.human_file, m.gaze_file);
+  m.gaze = OpenGaze(m.gaze_file, &rec);
+  ReadObjects(object_file, SceneXmlPath(prefix), &rec, &m.objects);
+  for (size_t b = 0; b < rec.bodies.size(); ++b) {
+    // The body's own rows, all of them: ReadRecording fills them before cutting the streams.
+    m.body_fill.push_back(
+        ScanNonFinite(m.objects.poses[b], m.objects.rows[b], 7, m.objects.where[b], &m.buffer));
+    rec.report.nan_body_frames += m.body_fill.back().count;
+  }
+  rec.segments = ReadSegments(segment_file);
+
+  int n = rec.report.frames_human;
+  for (hsize_t rows : m.objects.rows) n = std::min<int>(n, static_cast<int>(rows));
+  if (m.gaze) n = std::min<int>(n, static_cast<int>(m.gaze->rows));
+  rec.report.truncated_frames =
+      std::max({rec.report.frames_human, rec.report.frames_objects, rec.report.frames_gaze}) - n;
+  m.joint_fill = ScanNonFinite(m.human.data, static_cast<hsize_t>(n), kNumJointColumns,
+                               m.human_file + ", dataset data", &m.buffer);
+  rec.report.nan_joint_frames = m.joint_fill.count;
+  if (m.gaze) {
+    ScanRows(m.gaze->gaze, static_cast<hsize_t>(n), m.gaze->cols, m.gaze_file + ", dataset gaze",
+             &m.buffer, [&](int, const auto& row) {
+               if (GazeSampleInvalid(row.data(), row.cols(), options.min_gaze_confidence)) {
+                 ++rec.report.invalid_gaze_frames;
+               }
+             });
+  }
+  rec.joints.resize(0, kNumJointColumns);
+  num_frames_ = n;
+  NormalizeSegments(segment_file, n, &rec.segments, &rec.report);
+  CheckSegmentLabels(segment_file, rec);
+  m.buffer.resize(0, 0);
+}
+
+RecordingReader::~RecordingReader() = default;
+RecordingReader::RecordingReader(RecordingReader&&) noexcept = default;
+
+const Recording& RecordingReader::header() const { return impl_->header; }
+
+void RecordingReader::ReadFrames(int start, int count, Recording* window) const {
+  const Impl& m = *impl_;
+  if (start < 0 || count < 0 || count > num_frames_ - start) {
+    throw std::out_of_range("RecordingReader::ReadFrames: frames [" + std::to_string(start) + ", " +
+                            std::to_string(static_cast<long long>(start) + count) +
+                            ") outside [0, " + std::to_string(num_frames_) + ") of " +
+                            m.header.name);
+  }
+  if (window->bodies.size() != m.header.bodies.size() ||
+      window->gaze.has_value() != m.header.gaze.has_value()) {
+    throw std::invalid_argument("RecordingReader::ReadFrames: the window of " + m.header.name +
+                                " lacks header()'s bodies or gaze");
+  }
+  const hsize_t first = static_cast<hsize_t>(start), rows = static_cast<hsize_t>(count);
+  const std::string human_where = m.human_file + ", dataset data";
+  m.buffer.resize(count, kNumJointColumns);
+  h5::ReadRows(m.human.data, first, rows, kNumJointColumns, m.buffer.data(), human_where);
+  window->joints.resize(count, kNumJointColumns);
+  MapJointRows(m.buffer, m.human.to_model, 0, &window->joints);
+  Impl::Fill(m.joint_fill, start, &window->joints, [&](int r, auto* value) {
+    h5::MatrixRM raw(1, kNumJointColumns);
+    h5::ReadRows(m.human.data, static_cast<hsize_t>(r), 1, kNumJointColumns, raw.data(),
+                 human_where);
+    for (int c = 0; c < kNumJointColumns; ++c) (*value)(m.human.to_model[c]) = raw(0, c);
+  });
+  for (size_t b = 0; b < m.header.bodies.size(); ++b) {
+    BodyTrajectory& poses = window->bodies[b].poses;
+    poses.resize(count, 7);
+    h5::ReadRows(m.objects.poses[b], first, rows, 7, poses.data(), m.objects.where[b]);
+    Impl::Fill(m.body_fill[b], start, &poses, [&](int r, auto* value) {
+      h5::ReadRows(m.objects.poses[b], static_cast<hsize_t>(r), 1, 7, value->data(),
+                   m.objects.where[b]);
+    });
+  }
+  if (m.gaze) {
+    GazeSamples& samples = window->gaze->samples;
+    samples.resize(count, static_cast<Eigen::Index>(m.gaze->cols));
+    h5::ReadRows(m.gaze->gaze, first, rows, m.gaze->cols, samples.data(),
+                 m.gaze_file + ", dataset gaze");
+  }
 }
 
 void WriteRecording(const std::string& prefix, const Recording& rec, const HumanModel& model) {

@@ -1,6 +1,7 @@
 #include "intentsim/sim/recording_source.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -162,8 +163,12 @@ std::vector<std::unique_ptr<RecordingSource>> OpenParticipants(const std::string
 }
 
 RecordingFiles::RecordingFiles(const std::string& dir, const std::vector<int>& participants,
-                               const ReadOptions& options)
-    : options_(options) {
+                               const ReadOptions& options, int window_frames)
+    : options_(options), window_frames_(window_frames) {
+  if (window_frames < 1) {
+    throw std::invalid_argument("RecordingFiles: window_frames = " + std::to_string(window_frames) +
+                                "; violated constraint: >= 1");
+  }
   const std::vector<std::string> prefixes = FindRecordings(dir);
   for (int p : participants) {
     bool found = false;
@@ -191,7 +196,77 @@ std::shared_ptr<const predictor::FrameSource> RecordingFiles::Open(int k) const 
     throw std::out_of_range("RecordingFiles::Open: recording " + std::to_string(k) +
                             " outside [0, " + std::to_string(size()) + ")");
   }
-  return OpenRecording(prefixes_[k], options_);
+  return std::make_shared<StreamedRecordingSource>(prefixes_[k], options_, window_frames_);
+}
+
+// --- StreamedRecordingSource -----------------------------------------------------------------
+
+namespace {
+
+std::atomic<long long> streamed_frames{0};
+std::atomic<long long> peak_streamed_frames{0};
+
+// Adds `delta` frames to those held by the windows, raising the peak.
+void CountStreamedFrames(long long delta) {
+  const long long now = streamed_frames += delta;
+  long long peak = peak_streamed_frames.load();
+  while (now > peak && !peak_streamed_frames.compare_exchange_weak(peak, now)) {
+  }
+}
+
+RecordingSource::Options SourceOptions(const ReadOptions& options) {
+  RecordingSource::Options out;
+  out.min_gaze_confidence = options.min_gaze_confidence;
+  return out;
+}
+
+int CheckedWindow(int window_frames) {
+  if (window_frames < 1) {
+    throw std::invalid_argument("StreamedRecordingSource: window_frames = " +
+                                std::to_string(window_frames) + "; violated constraint: >= 1");
+  }
+  return window_frames;
+}
+
+}  // namespace
+
+long long StreamedFramesInMemory() { return streamed_frames.load(); }
+long long PeakStreamedFramesInMemory() { return peak_streamed_frames.load(); }
+void ResetPeakStreamedFrames() { peak_streamed_frames = streamed_frames.load(); }
+
+StreamedRecordingSource::StreamedRecordingSource(const std::string& prefix,
+                                                 const ReadOptions& options, int window_frames)
+    : reader_(prefix, options),
+      window_frames_(CheckedWindow(window_frames)),
+      window_(std::make_shared<Recording>(reader_.header())),
+      inner_(window_, SourceOptions(options)) {}
+
+StreamedRecordingSource::~StreamedRecordingSource() { CountStreamedFrames(-window_->num_frames()); }
+
+void StreamedRecordingSource::ReadFrame(int index, predictor::Frame* frame) const {
+  const std::lock_guard lock(mutex_);
+  if (window_start_ < 0 || index < window_start_ ||
+      index >= window_start_ + window_->num_frames()) {
+    if (index < 0 || index >= num_frames()) {
+      throw std::out_of_range("frame " + std::to_string(index) + " outside [0, " +
+                              std::to_string(num_frames()) + ") of " + name());
+    }
+    const int start = index / window_frames_ * window_frames_;
+    const int count = std::min(window_frames_, num_frames() - start);
+    const int held = window_->num_frames();
+    window_start_ = -1;  // until the window is whole again
+    try {
+      reader_.ReadFrames(start, count, window_.get());
+    } catch (...) {
+      CountStreamedFrames(window_->num_frames() - held);
+      throw;
+    }
+    CountStreamedFrames(count - held);
+    window_start_ = start;
+  }
+  inner_.ReadFrame(index - window_start_, frame);
+  frame->index = index;
+  frame->time_sec = predictor::FramesToSeconds(index, fps());
 }
 
 }  // namespace intentsim::sim

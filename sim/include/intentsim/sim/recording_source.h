@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +62,53 @@ class RecordingSource : public predictor::FrameSource {
   int goggles_body_ = -1;
 };
 
+/// A FrameSource over a recording on disk that holds only a window of its frames in memory: the
+/// window of `window_frames` frames (aligned to multiples of it) that holds the frame asked for
+/// is read when a frame outside the current one is asked for (RecordingReader). Its frames are
+/// exactly those of RecordingSource over ReadRecording, so evaluations over either agree bit for
+/// bit; reading frames in order (as evaluation and training do) reads each window once.
+/// ReadFrame is thread-safe (windows are swapped under a lock), but meant for one thread.
+class StreamedRecordingSource : public predictor::FrameSource {
+ public:
+  /// A window of 4096 frames is about 6 MB for a MoGaze recording (66 joint values, 16 bodies,
+  /// gaze).
+  static constexpr int kDefaultWindowFrames = 4096;
+
+  /// Opens the recording at `prefix` (RecordingReader: reads no frame beyond its scan). Throws
+  /// std::invalid_argument when window_frames < 1, and what ReadRecording throws.
+  explicit StreamedRecordingSource(const std::string& prefix, const ReadOptions& options = {},
+                                   int window_frames = kDefaultWindowFrames);
+  ~StreamedRecordingSource() override;
+
+  std::string name() const override { return inner_.name(); }
+  int participant() const override { return inner_.participant(); }
+  int num_frames() const override { return reader_.num_frames(); }
+  bool has_gaze() const override { return inner_.has_gaze(); }
+  /// RecordingSource::gaze_problem.
+  std::string gaze_problem() const { return inner_.gaze_problem(); }
+  const predictor::GoalSet& goals() const override { return inner_.goals(); }
+  const std::vector<predictor::Segment>& segments() const override { return inner_.segments(); }
+  void ReadFrame(int index, predictor::Frame* frame) const override;
+  /// The recording without its frames (RecordingReader::header).
+  const Recording& header() const { return reader_.header(); }
+
+ private:
+  RecordingReader reader_;
+  int window_frames_;
+  std::shared_ptr<Recording> window_;  // header() with frames [window_start_, + its rows)
+  RecordingSource inner_;              // over window_, rows counted from window_start_
+  mutable std::mutex mutex_;
+  mutable int window_start_ = -1;  // -1: no frames read
+};
+
+/// Frames the windows of every StreamedRecordingSource of the process hold now, and the most
+/// they held at once since ResetPeakStreamedFrames (instrumentation for the memory bound's
+/// tests).
+long long StreamedFramesInMemory();
+long long PeakStreamedFramesInMemory();
+/// Sets the peak to the frames held now.
+void ResetPeakStreamedFrames();
+
 /// True when the gaze vector `g` gives a direction: its norm is positive and finite. A vector of
 /// magnitude beyond about 1e154 (|g|^2 overflows; 1e300) is not usable, so its sample is invalid.
 bool GazeVectorUsable(const Eigen::Vector3d& g);
@@ -78,19 +126,21 @@ std::optional<Eigen::Vector3d> GazeDirection(const RecordedGaze& gaze,
 std::unique_ptr<RecordingSource> OpenRecording(const std::string& prefix,
                                                const ReadOptions& options = {});
 
-/// The recordings of some participants in a folder, opened one at a time (ReadRecording +
-/// RecordingSource on each Open) so that a split of any size is evaluated or trained in bounded
-/// memory. Open is thread-safe.
+/// The recordings of some participants in a folder, opened one at a time (a
+/// StreamedRecordingSource on each Open) so that a split of any size is evaluated or trained in
+/// bounded memory. Open is thread-safe.
 class RecordingFiles : public predictor::FrameSourceSet {
  public:
   /// The recordings in `dir` whose participant is in `participants`, in name order (as
   /// OpenParticipants). Reads no frame. Throws std::invalid_argument naming the folder when a
   /// participant has no recording there.
   RecordingFiles(const std::string& dir, const std::vector<int>& participants,
-                 const ReadOptions& options = {});
+                 const ReadOptions& options = {},
+                 int window_frames = StreamedRecordingSource::kDefaultWindowFrames);
   int size() const override { return static_cast<int>(prefixes_.size()); }
-  /// Reads recording `k`; throws std::out_of_range outside [0, size()) and std::runtime_error as
-  /// ReadRecording does.
+  /// Opens recording `k` as a StreamedRecordingSource of `window_frames` (only a window of its
+  /// frames in memory at a time); throws std::out_of_range outside [0, size()) and
+  /// std::runtime_error as ReadRecording does.
   std::shared_ptr<const predictor::FrameSource> Open(int k) const override;
   /// Recording prefixes ("<dir>/pP_S"), in the order of Open.
   const std::vector<std::string>& prefixes() const { return prefixes_; }
@@ -98,6 +148,7 @@ class RecordingFiles : public predictor::FrameSourceSet {
  private:
   std::vector<std::string> prefixes_;
   ReadOptions options_;
+  int window_frames_;
 };
 
 /// Opens every recording in `dir` whose participant is in `participants`, in name order.
