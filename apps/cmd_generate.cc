@@ -1,5 +1,6 @@
 // `intentsim generate --out DIR [--scene FILE] [--participants 1-7] [--seed N] [--threads N]
-// [--shard K/N] [--actions N] [--one-session]`: synthetic MoGaze recordings of scripted humans.
+// [--shard K/N] [--actions N] [--one-session]`: synthetic MoGaze recordings of scripted humans;
+// `intentsim generate --verify DIR...`: checks that the shards' folders hold the complete set.
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -30,10 +31,36 @@ struct GenerateArgs {
   std::string participants = "1-7";
   std::string shard = "1/1";
   bool one_session = false;
+  std::vector<std::string> verify;  // folders to check instead of generating
 };
 
+// `--verify DIR...`: the shards' folders together hold the complete set of their manifests.
+int RunVerify(const std::vector<std::string>& dirs) {
+  const sim::VerifySummary s = sim::VerifyDataSet(dirs);
+  if (!s.ok()) {
+    std::string text =
+        "--verify: the data set is not complete: " + std::to_string(s.problems.size()) +
+        " problem(s):";
+    constexpr size_t kShown = 20;
+    for (size_t i = 0; i < s.problems.size() && i < kShown; ++i) text += "\n  " + s.problems[i];
+    if (s.problems.size() > kShown) {
+      text += "\n  ... and " + std::to_string(s.problems.size() - kShown) + " more";
+    }
+    throw std::runtime_error(text +
+                             "\nhint: rerun the shards that wrote the folders named (a rerun "
+                             "completes a shard's recordings)");
+  }
+  std::cout << "verified: " << s.complete << " of " << s.recordings << " recordings complete in "
+            << s.folders << " folder(s); the manifests agree\n";
+  return 0;
+}
+
 int RunGenerate(GenerateArgs& args) {
+  if (!args.verify.empty()) return RunVerify(args.verify);
   sim::GenerateOptions& o = args.options;
+  if (o.out_dir.empty()) {
+    throw std::invalid_argument("--out is required (or --verify DIR...); hint: --out DIR");
+  }
   try {
     o.participants = predictor::ParseParticipants(args.participants);
   } catch (const std::invalid_argument& e) {
@@ -74,7 +101,7 @@ const CommandRegistration kGenerate(
     "Write synthetic MoGaze recordings of scripted humans (HDF5 layout, scene.xml, manifest.json)",
     [](CLI::App* sub) {
       auto a = std::make_shared<GenerateArgs>();
-      sub->add_option("--out", a->options.out_dir, "output directory")->required();
+      sub->add_option("--out", a->options.out_dir, "output directory (required unless --verify)");
       sub->add_option("--scene", a->options.scene_file,
                       "scene JSON file (default: the embedded MoGaze room)");
       sub->add_option("--participants", a->participants, "participants, e.g. 1,3 or 1-7")
@@ -97,6 +124,11 @@ const CommandRegistration kGenerate(
                     "it they are refused)");
       sub->add_flag("--one-session", a->one_session,
                     "one session per participant instead of MoGaze's 11 recordings");
+      sub->add_option("--verify", a->verify,
+                      "generate nothing: check that these folders (every shard's --out, or the "
+                      "one they shared) hold the complete data set of their manifests")
+          ->excludes("--out")
+          ->expected(1, -1);
       return [a] { return RunGenerate(*a); };
     });
 

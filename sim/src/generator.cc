@@ -9,6 +9,8 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -349,6 +351,131 @@ std::string SceneHash(const std::string& scene_text) {
   std::ostringstream s;
   s << std::hex << h;
   return s.str();
+}
+
+namespace {
+
+// The recording names a manifest lists, in its order; nullopt when it lists none readable.
+std::optional<std::vector<std::string>> ManifestRecordings(const fs::path& manifest_file) {
+  try {
+    std::ifstream in(manifest_file);
+    const json m = json::parse(in);
+    std::vector<std::string> names;
+    for (const json& r : m.at("recordings")) names.push_back(r.at("name").get<std::string>());
+    return names;
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string Joined(const std::vector<std::string>& names, size_t at_most = 8) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < at_most; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > at_most) out += ", ... (" + std::to_string(names.size()) + " in all)";
+  return out;
+}
+
+}  // namespace
+
+VerifySummary VerifyDataSet(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) {
+    throw std::invalid_argument("VerifyDataSet: no folder; hint: give the shards' output folders");
+  }
+  VerifySummary out;
+  out.folders = static_cast<int>(dirs.size());
+  // The first readable manifest is the reference the others and the recordings are held to.
+  std::string reference_dir;
+  Identity identity;
+  std::vector<std::string> listed;
+  for (const std::string& dir : dirs) {
+    const fs::path manifest = fs::path(dir) / "manifest.json";
+    if (!fs::is_directory(dir)) {
+      out.problems.push_back(dir + ": not a folder");
+      continue;
+    }
+    if (!fs::exists(manifest)) {
+      out.problems.push_back(manifest.string() + ": missing (did this shard run?)");
+      continue;
+    }
+    const std::map<std::string, std::string> found = ManifestIdentity(manifest);
+    const auto names = ManifestRecordings(manifest);
+    if (found.at("generator") == "unreadable manifest" || !names) {
+      out.problems.push_back(manifest.string() + ": unreadable (not the JSON generate writes)");
+      continue;
+    }
+    if (reference_dir.empty()) {
+      reference_dir = dir;
+      for (const char* key : {"generator", "seed", "actions_per_recording", "scene_hash_fnv1a64"}) {
+        identity.emplace_back(key, found.at(key));
+      }
+      listed = *names;
+      continue;
+    }
+    const std::string diff = IdentityDifference(found, identity);
+    if (!diff.empty()) {
+      out.problems.push_back(manifest.string() + ": other parameters than " + reference_dir +
+                             "/manifest.json: " +
+                             // "seed 2 (this run: 1)" reads "seed 2 (the reference: 1)" here
+                             std::regex_replace(diff, std::regex("this run"), "the reference"));
+    } else if (*names != listed) {
+      out.problems.push_back(manifest.string() + ": lists other recordings than " + reference_dir +
+                             "/manifest.json (" + std::to_string(names->size()) + " against " +
+                             std::to_string(listed.size()) + ")");
+    }
+  }
+  if (reference_dir.empty()) return out;
+  out.recordings = static_cast<int>(listed.size());
+
+  // Each listed recording: complete in some folder, with the manifest's parameters.
+  for (const std::string& name : listed) {
+    std::vector<std::string> why;  // per folder holding part of it
+    bool complete = false;
+    for (const std::string& dir : dirs) {
+      const std::string prefix = (fs::path(dir) / name).string();
+      if (!fs::exists(prefix + "_human_data.hdf5")) continue;
+      const std::vector<std::string> missing = MissingRecordingFiles(prefix);
+      if (!missing.empty()) {
+        why.push_back(prefix + " lacks " + Joined(missing));
+        continue;
+      }
+      std::map<std::string, std::string> found;
+      try {
+        found = ReadRecordingAttributes(prefix);
+      } catch (const std::runtime_error& e) {
+        why.push_back(e.what());
+        continue;
+      }
+      const std::string diff = IdentityDifference(found, identity);
+      if (!diff.empty()) {
+        why.push_back(prefix + "_human_data.hdf5 has other parameters: " +
+                      std::regex_replace(diff, std::regex("this run"), "the manifest"));
+        continue;
+      }
+      complete = true;
+    }
+    if (complete) {
+      ++out.complete;
+    } else if (why.empty()) {
+      out.problems.push_back("recording " + name + ": missing (in none of the " +
+                             std::to_string(dirs.size()) + " folders)");
+    } else {
+      out.problems.push_back("recording " + name + ": incomplete: " + Joined(why));
+    }
+  }
+  // Recordings the manifest does not list (another run's, or a foreign file).
+  for (const std::string& dir : dirs) {
+    if (!fs::is_directory(dir)) continue;
+    std::vector<std::string> extra;
+    for (const std::string& prefix : FindRecordings(dir)) {
+      const std::string name = fs::path(prefix).filename().string();
+      if (std::find(listed.begin(), listed.end(), name) == listed.end()) extra.push_back(name);
+    }
+    if (!extra.empty()) {
+      out.problems.push_back(dir +
+                             ": holds recordings the manifest does not list: " + Joined(extra));
+    }
+  }
+  return out;
 }
 
 GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress& progress) {

@@ -97,6 +97,25 @@ using GenerateProgress =
 /// the output file).
 GenerateSummary Generate(const GenerateOptions& options, const GenerateProgress& progress = {});
 
+/// What VerifyDataSet found.
+struct VerifySummary {
+  int folders = 0;     ///< folders checked
+  int recordings = 0;  ///< recordings the manifests list
+  int complete = 0;    ///< of those, found complete and of the manifest's parameters
+  /// One line per problem, naming the folder or file and what is missing or differs; empty when
+  /// the folders together hold the complete data set.
+  std::vector<std::string> problems;
+  bool ok() const { return problems.empty(); }
+};
+
+/// Checks that `dirs`, the output folders of all shards of one data set (or the one folder they
+/// shared), together hold the complete set their manifests describe: every folder has a readable
+/// manifest.json; all manifests agree (generator, seed, actions per recording, scene hash and the
+/// list of recordings); every recording listed is complete (MissingRecordingFiles) in at least
+/// one folder, with the manifest's parameters in its human_data; no folder holds a recording the
+/// manifest does not list. Reads no frame. Throws std::invalid_argument when `dirs` is empty.
+VerifySummary VerifyDataSet(const std::vector<std::string>& dirs);
+
 /// A stable FNV-1a hash (hex) of the scene's file text, or of "embedded:<name>".
 std::string SceneHash(const std::string& scene_text);
 
