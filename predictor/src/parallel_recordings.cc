@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include "intentsim/predictor/start_thread.h"
+
 namespace intentsim::predictor::internal {
 
 void ForEachRecording(int count, int threads, const std::function<void(int k)>& work,
@@ -54,7 +56,21 @@ void ForEachRecording(int count, int threads, const std::function<void(int k)>& 
   const int n = std::min(threads, count);
   std::vector<std::thread> pool;
   pool.reserve(n);
-  for (int t = 0; t < n; ++t) pool.emplace_back(worker);
+  try {
+    for (int t = 0; t < n; ++t) {
+      pool.push_back(StartThread(std::to_string(n) + " recording threads (--threads)", worker));
+    }
+  } catch (...) {
+    // The workers that did start finish their recording and end; none is left joinable (a
+    // second thread that could not start ended the process in std::terminate).
+    {
+      std::lock_guard lock(mutex);
+      stop = true;
+    }
+    changed.notify_all();
+    for (std::thread& t : pool) t.join();
+    throw;
+  }
 
   // Progress on the calling thread: callbacks (Python's, the command's interrupt check) need not
   // be thread-safe, and an exception thrown there stops the run like a failed recording.

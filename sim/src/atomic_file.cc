@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <stdexcept>
 #include <system_error>
 
@@ -39,6 +40,9 @@ void WriteFileAtomically(const std::string& path,
   std::error_code ec;
   try {
     write(tmp);
+  } catch (const std::bad_alloc&) {
+    fs::remove(tmp, ec);
+    throw;  // out of memory stays out of memory (the commands' report and hint)
   } catch (const std::exception& e) {
     fs::remove(tmp, ec);
     throw std::runtime_error(ReplaceAll(e.what(), tmp, path));
@@ -65,9 +69,11 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
         std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
     const int write_errno = errno;
     if (std::fclose(f) != 0 || !wrote) {
-      throw std::runtime_error(tmp +
-                               ": write failed: " + std::strerror(wrote ? errno : write_errno) +
-                               " (disk full or over the file size limit?)");
+      const int err = wrote ? errno : write_errno;
+      throw std::runtime_error(tmp + ": write failed: " + std::strerror(err) +
+                               (err == ENOMEM
+                                    ? " (out of memory; hint: free memory or raise ulimit -v)"
+                                    : " (disk full or over the file size limit?)"));
     }
   });
 }

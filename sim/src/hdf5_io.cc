@@ -16,17 +16,39 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "address_space.h"
 #include "intentsim/predictor/file_rules.h"
 #include "intentsim/sim/huge_pages.h"
 
 namespace intentsim::sim::h5 {
 namespace {
 
-// The HDF5 library prints its own error stack by default; we report through exceptions. The
-// setting is per thread in a thread-safe HDF5, so every thread that opens a file makes it.
+// Whether the last HDF5 call that failed on this thread failed to allocate memory (its error
+// stack names the "resource unavailable" class or a failed allocation). HDF5 clears the stack
+// at the next call (closing the objects the failed read left), so it is noted when the call
+// fails, by the error handler below.
+thread_local bool last_failure_was_memory = false;
+
+herr_t NoteAllocationFailure(unsigned /*n*/, const H5E_error2_t* entry, void* /*data*/) {
+  if (entry->maj_num == H5E_RESOURCE || entry->min_num == H5E_CANTALLOC ||
+      entry->min_num == H5E_NOSPACE) {
+    last_failure_was_memory = true;
+  }
+  return 0;
+}
+
+// Called by HDF5 when one of its calls fails, in place of printing the error stack (we report
+// through exceptions): notes whether it was out of memory.
+herr_t OnHdf5Failure(hid_t stack, void* /*data*/) {
+  last_failure_was_memory = false;
+  H5Ewalk2(stack, H5E_WALK_DOWNWARD, NoteAllocationFailure, nullptr);
+  return 0;
+}
+
+// The handler is per thread in a thread-safe HDF5, so every thread that opens a file sets it.
 void QuietThisThread() {
   thread_local const bool quiet = [] {
-    H5::Exception::dontPrint();
+    H5Eset_auto2(H5E_DEFAULT, OnHdf5Failure, nullptr);
     return true;
   }();
   static_cast<void>(quiet);
@@ -40,6 +62,7 @@ bool DirectWritesByDefault() {
 }
 
 [[noreturn]] void Fail(const std::string& where, const std::string& what) {
+  ThrowIfOutOfMemory(where);
   throw std::runtime_error(where + ": " + what);
 }
 
@@ -71,11 +94,33 @@ std::vector<std::string> ReadStrings(const H5::Attribute& attr, const std::strin
 
 }  // namespace
 
+OutOfMemory::OutOfMemory(const std::string& where) {
+  std::snprintf(what_, sizeof(what_), "HDF5 could not allocate memory for %s", where.c_str());
+}
+
+void CheckOpenHeadroom(const std::string& path) {
+  // HDF5 writes through a failed allocation while it opens a file (H5AC_create under H5Fopen:
+  // SIGSEGV at ulimit -v 360000, a few MB short); a file is opened with 16 MB to spare.
+  constexpr std::size_t kOpenHeadroomBytes = 16 * kMiB;
+  const auto headroom = ReadAddressSpace().headroom_bytes();
+  if (headroom && *headroom < kOpenHeadroomBytes) {
+    throw OutOfMemory(path + " (opening a file needs about 16 MB of address space, " +
+                      std::to_string(*headroom / kMiB) + " MB left under the limit of ulimit -v)");
+  }
+}
+
+void ThrowIfOutOfMemory(const std::string& where) {
+  if (!last_failure_was_memory) return;
+  last_failure_was_memory = false;
+  throw OutOfMemory(where);
+}
+
 H5::H5File OpenRead(const std::string& path) {
   QuietThisThread();
   if (!std::filesystem::exists(path)) Fail(path, "file not found");
   // No FIFO (HDF5's open would block on it), device or folder; no absurd size.
   predictor::CheckInputFile("recording file", path, predictor::kMaxRecordingFileBytes);
+  CheckOpenHeadroom(path);
   try {
     return H5::H5File(path, H5F_ACC_RDONLY);
   } catch (const H5::Exception&) {
@@ -219,6 +264,7 @@ bool WriteStaged(int fd, const unsigned char* image, size_t image_size,
 MemoryFile::MemoryFile(std::string path, hsize_t metadata_block)
     : path_(std::move(path)), image_(new Image), direct_writes_(DirectWritesByDefault()) {
   QuietThisThread();
+  CheckOpenHeadroom(path_);
   try {
     file_ = H5::H5File(path_, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
                        image_->AccessProps(metadata_block));
@@ -327,7 +373,8 @@ void MemoryFile::WriteToDisk() {
     const int err = wrote ? errno : write_errno;
     std::remove(path_.c_str());
     Fail(path_, std::string("write failed: ") + std::strerror(err) +
-                    " (disk full or over the file size limit?)");
+                    (err == ENOMEM ? " (out of memory; hint: free memory or raise ulimit -v)"
+                                   : " (disk full or over the file size limit?)"));
   }
 }
 

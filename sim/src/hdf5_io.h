@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,6 +16,27 @@
 namespace intentsim::sim::h5 {
 
 using MatrixRM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// An HDF5 call that failed for want of memory (under `ulimit -v` a valid file's H5Dread): the
+/// commands report it as out of memory with a hint, exit 1. what() names the file and dataset.
+class OutOfMemory : public std::bad_alloc {
+ public:
+  explicit OutOfMemory(const std::string& where);
+  const char* what() const noexcept override { return what_; }
+
+ private:
+  char what_[320];
+};
+
+/// Throws OutOfMemory naming `where` when the last HDF5 call that failed on this thread failed
+/// to allocate memory (HDF5's error stack, noted when the call failed); else returns. Called
+/// where an H5::Exception is turned into an error message, before the message.
+void ThrowIfOutOfMemory(const std::string& where);
+
+/// Throws OutOfMemory naming `path` when the process runs under a finite address-space limit
+/// with less than 16 MB to spare: HDF5 opening a file then wrote through a failed allocation
+/// (SIGSEGV). Called before every file HDF5 opens or creates.
+void CheckOpenHeadroom(const std::string& path);
 
 /// Opens `path` read-only; throws when missing or not HDF5.
 H5::H5File OpenRead(const std::string& path);

@@ -273,6 +273,7 @@ HumanStream OpenHuman(const std::string& file, const HumanModel& model, Recordin
     // Extra attributes the project writes (seed, generator); any other scalar string is kept.
     for (auto& [name, value] : ScalarStringAttributes(ds, where)) rec->attributes[name] = value;
   } catch (const H5::Exception& e) {
+    h5::ThrowIfOutOfMemory(file);
     throw std::runtime_error(file + ": HDF5 error reading human data (" + e.getDetailMsg() + ")");
   }
   rec->report.frames_human = static_cast<int>(stream.rows);
@@ -356,6 +357,7 @@ std::optional<GazeStream> OpenGaze(const std::string& file, Recording* rec) {
     rec->report.frames_gaze = static_cast<int>(stream.rows);
     rec->gaze = std::move(gaze);
   } catch (const H5::Exception& e) {
+    h5::ThrowIfOutOfMemory(file);
     throw std::runtime_error(file + ": HDF5 error reading gaze (" + e.getDetailMsg() + ")");
   }
   return stream;
@@ -458,6 +460,7 @@ void ReadObjects(const std::string& file, const std::string& scene_xml, Recordin
       rec->bodies.push_back(std::move(body));
     }
   } catch (const H5::Exception& e) {
+    h5::ThrowIfOutOfMemory(file);
     throw std::runtime_error(file + ": HDF5 error reading bodies (" + e.getDetailMsg() + ")");
   }
 }
@@ -554,6 +557,7 @@ std::vector<Segment> ReadSegments(const std::string& file) {
     }
     return segments;
   } catch (const H5::Exception& e) {
+    h5::ThrowIfOutOfMemory(where);
     throw std::runtime_error(where + ": HDF5 error (" + e.getDetailMsg() + ")");
   }
 }
@@ -960,6 +964,7 @@ void WriteRecording(const std::string& prefix, const Recording& rec, const Human
       try {
         write(tmp);
       } catch (const H5::Exception& e) {
+        h5::ThrowIfOutOfMemory(path);
         throw std::runtime_error(path + ": HDF5 write failed (" + e.getDetailMsg() +
                                  "; disk full or folder not writable?)");
       }
@@ -1002,6 +1007,7 @@ std::map<std::string, std::string> ReadRecordingAttributes(const std::string& pr
     if (!f.nameExists("data")) throw std::runtime_error(file + ", dataset data: dataset missing");
     out = ScalarStringAttributes(f.openDataSet("data"), file + ", dataset data");
   } catch (const H5::Exception& e) {
+    h5::ThrowIfOutOfMemory(file);
     throw std::runtime_error(file + ", dataset data: HDF5 error reading its attributes (" +
                              e.getDetailMsg() + ")");
   }

@@ -29,6 +29,7 @@ using test::CommandResult;
 using test::RunIntentsim;
 using ::testing::AnyOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // Per process: ctest runs the tests of this file in parallel processes.
 fs::path MemoryLimitRoot() {
@@ -84,8 +85,8 @@ TEST(MemoryLimitTest, GenerateUnderAnAddressSpaceLimitFailsWithAMessageNeverASig
     if (r.exit_code != 0) {
       EXPECT_EQ(r.exit_code, 1) << "ulimit -v " << limit_kb << "\n" << r.err;
       EXPECT_THAT(r.err, HasSubstr("intentsim generate: ")) << "ulimit -v " << limit_kb;
-      // A failed HDF5 write names ENOMEM's strerror (its hint still says "disk full?":
-      // recording io, docs/reliability.md); a thread whose stack does not fit says so.
+      // A failed write names ENOMEM's strerror and says out of memory; a thread whose stack
+      // does not fit says so.
       EXPECT_THAT(r.err, AnyOf(HasSubstr("out of memory"), HasSubstr("Cannot allocate memory"),
                                HasSubstr("limit on threads, stack or virtual memory is reached")))
           << "ulimit -v " << limit_kb;
@@ -152,6 +153,47 @@ TEST(MemoryLimitTest, RenderUnderAnAddressSpaceLimitFailsWithAMessageNeverASigna
   }
   EXPECT_GE(out_of_memory, 1) << "no limit made render run out of memory";
   EXPECT_GE(drawn, 1) << "no limit up to " << start_kb + 100000 << " KB let render draw";
+  fs::remove_all(MemoryLimitRoot());
+}
+
+// evaluate streams recordings through HDF5, which writes through a failed allocation while it
+// opens a file (SIGSEGV in H5AC_create under H5Fopen at 360,000 and 362,000 KB); a read that
+// failed for memory said "HDF5 error (H5Dread failed)"; a second recording thread that could
+// not start ended the process in std::terminate. Now: files are opened with headroom to spare,
+// HDF5's allocation failures and refused threads are named, and every run completes or says so.
+TEST(MemoryLimitTest, EvaluateUnderAnAddressSpaceLimitFailsWithAMessageNeverASignal) {
+  INTENTSIM_SKIP_UNDER_SANITIZER();
+  const fs::path data = MemoryLimitRoot() / "evaluate-data";
+  ASSERT_EQ(
+      RunIntentsim("generate --out " + data.string() + " --actions 2 --participants 1 --seed 1")
+          .exit_code,
+      0);
+  const long start_kb = StartupLimitKb();
+  ASSERT_GT(start_kb, 0) << "intentsim --version did not start under 1,000,000 KB";
+  int failed = 0;
+  int completed = 0;
+  for (long limit_kb = start_kb; limit_kb <= start_kb + 90000; limit_kb += 3000) {
+    const fs::path out = MemoryLimitRoot() / ("evaluate-" + std::to_string(limit_kb) + ".json");
+    const CommandResult r = RunUnderLimit(
+        limit_kb,
+        "evaluate --data " + data.string() + " --participants 1 --threads 2 --json " + out.string(),
+        60);
+    ASSERT_LT(r.exit_code, 128) << "ulimit -v " << limit_kb << ": signal " << r.exit_code - 128
+                                << "\n"
+                                << r.err;
+    if (r.exit_code != 0) {
+      EXPECT_EQ(r.exit_code, 1) << "ulimit -v " << limit_kb << "\n" << r.err;
+      EXPECT_THAT(r.err, AnyOf(HasSubstr("intentsim evaluate: out of memory"),
+                               HasSubstr("intentsim evaluate: cannot start 2 recording threads")))
+          << "ulimit -v " << limit_kb;
+      EXPECT_THAT(r.err, Not(HasSubstr("H5Dread failed"))) << "ulimit -v " << limit_kb;
+      ++failed;
+    } else {
+      ++completed;
+    }
+  }
+  EXPECT_GE(failed, 1) << "no limit made evaluate run out of memory";
+  EXPECT_GE(completed, 1) << "no limit up to " << start_kb + 90000 << " KB let evaluate finish";
   fs::remove_all(MemoryLimitRoot());
 }
 

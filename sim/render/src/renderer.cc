@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "address_space.h"
 #include "angles.h"
 #include "cairo_util.h"
+#include "osmesa_memory.h"
 #include "overlay.h"
 
 namespace intentsim::render {
@@ -345,7 +345,7 @@ Renderer::Renderer(const RenderOptions& options) : impl_(std::make_unique<Impl>(
   impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (impl_->context == nullptr) {
     // Under an address-space limit a NULL context is llvmpipe out of memory.
-    const internal::AddressSpace space = internal::ReadAddressSpace();
+    const sim::AddressSpace space = sim::ReadAddressSpace();
     if (space.limit_bytes) throw internal::OsMesaOutOfMemory(space, threading, 0, 0, 0);
     throw std::runtime_error(
         "OSMesa: OSMesaCreateContextExt(OSMESA_RGBA, 24 depth bits) failed; is libosmesa6 "

@@ -1,41 +1,19 @@
-#include "address_space.h"
-
-#include <sys/resource.h>
-#include <unistd.h>
+#include "osmesa_memory.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <mutex>
 #include <thread>
 
 namespace intentsim::render::internal {
 namespace {
 
-constexpr std::size_t kMiB = std::size_t{1} << 20;
+using sim::kMiB;
 // llvmpipe's rasteriser threads: one per core, at most LP_MAX_THREADS (16 in Mesa 22).
 constexpr int kMaxLlvmpipeThreads = 16;
 
 }  // namespace
-
-std::optional<std::size_t> AddressSpace::headroom_bytes() const {
-  if (!limit_bytes) return std::nullopt;
-  return *limit_bytes > used_bytes ? *limit_bytes - used_bytes : 0;
-}
-
-AddressSpace ReadAddressSpace() {
-  AddressSpace space;
-  rlimit limit{};
-  if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
-    space.limit_bytes = static_cast<std::size_t>(limit.rlim_cur);
-  }
-  // First field: the total program size in pages (what RLIMIT_AS counts).
-  std::ifstream statm("/proc/self/statm");
-  std::size_t pages = 0;
-  if (statm >> pages) space.used_bytes = pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
-  return space;
-}
 
 std::size_t RenderHeadroomBytes(int width, int height, int threads) {
   return 48 * kMiB + static_cast<std::size_t>(std::max(width, 0)) * std::max(height, 0) * 20 +

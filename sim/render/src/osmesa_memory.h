@@ -1,28 +1,21 @@
 #pragma once
 // OSMesa under an address-space limit (private to intentsim::render). Mesa's llvmpipe reports no
-// allocation failure: under `ulimit -v` its rasteriser threads (each with a stack and a malloc
-// arena) write through what they failed to get or wait for a thread that never started, so a
-// render ended on SIGSEGV or hung at limits 70 MB above where the command starts. Single-threaded
-// llvmpipe fails cleanly (a NULL context or std::bad_alloc) at every limit, so that is what a
-// process under a tight limit gets (docs/reliability.md, "Third-party allocation").
+// allocation failure: under `ulimit -v` it writes through what it failed to get (in the context
+// and in the GL calls of a render) or waits for a thread that never started, so a render ended
+// on SIGSEGV or hung at limits 10-70 MB above where the command starts, single-threaded too.
+// So under a finite limit llvmpipe runs single-threaded when its threads would not fit, and is
+// called only with the headroom a render needs (docs/reliability.md, "Third-party allocation").
 
 #include <cstddef>
 #include <new>
 #include <optional>
 
+#include "address_space.h"
+
 namespace intentsim::render::internal {
 
-/// The process's address space: the soft RLIMIT_AS (nullopt when unlimited) and what is mapped
-/// now (/proc/self/statm), bytes.
-struct AddressSpace {
-  std::optional<std::size_t> limit_bytes;
-  std::size_t used_bytes = 0;
-  /// limit − used (0 when over it); nullopt when unlimited.
-  std::optional<std::size_t> headroom_bytes() const;
-};
-
-/// Reads the current AddressSpace.
-AddressSpace ReadAddressSpace();
+using sim::AddressSpace;
+using sim::ReadAddressSpace;
 
 /// The address space a first render of a w x h image needs beyond what is mapped when it starts,
 /// with llvmpipe's `threads` rasteriser threads (0: single-threaded): 48 MB for the shaders
