@@ -130,6 +130,10 @@ struct VideoWriter::Impl {
     if (codec_name == "libx264") {
       av_opt_set(encoder->priv_data, "preset", "veryfast", 0);
       av_opt_set(encoder->priv_data, "crf", crf.c_str(), 0);
+      // Without macroblock-tree rate control: with it, the same frames gave another file in
+      // about one run of ten (from the frames flushed at the end of the stream on), single
+      // threaded as well; without it 40 runs of 40 were the same bytes.
+      av_opt_set(encoder->priv_data, "x264-params", "mbtree=0", 0);
     } else if (codec_name == "libvpx-vp9" || codec_name == "libvpx") {
       encoder->bit_rate = 0;
       av_opt_set(encoder->priv_data, "crf", std::to_string(o.crf * 63 / 51).c_str(), 0);
