@@ -16,7 +16,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-constexpr int kFrames = 4;
+constexpr int kPoseFrames = 4;
 
 // The head's goggles frame of a person standing at (0, 1) and turned by `yaw` about world z.
 Eigen::Isometry3d HeadGoggles(double yaw) {
@@ -30,8 +30,8 @@ Eigen::Isometry3d HeadGoggles(double yaw) {
 }
 
 sim::BodyTrajectory Rows(const Eigen::Isometry3d& X_WB) {
-  sim::BodyTrajectory poses(kFrames, 7);
-  for (int i = 0; i < kFrames; ++i) poses.row(i) = sim::RowFromPose(X_WB);
+  sim::BodyTrajectory poses(kPoseFrames, 7);
+  for (int i = 0; i < kPoseFrames; ++i) poses.row(i) = sim::RowFromPose(X_WB);
   return poses;
 }
 
@@ -81,7 +81,7 @@ TEST(GogglesPoseTest, LostTrackingGivesNothingAndBadFramesThrow) {
   EXPECT_TRUE(GogglesPose(goggles, 0, q_c));
   EXPECT_FALSE(GogglesPose(goggles, 1, q_c));
   EXPECT_FALSE(GogglesPose(goggles, 3, q_c));
-  EXPECT_THAT([&] { GogglesPose(goggles, kFrames, q_c); },
+  EXPECT_THAT([&] { GogglesPose(goggles, kPoseFrames, q_c); },
               ThrowsMessage<std::out_of_range>(HasSubstr("GogglesPose: frame 4 outside [0, 4)")));
 }
 
@@ -92,8 +92,8 @@ std::shared_ptr<const sim::RecordingSource> TurnedGogglesRecording(bool with_gaz
   auto rec = std::make_shared<sim::Recording>();
   rec->name = "p1_1";
   rec->participant = 1;
-  rec->joints = sim::JointTrajectory::Zero(kFrames, sim::kNumJointColumns);
-  for (int i = 0; i < kFrames; ++i) rec->joints.row(i).head<3>() << 0.0, 1.0, 0.95;
+  rec->joints = sim::JointTrajectory::Zero(kPoseFrames, sim::kNumJointColumns);
+  for (int i = 0; i < kPoseFrames; ++i) rec->joints.row(i).head<3>() << 0.0, 1.0, 0.95;
   rec->offsets = sim::HumanModel::MoGaze().default_offsets();
   for (const sim::SceneBody& body : scene.bodies()) {
     sim::RecordedBody b;
@@ -112,12 +112,12 @@ std::shared_ptr<const sim::RecordingSource> TurnedGogglesRecording(bool with_gaz
   sim::AssignBodyIds(&rec->bodies);
   if (with_gaze) {
     rec->gaze.emplace();
-    rec->gaze->samples = sim::GazeSamples::Zero(kFrames, 6);
+    rec->gaze->samples = sim::GazeSamples::Zero(kPoseFrames, 6);
     rec->gaze->samples.col(4).setConstant(1000.0);
     rec->gaze->samples.col(5).setConstant(0.95);
     rec->gaze->calibration = sim::TrackerCalibration(Eigen::Vector3d::Zero());
   }
-  rec->segments = {{0, kFrames - 1, "null"}};
+  rec->segments = {{0, kPoseFrames - 1, "null"}};
   return std::make_shared<sim::RecordingSource>(std::move(rec));
 }
 

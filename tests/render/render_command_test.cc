@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kRightAngle = 1.57079632679489661923;  // radians
 constexpr int kFrames = 240;
 constexpr int kGrasp = 180;
 
@@ -46,7 +46,7 @@ fs::path WriteShelfRecording() {
   sim::Recording rec;
   rec.name = "p2_1";
   rec.joints = sim::JointTrajectory::Zero(kFrames, sim::kNumJointColumns);
-  const double yaw = std::atan2(-open_W.y(), -open_W.x()) + 0.5 * kPi;  // body forward is -y
+  const double yaw = std::atan2(-open_W.y(), -open_W.x()) + kRightAngle;  // body forward is -y
   for (int i = 0; i < kFrames; ++i) {
     rec.joints.row(i).head<3>() = p_WBase.transpose();
     rec.joints(i, 5) = yaw;
