@@ -169,17 +169,21 @@ bool FeatureExtractor::Update(const Frame& frame) {
   const GazeRay& gaze = frame.gaze;
   bool gaze_ok = gaze.valid && gaze.origin_W.allFinite() && gaze.direction_W.allFinite() &&
                  gaze.direction_W.squaredNorm() > 0.0;
-  const Eigen::Vector3d d_W = gaze_ok ? gaze.direction_W.normalized() : Eigen::Vector3d::Zero();
-  for (int g = 0; gaze_ok && g < n; ++g) {  // a distance that overflows: an invalid sample
-    gaze_ok = std::isfinite(
-        RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W));
+  if (gaze_ok) {
+    const Eigen::Vector3d d_W = gaze.direction_W.normalized();
+    for (int g = 0; g < n; ++g) {
+      features_(g, kGazeFeature) =
+          RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
+    }
+    // A distance that overflows (an eye 1e300 m out): an invalid sample, the last one held.
+    gaze_ok = features_.col(kGazeFeature).allFinite();
+    if (!gaze_ok) features_.col(kGazeFeature) = previous_.col(kGazeFeature);
   }
   if (gaze_ok) {
     for (int g = 0; g < n; ++g) {
-      const double d =
-          RayDistanceTo(options_.ray_distance, frame.p_WG.row(g).transpose(), gaze.origin_W, d_W);
-      features_(g, kGazeFeature) = d;
-      if (d < options_.cumulative_gaze_threshold_m) features_(g, kCumulativeGazeFeature) += 1.0;
+      if (features_(g, kGazeFeature) < options_.cumulative_gaze_threshold_m) {
+        features_(g, kCumulativeGazeFeature) += 1.0;
+      }
     }
     have_gaze_ = true;
   } else {

@@ -49,6 +49,13 @@ herr_t OnHdf5Failure(hid_t stack, void* /*data*/) {
 void QuietThisThread() {
   thread_local const bool quiet = [] {
     H5Eset_auto2(H5E_DEFAULT, OnHdf5Failure, nullptr);
+    // Back to silence before HDF5 closes itself at exit (its atexit handler, registered before
+    // this one, runs after it): a handler that walks the stack while the library closes kept
+    // it from closing ("HDF5: infinite loop closing library" after any failed open).
+    static const bool restore = [] {
+      return std::atexit([] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }) == 0;
+    }();
+    static_cast<void>(restore);
     return true;
   }();
   static_cast<void>(quiet);

@@ -272,6 +272,19 @@ TEST_F(RulesTest, JointValuesSoLargeThatDistancesOverflowAreSkippedNotAnInternal
   EXPECT_TRUE(fs::exists(dir / "e.json"));
 }
 
+// A file that is not HDF5 is named, and nothing else is printed: HDF5's error handler, walking
+// its stack while the library closed at exit, left "HDF5: infinite loop closing library" and a
+// line of internal codes after the message.
+TEST_F(RulesTest, ANonHdf5RecordingIsNamedAndHdf5ClosesQuietly) {
+  const fs::path dir = Dir("not_hdf5");
+  std::ofstream(dir / "p1_1_human_data.hdf5") << "garbage";
+  const auto r = RunIntentsim("evaluate --data " + dir.string() + " --participants 1 --json " +
+                              (dir / "e.json").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("p1_1_human_data.hdf5: not a readable HDF5 file"));
+  EXPECT_THAT(r.err, Not(HasSubstr("infinite loop")));
+}
+
 TEST_F(RulesTest, AFullDiskPngErrorNamesTheTargetAndTheCause) {
   const fs::path out = Dir("full_png") / "x.png";
   const auto r = RunIntentsim("--version >/dev/null; ulimit -f 1; trap '' XFSZ; " +
