@@ -104,7 +104,7 @@ const CommandRegistration kEvaluate(
                       "recordings evaluated in parallel (one in memory per thread; the results "
                       "are the same for every value)")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       sub->add_flag("--force", o->force,
                     "overwrite --json, and the plot files in --plots, when they exist");
       return [o] { return RunEvaluate(*o); };

@@ -269,11 +269,10 @@ const CommandRegistration kRender(
                       "this .mp4 (H.264) or .webm (VP9) file, the goals' scores charted under it");
       sub->add_option("--segment", o->segment,
                       "with --video: the segment of the segmentation file, counted from 0")
-          ->check(CLI::NonNegativeNumber);
+          ->check(AtLeast(0));
       sub->add_option("--from", o->from, "with --video: first frame of the clip")
-          ->check(CLI::NonNegativeNumber);
-      sub->add_option("--to", o->to, "with --video: last frame of the clip")
-          ->check(CLI::NonNegativeNumber);
+          ->check(AtLeast(0));
+      sub->add_option("--to", o->to, "with --video: last frame of the clip")->check(AtLeast(0));
       sub->add_option("--fps", o->fps,
                       "with --video: frames per second (every 120/fps-th recording frame)")
           ->capture_default_str()

@@ -132,7 +132,7 @@ const CommandRegistration kTrain(
                       "recordings whose features are extracted in parallel (the model is the "
                       "same for every value)")
           ->capture_default_str()
-          ->check(CLI::PositiveNumber);
+          ->check(AtLeast(1));
       return [o] { return RunTrain(*o); };
     });
 

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "common/run_intentsim.h"
@@ -366,6 +367,24 @@ TEST(ArgumentRulesTest, LimitsAreCheckedBeforeAnyAllocationOrLoop) {
     if (field.find("idle") != std::string::npos) {
       EXPECT_THAT(r.err, Not(HasSubstr("gaze_lead_sec"))) << field;
     }
+  }
+}
+
+// Counts below their minimum are named with the rule, not CLI11's "Value 0 not in range 0.000000
+// to 1797693134862315708145274237317043567980…" (the double range of PositiveNumber).
+TEST(ArgumentRulesTest, CountsBelowTheirMinimumSayTheRule) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"evaluate --data . --threads 0", "--threads: must be a whole number of at least 1, got '0'"},
+      {"train --data . --out m.h5 --threads 0",
+       "--threads: must be a whole number of at least 1, got '0'"},
+      {"render --data . --recording p1_1 --segment -1 --video v.mp4",
+       "--segment: must be a whole number of at least 0, got '-1'"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = RunIntentsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+    EXPECT_THAT(r.err, Not(HasSubstr("not in range"))) << args;
   }
 }
 
